@@ -1,0 +1,63 @@
+# lab_robots: two commands, `make demo` and `make test`. Everything else is built on demand:
+# a virtual environment with the pinned ROS 2 Jazzy wheels (.venv), the interface package
+# msgs/ built by the real rosidl pipeline into that prefix, and this package installed the
+# ament way (ament index marker, share/lab_robots, lib/lab_robots executables).
+SHELL := /bin/bash
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV ?= .venv
+PREFIX := $(abspath $(VENV))
+PY := $(PREFIX)/bin/python
+BUILD := build
+
+export AMENT_PREFIX_PATH := $(PREFIX)$(if $(AMENT_PREFIX_PATH),:$(AMENT_PREFIX_PATH))
+export CMAKE_PREFIX_PATH := $(PREFIX)$(if $(CMAKE_PREFIX_PATH),:$(CMAKE_PREFIX_PATH))
+export PATH := $(PREFIX)/bin:$(PATH)
+export PYTHONUNBUFFERED := 1
+
+DEPS_STAMP := $(VENV)/.stamp-deps
+MSGS_STAMP := $(VENV)/.stamp-msgs
+PKG_STAMP := $(VENV)/.stamp-package
+MSG_SOURCES := $(wildcard msgs/msg/*.msg msgs/srv/*.srv) msgs/CMakeLists.txt msgs/package.xml
+PKG_SOURCES := setup.py setup.cfg package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
+
+.PHONY: all env demo test bench experiment-esd experiment-delta-tracking \
+        experiment-delta-repeatability experiment-urchin clean distclean
+all: env
+env: $(PKG_STAMP)
+
+$(DEPS_STAMP): requirements.txt
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	@touch $@
+
+$(MSGS_STAMP): $(DEPS_STAMP) $(MSG_SOURCES)
+	cmake -S msgs -B $(BUILD)/msgs -DCMAKE_INSTALL_PREFIX=$(PREFIX) \
+	      -DPython3_EXECUTABLE=$(PY) -DBUILD_TESTING=OFF -DCMAKE_BUILD_TYPE=Release >$(BUILD)/cmake-msgs.log 2>&1 \
+	  || { cat $(BUILD)/cmake-msgs.log; exit 1; }
+	$(MAKE) --no-print-directory -C $(BUILD)/msgs -j2 install >$(BUILD)/make-msgs.log 2>&1 \
+	  || { tail -50 $(BUILD)/make-msgs.log; exit 1; }
+	@echo "built lab_robots_msgs into $(PREFIX)"
+	@touch $@
+
+$(PKG_STAMP): $(MSGS_STAMP) $(PKG_SOURCES)
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	$(PY) tools/ament_install.py --prefix $(PREFIX)
+	@touch $@
+
+$(BUILD):
+	@mkdir -p $@
+$(MSGS_STAMP): | $(BUILD)
+
+demo: env
+	$(PY) -m nodekit.demo.launch --run-s 5 --duration 30
+
+test: env
+	$(PY) -m pytest -q test
+
+bench: env
+	$(PY) bench/run_all.py
+
+clean:
+	rm -rf $(BUILD) $(MSGS_STAMP) $(PKG_STAMP)
+distclean: clean
+	rm -rf $(VENV)

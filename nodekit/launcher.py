@@ -1,0 +1,203 @@
+"""A launcher for graphs of nodes, each in its own OS process (no ros2launch needed).
+
+A launch script lists its nodes as :class:`NodeSpec` and calls :func:`launch_main`. The
+launcher starts each node as ``python -m <module> --ros-args ...`` with its node name,
+namespace, parameter files, parameters and remaps; prefixes every line a node prints with
+``[name]``; on Ctrl-C (SIGINT) or SIGTERM stops all nodes (SIGINT, then SIGTERM, then
+SIGKILL after grace periods); and exits non-zero, naming the node, when a *required* node
+dies. A node that is not required may die without taking the others down (it is reported,
+and restarted if ``respawn`` is set).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Sequence
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def config_path(name: str) -> str:
+    """Path of ``config/<name>``: the installed share/lab_robots/config when the ament index
+    knows the package, else the source tree's."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        candidate = Path(get_package_share_directory('lab_robots')) / 'config' / name
+        if candidate.exists():
+            return str(candidate)
+    except (ImportError, LookupError, ValueError):
+        pass
+    return str(REPO / 'config' / name)
+
+
+@dataclass
+class NodeSpec:
+    """One node of a graph."""
+
+    name: str
+    module: str                                  # python module with a main()
+    namespace: str = ''
+    params_files: Sequence[str] = ()
+    params: dict[str, object] = field(default_factory=dict)
+    remaps: dict[str, str] = field(default_factory=dict)
+    required: bool = True                        # its death stops the graph, non-zero exit
+    respawn: bool = False                        # restart a non-required node that died
+    exit_ends_graph: bool = False                # its clean exit ends the graph (exit 0)
+    env: dict[str, str] = field(default_factory=dict)
+    args: Sequence[str] = ()                     # extra arguments before --ros-args
+
+    def command(self) -> list[str]:
+        cmd = [sys.executable, '-m', self.module, *self.args, '--ros-args',
+               '-r', f'__node:={self.name}']
+        if self.namespace:
+            cmd += ['-r', f'__ns:={self.namespace}']
+        for f in self.params_files:
+            cmd += ['--params-file', f]
+        for k, v in self.params.items():
+            cmd += ['-p', f'{k}:={_param_literal(v)}']
+        for a, b in self.remaps.items():
+            cmd += ['-r', f'{a}:={b}']
+        return cmd
+
+
+def _param_literal(v: object) -> str:
+    if isinstance(v, bool):
+        return 'true' if v else 'false'
+    if isinstance(v, (list, tuple)):
+        return '[' + ','.join(_param_literal(x) for x in v) + ']'
+    return str(v)
+
+
+class _Proc:
+    def __init__(self, spec: NodeSpec, out: Callable[[str], None]) -> None:
+        self.spec, self._out = spec, out
+        self.popen: subprocess.Popen | None = None
+        self.threads: list[threading.Thread] = []
+
+    def start(self) -> None:
+        env = dict(os.environ, PYTHONUNBUFFERED='1', **self.spec.env)
+        env.setdefault('RCUTILS_CONSOLE_OUTPUT_FORMAT', '[{severity}] {message}')
+        self.popen = subprocess.Popen(self.spec.command(), stdout=subprocess.PIPE,
+                                      stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                      env=env, cwd=str(REPO), start_new_session=True)
+        t = threading.Thread(target=self._pump, daemon=True)
+        t.start()
+        self.threads = [t]
+
+    def _pump(self) -> None:
+        assert self.popen and self.popen.stdout
+        for raw in self.popen.stdout:
+            self._out(f'[{self.spec.name}] {raw.decode(errors="replace").rstrip()}')
+
+    def signal(self, sig: int) -> None:
+        if self.popen and self.popen.poll() is None:
+            try:
+                os.killpg(self.popen.pid, sig)
+            except ProcessLookupError:
+                pass
+
+
+class Launcher:
+    """Runs a graph; ``run()`` returns the exit code."""
+
+    def __init__(self, nodes: Sequence[NodeSpec], duration_s: float | None = None,
+                 grace_s: float = 5.0, out: Callable[[str], None] | None = None) -> None:
+        names = [n.name for n in nodes]
+        if len(set(names)) != len(names):
+            raise ValueError(f'duplicate node names in graph: {names}')
+        self._lock = threading.Lock()
+        self._out = out or self._print
+        self.procs = [_Proc(n, self._out) for n in nodes]
+        self.duration_s = duration_s
+        self.grace_s = grace_s
+        self._stop = threading.Event()
+        self.reason = ''
+
+    def _print(self, line: str) -> None:
+        with self._lock:
+            print(line, flush=True)
+
+    def request_stop(self, *_: object) -> None:
+        self.reason = self.reason or 'stop requested'
+        self._stop.set()
+
+    def run(self) -> int:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                signal.signal(sig, self.request_stop)
+            except ValueError:  # not the main thread (tests): rely on request_stop()
+                pass
+        for p in self.procs:
+            p.start()
+            self._out(f'[launch] started {p.spec.name} (pid {p.popen.pid})')
+        code = 0
+        t_end = None if self.duration_s is None else time.monotonic() + self.duration_s
+        while not self._stop.is_set():
+            if t_end is not None and time.monotonic() >= t_end:
+                self.reason = f'duration {self.duration_s:g} s elapsed'
+                break
+            for p in self.procs:
+                rc = p.popen.poll()
+                if rc is None:
+                    continue
+                if p.spec.exit_ends_graph and rc == 0:
+                    self.reason = f'{p.spec.name} finished'
+                    self._stop.set()
+                elif p.spec.required:
+                    self.reason = f'required node {p.spec.name} died (exit code {rc})'
+                    self._out(f'[launch] ERROR: {self.reason}; stopping the graph')
+                    code = 1
+                    self._stop.set()
+                elif p.spec.respawn:
+                    self._out(f'[launch] {p.spec.name} died (exit code {rc}); respawning')
+                    p.start()
+                elif not getattr(p, 'reported', False):
+                    self._out(f'[launch] {p.spec.name} died (exit code {rc}); '
+                              'not required, the graph goes on')
+                    p.reported = True
+            self._stop.wait(0.05)
+        self._out(f'[launch] shutting down: {self.reason}')
+        self.shutdown()
+        if code:
+            self._out(f'[launch] exit 1: {self.reason}')
+        return code
+
+    def shutdown(self) -> None:
+        for sig, wait in ((signal.SIGINT, self.grace_s), (signal.SIGTERM, 2.0),
+                          (signal.SIGKILL, 2.0)):
+            alive = [p for p in self.procs if p.popen and p.popen.poll() is None]
+            if not alive:
+                break
+            for p in alive:
+                p.signal(sig)
+            deadline = time.monotonic() + wait
+            while time.monotonic() < deadline and any(p.popen.poll() is None for p in alive):
+                time.sleep(0.02)
+            if sig != signal.SIGINT:
+                for p in alive:
+                    if p.popen.poll() is not None:
+                        self._out(f'[launch] {p.spec.name} needed {signal.Signals(sig).name}')
+        for p in self.procs:
+            for t in p.threads:
+                t.join(timeout=1.0)
+
+
+def launch_argparser(description: str) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument('--duration', type=float, default=None,
+                        help='stop the graph after this many seconds (default: run until Ctrl-C)')
+    return parser
+
+
+def launch_main(graph: Callable[[argparse.Namespace], Sequence[NodeSpec]],
+                parser: argparse.ArgumentParser, argv: Sequence[str] | None = None) -> int:
+    """Parse the launch script's arguments, build its graph, run it; returns the exit code."""
+    args = parser.parse_args(argv)
+    return Launcher(graph(args), duration_s=args.duration).run()

@@ -1,0 +1,151 @@
+"""Declarative node parameters: descriptors with type, range and description, strict checks.
+
+A node lists its parameters once as ``{name: Param(...)}``; :func:`declare_params` declares
+them with ROS descriptors (so ``ros2 param describe`` shows type, range and description),
+loads overrides from ``--params-file config/*.yaml`` (``ros__parameters``), checks them and
+returns a plain namespace. Any invalid value raises :class:`ParameterError` naming the
+parameter, the value and what is allowed; :func:`nodekit.node.run_node` turns that into a
+message on stderr and a non-zero exit, before anything is commanded.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from types import SimpleNamespace
+from typing import Any, Mapping, Sequence
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType, SetParametersResult)
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                              ParameterException)
+from rclpy.node import Node
+
+_TYPE_NAMES = {
+    bool: 'bool', int: 'integer', float: 'double', str: 'string',
+}
+
+
+class ParameterError(ValueError):
+    """An invalid parameter value; the message names parameter, value and allowed set."""
+
+    def __init__(self, name: str, value: Any, allowed: str) -> None:
+        self.name, self.value, self.allowed = name, value, allowed
+        super().__init__(f"invalid parameter '{name}': value {value!r} is not allowed "
+                         f"(allowed: {allowed})")
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter. ``range`` is inclusive and applies to every element of an array;
+    ``choices`` restricts a string; ``length`` fixes an array's size."""
+
+    default: Any
+    description: str
+    range: tuple[float, float] | None = None
+    choices: tuple[str, ...] | None = None
+    length: int | None = None
+    read_only: bool = False
+
+    @property
+    def is_array(self) -> bool:
+        return isinstance(self.default, (list, tuple))
+
+    @property
+    def element_type(self) -> type:
+        if self.is_array:
+            if not self.default:
+                raise TypeError('an array parameter needs a non-empty default to fix its type')
+            return type(self.default[0])
+        return type(self.default)
+
+    def allowed(self) -> str:
+        parts = [_TYPE_NAMES[self.element_type] + (' array' if self.is_array else '')]
+        if self.length is not None:
+            parts.append(f'length {self.length}')
+        if self.range is not None:
+            parts.append(f'in [{self.range[0]}, {self.range[1]}]')
+        if self.choices is not None:
+            parts.append('one of ' + ', '.join(self.choices))
+        return ', '.join(parts)
+
+    def descriptor(self, name: str) -> ParameterDescriptor:
+        d = ParameterDescriptor(name=name, description=self.description, read_only=self.read_only)
+        d.additional_constraints = self.allowed()
+        if self.range is not None and not self.is_array:
+            lo, hi = self.range
+            if self.element_type is int:
+                d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=0)]
+            elif self.element_type is float:
+                d.floating_point_range = [FloatingPointRange(
+                    from_value=float(lo), to_value=float(hi), step=0.0)]
+        return d
+
+    def check(self, name: str, value: Any) -> Any:
+        """Return the value if valid, else raise ParameterError."""
+        values = list(value) if self.is_array else [value]
+        if self.is_array and self.length is not None and len(values) != self.length:
+            raise ParameterError(name, value, self.allowed())
+        for v in values:
+            if self.element_type is float:
+                if not isinstance(v, (float, int)) or isinstance(v, bool) or not math.isfinite(v):
+                    raise ParameterError(name, value, self.allowed())
+            if self.range is not None and not (self.range[0] <= v <= self.range[1]):
+                raise ParameterError(name, value, self.allowed())
+            if self.choices is not None and v not in self.choices:
+                raise ParameterError(name, value, self.allowed())
+        return list(value) if self.is_array else value
+
+
+ParamSpec = Mapping[str, Param]
+
+
+def declare_params(node: Node, spec: ParamSpec) -> SimpleNamespace:
+    """Declare every parameter of ``spec`` on ``node``, validate, return their values.
+
+    Later ``ros2 param set`` calls are checked by the same rules and refused when invalid;
+    accepted values update the returned namespace in place.
+    """
+    values = SimpleNamespace()
+    for name, p in spec.items():
+        try:
+            param = node.declare_parameter(name, p.default, p.descriptor(name))
+        except InvalidParameterTypeException as exc:
+            raise ParameterError(name, _override_value(node, name), p.allowed()) from exc
+        except InvalidParameterValueException as exc:
+            raise ParameterError(name, _override_value(node, name), p.allowed()) from exc
+        except ParameterException as exc:  # pragma: no cover - other rclpy refusals
+            raise ParameterError(name, _override_value(node, name), p.allowed()) from exc
+        setattr(values, name.replace('.', '_'), p.check(name, param.value))
+
+    def on_set(params: Sequence[Any]) -> SetParametersResult:
+        for prm in params:
+            if prm.name in spec:
+                try:
+                    spec[prm.name].check(prm.name, prm.value)
+                except ParameterError as err:
+                    return SetParametersResult(successful=False, reason=str(err))
+        for prm in params:
+            if prm.name in spec:
+                setattr(values, prm.name.replace('.', '_'), prm.value)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
+    return values
+
+
+def _override_value(node: Node, name: str) -> Any:
+    """The value given for ``name`` on the command line or in a params file, if any."""
+    override = node._parameter_overrides.get(name)  # noqa: SLF001 - only for the message
+    if override is None:
+        return None
+    msg = override.to_parameter_msg().value
+    return {
+        ParameterType.PARAMETER_BOOL: msg.bool_value,
+        ParameterType.PARAMETER_INTEGER: msg.integer_value,
+        ParameterType.PARAMETER_DOUBLE: msg.double_value,
+        ParameterType.PARAMETER_STRING: msg.string_value,
+        ParameterType.PARAMETER_BOOL_ARRAY: list(msg.bool_array_value),
+        ParameterType.PARAMETER_INTEGER_ARRAY: list(msg.integer_array_value),
+        ParameterType.PARAMETER_DOUBLE_ARRAY: list(msg.double_array_value),
+        ParameterType.PARAMETER_STRING_ARRAY: list(msg.string_array_value),
+    }.get(msg.type)

@@ -1,0 +1,54 @@
+"""Period statistics of a fixed-rate loop (pure numpy, allocation-free per tick)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class PeriodSummary:
+    count: int
+    rate_hz: float
+    p50_s: float
+    p99_s: float
+    max_s: float
+    overruns: int          # ticks whose callback took longer than the nominal period
+    late: int              # periods longer than 1.5 x nominal (a missed tick)
+
+
+class PeriodStats:
+    """Ring buffer of the last ``window`` tick periods and callback durations."""
+
+    def __init__(self, nominal_period_s: float, window: int = 2048) -> None:
+        if nominal_period_s <= 0.0:
+            raise ValueError('nominal period must be positive')
+        self.nominal = nominal_period_s
+        self._periods = np.zeros(window)
+        self._i = 0
+        self._n = 0
+        self._last: float | None = None
+        self.count = 0
+        self.overruns = 0
+        self.late = 0
+
+    def tick(self, now_s: float, callback_duration_s: float = 0.0) -> None:
+        if self._last is not None:
+            period = now_s - self._last
+            self._periods[self._i] = period
+            self._i = (self._i + 1) % self._periods.size
+            self._n = min(self._n + 1, self._periods.size)
+            if period > 1.5 * self.nominal:
+                self.late += 1
+        self._last = now_s
+        self.count += 1
+        if callback_duration_s > self.nominal:
+            self.overruns += 1
+
+    def summary(self) -> PeriodSummary:
+        if self._n == 0:
+            return PeriodSummary(self.count, 0.0, 0.0, 0.0, 0.0, self.overruns, self.late)
+        p = self._periods[:self._n]
+        p50, p99 = np.percentile(p, [50.0, 99.0])
+        return PeriodSummary(self.count, 1.0 / float(np.mean(p)), float(p50), float(p99),
+                             float(np.max(p)), self.overruns, self.late)

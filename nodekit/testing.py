@@ -1,0 +1,79 @@
+"""Helpers for tests and benchmarks that run real node processes over DDS."""
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Callable, Sequence
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def isolate_dds(seed: int | None = None) -> int:
+    """Give this process (and its children) a DDS domain of its own, localhost only.
+
+    Must run before rclpy.init(). The domain is drawn from 1..200 by pid unless
+    ROS_DOMAIN_ID is already set by the caller (e.g. `make test` in CI).
+    """
+    if 'LAB_TEST_DOMAIN_ID' in os.environ:
+        domain = int(os.environ['LAB_TEST_DOMAIN_ID'])
+    else:
+        domain = random.Random(os.getpid() if seed is None else seed).randint(1, 200)
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ.pop('ROS_STATIC_PEERS', None)
+    os.environ.pop('ROS_LOCALHOST_ONLY', None)
+    os.environ['PYTHONUNBUFFERED'] = '1'
+    return domain
+
+
+def spawn(module: str, *ros_args: str, args: Sequence[str] = (),
+          env: dict[str, str] | None = None) -> subprocess.Popen:
+    """Start ``python -m module args --ros-args ros_args`` in its own process group."""
+    cmd = [sys.executable, '-m', module, *args]
+    if ros_args:
+        cmd += ['--ros-args', *ros_args]
+    return subprocess.Popen(cmd, cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            stdin=subprocess.DEVNULL, env=dict(os.environ, **(env or {})),
+                            start_new_session=True, text=True)
+
+
+def stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 10.0
+         ) -> tuple[int, str, str]:
+    """Signal a spawned process, wait, return (exit code, stdout, stderr)."""
+    if proc.poll() is None:
+        proc.send_signal(sig)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+    return proc.returncode, out, err
+
+
+def spin_until(node: Node, predicate: Callable[[], bool], timeout: float = 10.0) -> bool:
+    """Spin ``node`` until ``predicate()`` holds or ``timeout`` passes."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        t_end = time.monotonic() + timeout
+        while time.monotonic() < t_end:
+            if predicate():
+                return True
+            executor.spin_once(timeout_sec=0.02)
+        return predicate()
+    finally:
+        executor.remove_node(node)
+
+
+def ensure_rclpy() -> None:
+    if not rclpy.ok():
+        rclpy.init()

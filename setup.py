@@ -1,0 +1,32 @@
+"""ament_python package lab_robots: built by colcon on a ROS 2 Jazzy install, or by `make`."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'lab_robots'
+
+# One executable per node or tool: `ros2 run lab_robots <name>`.
+EXECUTABLES = {
+    # demo graph (foundation)
+    'demo_device': 'nodekit.demo.device:main',
+    'demo_monitor': 'nodekit.demo.monitor:main',
+    'demo_launch': 'nodekit.demo.launch:main',
+}
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(include=['nodekit*', 'esd_robot*', 'urchin_robot*', 'delta_robot*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
+        (f'share/{PACKAGE}', ['package.xml']),
+        (f'share/{PACKAGE}/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=False,
+    maintainer='lab_robots developers',
+    maintainer_email='dev@lab-robots.invalid',
+    description='Teleoperation and control graphs for three experimental robots (rclpy).',
+    license='Apache-2.0',
+    entry_points={'console_scripts': [f'{k} = {v}' for k, v in EXECUTABLES.items()]},
+)

@@ -1,0 +1,64 @@
+"""The launcher: prefixes, stop on a required node's death, survival of optional nodes."""
+import os
+import signal
+import threading
+import time
+
+from nodekit.launcher import Launcher, NodeSpec
+
+
+def _run(launcher):
+    result = {}
+    t = threading.Thread(target=lambda: result.setdefault('rc', launcher.run()))
+    t.start()
+    return t, result
+
+
+def _wait_started(launcher, timeout=20.0):
+    t_end = time.monotonic() + timeout
+    while time.monotonic() < t_end:
+        if all(p.popen is not None for p in launcher.procs):
+            return
+        time.sleep(0.05)
+    raise AssertionError('graph did not start')
+
+
+def test_required_node_death_stops_graph():
+    lines = []
+    nodes = [NodeSpec('dev_a', 'nodekit.demo.device', namespace='/l1'),
+             NodeSpec('dev_b', 'nodekit.demo.device', namespace='/l1b')]
+    launcher = Launcher(nodes, out=lines.append, grace_s=5.0)
+    t, result = _run(launcher)
+    _wait_started(launcher)
+    time.sleep(3.0)
+    os.kill(launcher.procs[0].popen.pid, signal.SIGKILL)
+    t.join(timeout=30)
+    assert not t.is_alive()
+    assert result['rc'] == 1
+    assert any('required node dev_a died' in line for line in lines), lines
+    assert launcher.procs[1].popen.returncode == 0     # the other one was stopped cleanly
+
+
+def test_optional_node_death_leaves_graph_running_and_prefixes_output():
+    lines = []
+    nodes = [NodeSpec('dev', 'nodekit.demo.device', namespace='/l2'),
+             NodeSpec('mon', 'nodekit.demo.monitor', namespace='/l2', required=False)]
+    launcher = Launcher(nodes, out=lines.append, duration_s=12.0)
+    t, result = _run(launcher)
+    _wait_started(launcher)
+    t_end = time.monotonic() + 15
+    while time.monotonic() < t_end and not any(l.startswith('[mon] ') and 'ENABLED' in l
+                                               for l in lines):
+        time.sleep(0.1)
+    os.kill(launcher.procs[1].popen.pid, signal.SIGKILL)
+    time.sleep(1.0)
+    assert launcher.procs[0].popen.poll() is None        # device still runs
+    t.join(timeout=40)
+    assert result['rc'] == 0
+    assert any('mon died' in l and 'not required' in l for l in lines), lines
+    assert any(l.startswith('[dev] ') and 'DISABLED -> ENABLED' in l for l in lines), lines
+
+
+def test_launch_script_demo_runs_and_exits_zero():
+    from nodekit.demo.launch import main
+    assert main(['--run-s', '3', '--duration', '40']) == 0

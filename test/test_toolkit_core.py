@@ -1,0 +1,78 @@
+"""Pure toolkit pieces: parameter checks, watchdog, operating state, period statistics."""
+import math
+
+import pytest
+
+from nodekit.operating_state import DISABLED, ENABLED, FAULT, PAUSED, OperatingState
+from nodekit.params import Param, ParameterError
+from nodekit.period_stats import PeriodStats
+from nodekit.watchdog import Watchdog
+
+
+def test_param_range_and_message():
+    p = Param(100.0, 'rate', range=(1.0, 1000.0))
+    assert p.check('rate_hz', 500.0) == 500.0
+    with pytest.raises(ParameterError) as e:
+        p.check('rate_hz', 5000.0)
+    assert "'rate_hz'" in str(e.value) and '5000.0' in str(e.value)
+    assert 'in [1.0, 1000.0]' in str(e.value)
+    with pytest.raises(ParameterError):
+        p.check('rate_hz', math.nan)
+
+
+def test_param_arrays_and_choices():
+    gains = Param([1.0, 2.0], 'gains', range=(0.0, 10.0), length=2)
+    assert gains.check('k', [0.0, 10.0]) == [0.0, 10.0]
+    for bad in ([1.0], [1.0, 11.0], [1.0, math.inf]):
+        with pytest.raises(ParameterError):
+            gains.check('k', bad)
+    mode = Param('open_loop', 'mode', choices=('open_loop', 'closed_loop'))
+    assert mode.check('mode', 'closed_loop') == 'closed_loop'
+    with pytest.raises(ParameterError) as e:
+        mode.check('mode', 'feedback')
+    assert 'one of open_loop, closed_loop' in str(e.value)
+
+
+def test_watchdog_transitions():
+    now = [0.0]
+    events = []
+    wd = Watchdog('cmd', 0.1, 'hold', lambda w: events.append('stale'),
+                  lambda w: events.append('fresh'), clock=lambda: now[0])
+    assert wd.check() and wd.stale           # never fed: stale, no transition event
+    wd.feed()
+    assert not wd.check() and events == ['fresh']
+    now[0] = 0.05
+    assert not wd.check()
+    now[0] = 0.2
+    assert wd.check() and events == ['fresh', 'stale'] and wd.trips == 1
+    assert wd.check() and events == ['fresh', 'stale']   # reported once
+    with pytest.raises(ValueError):
+        Watchdog('x', 0.0, 'stop')
+    with pytest.raises(ValueError):
+        Watchdog('x', 1.0, 'explode')
+
+
+def test_operating_state_machine():
+    s = OperatingState()
+    assert s.state == DISABLED and not s.enabled
+    assert s.command('pause') == (False, "'pause' is not allowed in state DISABLED")
+    assert s.command('enable')[0] and s.state == ENABLED and s.enabled
+    assert s.command('pause')[0] and s.state == PAUSED and not s.enabled
+    assert s.command('resume')[0] and s.state == ENABLED
+    assert s.fault('tracking error') and s.state == FAULT and s.reason == 'tracking error'
+    assert not s.fault('again')
+    assert not s.command('resume')[0] and s.state == FAULT
+    assert s.command('enable')[0] and s.state == ENABLED
+    assert not s.command('selfdestruct')[0]
+
+
+def test_period_stats():
+    st = PeriodStats(0.002)
+    t = 0.0
+    for i in range(1000):
+        t += 0.002 if i != 500 else 0.010       # one missed tick
+        st.tick(t, 0.003 if i == 10 else 0.0005)
+    s = st.summary()
+    assert s.count == 1000 and s.late == 1 and s.overruns == 1
+    assert s.p50_s == pytest.approx(0.002)
+    assert s.max_s == pytest.approx(0.010)

@@ -18,7 +18,7 @@ DEPS_STAMP := $(VENV)/.stamp-deps
 MSGS_STAMP := $(VENV)/.stamp-msgs
 PKG_STAMP := $(VENV)/.stamp-package
 MSG_SOURCES := $(wildcard msgs/msg/*.msg msgs/srv/*.srv) msgs/CMakeLists.txt msgs/package.xml
-PKG_SOURCES := setup.py setup.cfg package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
+PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
 
 .PHONY: all env demo test bench experiment-esd experiment-delta-tracking \
         experiment-delta-repeatability experiment-urchin clean distclean
@@ -27,6 +27,7 @@ env: $(PKG_STAMP)
 
 $(DEPS_STAMP): requirements.txt
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check pip==26.3
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	@touch $@
 

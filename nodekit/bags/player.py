@@ -1,0 +1,207 @@
+"""bag_player: publishes a rosbag2 bag onto DDS with the recorded timing.
+
+Parameters: ``bag``, ``rate``, ``loop``, ``start_offset_s``, ``duration_s``, ``topics``
+(empty: all), ``clock`` (publish ``/clock`` at ``clock_hz`` for ``use_sim_time`` nodes),
+``start_paused``, ``delay_s`` (let subscribers discover the publishers first). Remap topics
+with the usual ``--ros-args -r /from:=/to``. Services while playing (std_srvs/Trigger):
+``~/pause``, ``~/resume``, ``~/toggle_paused``, ``~/play_next`` (publish the next message
+while paused), and ``~/set_rate`` (lab_robots_msgs/SetRate). Messages go out as the recorded
+bytes; each topic uses its recorded QoS when all its recorded publishers agreed on it.
+Timing is held against the wall clock (see PlaybackClock), so long replays do not drift.
+"""
+from __future__ import annotations
+
+import threading
+import time
+
+from lab_robots_msgs.srv import SetRate
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
+
+from nodekit.node import LabNode, run_node
+from nodekit.params import Param, ParameterError
+from nodekit.period_stats import PeriodStats
+
+from .playback_clock import PlaybackClock, sleep_until
+from .reader import open_bag, raw_messages
+from .types import message_class
+
+
+def playback_qos(profiles) -> tuple[QoSProfile, bool]:
+    """(QoS, consistent): the recorded profile if all recorded publishers agreed, else the
+    ROS default (reliable, volatile, keep-last 10)."""
+    default = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.VOLATILE)
+    if not profiles:
+        return default, False
+    keys = {(int(p.reliability), int(p.durability)) for p in profiles}
+    if len(keys) != 1:
+        return default, False
+    rel, dur = keys.pop()
+    if rel not in (1, 2) or dur not in (1, 2):
+        return default, False
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(p.depth for p in profiles) or 10,
+                      reliability=ReliabilityPolicy(rel), durability=DurabilityPolicy(dur)), True
+
+
+class Player(LabNode):
+    PARAMS = {
+        'bag': Param('', 'rosbag2 directory to play'),
+        'rate': Param(1.0, 'playback rate factor', range=(0.01, 100.0)),
+        'loop': Param(False, 'start again at the end'),
+        'start_offset_s': Param(0.0, 'skip this much of the bag', range=(0.0, 1e7)),
+        'duration_s': Param(0.0, 'play this much of the bag (0: to the end)', range=(0.0, 1e7)),
+        'topics': Param([''], 'topics to play (empty: all)'),
+        'clock': Param(False, 'publish /clock from the bag time'),
+        'clock_hz': Param(100.0, '/clock rate', range=(1.0, 10000.0)),
+        'start_paused': Param(False, 'wait for ~/resume or ~/play_next'),
+        'delay_s': Param(0.5, 'wait before playing, for discovery', range=(0.0, 3600.0)),
+    }
+
+    def __init__(self) -> None:
+        super().__init__('bag_player')
+        if not self.p.bag:
+            raise ParameterError('bag', self.p.bag, 'path of a rosbag2 directory')
+        try:
+            self.reader = open_bag(self.p.bag)
+            self.reader.open()
+        except Exception as err:  # rosbags raises several types for unreadable bags
+            raise ParameterError('bag', self.p.bag, f'a readable rosbag2 directory ({err})')
+        wanted = {t for t in self.p.topics if t}
+        self.topics = wanted or {c.topic for c in self.reader.connections}
+        unknown = wanted - {c.topic for c in self.reader.connections}
+        if unknown:
+            raise ParameterError('topics', sorted(unknown), 'topics present in the bag')
+        self.pubs = {}
+        for conn in self.reader.connections:
+            if conn.topic not in self.topics or conn.topic in self.pubs:
+                continue
+            profiles = [c.ext.offered_qos_profiles for c in self.reader.connections
+                        if c.topic == conn.topic]
+            qos, consistent = playback_qos([q for ps in profiles for q in ps])
+            if not consistent:
+                self.get_logger().warning(f'{conn.topic}: recorded QoS missing or mixed; '
+                                          'playing reliable/volatile')
+            self.pubs[conn.topic] = self.create_publisher(message_class(conn.msgtype),
+                                                          conn.topic, qos)
+        self.start_ns = self.reader.start_time + int(self.p.start_offset_s * 1e9)
+        self.stop_ns = (self.start_ns + int(self.p.duration_s * 1e9) if self.p.duration_s
+                        else self.reader.end_time + 1)
+        self.clock = PlaybackClock(self.start_ns, self.p.rate)
+        if self.p.start_paused:
+            self.clock.pause()
+        self._cv = threading.Condition()
+        self._step = 0
+        self.done = False
+        self.published = 0
+        self.lateness = PeriodStats(1.0)          # reuse the ring buffer for lateness
+        self._late_s: list[float] = []
+        self._clock_pub = None
+        if self.p.clock:
+            self._clock_pub = self.create_publisher(Clock, '/clock', 10)
+            self.create_timer(1.0 / self.p.clock_hz, self.publish_clock)
+        for name, fn in (('pause', self.pause), ('resume', self.resume),
+                         ('toggle_paused', self.toggle), ('play_next', self.play_next)):
+            self.create_service(Trigger, f'~/{name}', fn)
+        self.create_service(SetRate, '~/set_rate', self.set_rate)
+        self.create_timer(0.05, self.check_done)
+        self.add_status('playback', lambda: (0, 'paused' if self.clock.paused else 'playing', {
+            'published': self.published, 'rate': self.clock.rate,
+            'bag_time_s': f'{(self.clock.bag_now() - self.reader.start_time) / 1e9:.3f}'}))
+        self.get_logger().info(
+            f'playing {self.p.bag}: {len(self.pubs)} topics at rate {self.p.rate:g}'
+            + (' (paused)' if self.p.start_paused else ''))
+        self.thread = threading.Thread(target=self.play, daemon=True)
+        self.thread.start()
+
+    # ------------------------------------------------------------------ playback thread
+    def play(self) -> None:
+        time.sleep(self.p.delay_s)
+        with self._cv:
+            self.clock.reanchor(self.clock.bag_now() if self.clock.paused else self.start_ns)
+        while True:
+            for _, msg in raw_messages(self.reader, self.topics, self.start_ns, self.stop_ns):
+                if not self._wait_for(msg.t_ns):
+                    return
+                self.pubs[msg.topic].publish(msg.data)
+                self.published += 1
+            if not self.p.loop or self.done:
+                break
+            with self._cv:
+                self.clock.reanchor(self.start_ns)
+        self.done = True
+
+    def _wait_for(self, t_ns: int) -> bool:
+        """Block until the message is due (or stepped); False when the node stops."""
+        with self._cv:
+            while self.clock.paused and not self._step:
+                if self.done:
+                    return False
+                self._cv.wait(0.1)
+            if self._step:
+                self._step -= 1
+                self.clock.reanchor(t_ns)
+                return True
+            deadline = self.clock.deadline(t_ns)
+        sleep_until(deadline)
+        return not self.done
+
+    # ------------------------------------------------------------------ services
+    def _reply(self, resp, ok: bool, message: str):
+        resp.success, resp.message = ok, message
+        return resp
+
+    def pause(self, _req, resp):
+        with self._cv:
+            self.clock.pause()
+        return self._reply(resp, True, 'paused')
+
+    def resume(self, _req, resp):
+        with self._cv:
+            self.clock.resume()
+            self._cv.notify_all()
+        return self._reply(resp, True, 'playing')
+
+    def toggle(self, req, resp):
+        return self.resume(req, resp) if self.clock.paused else self.pause(req, resp)
+
+    def play_next(self, _req, resp):
+        with self._cv:
+            if not self.clock.paused:
+                return self._reply(resp, False, 'play_next needs the player paused')
+            self._step += 1
+            self._cv.notify_all()
+        return self._reply(resp, True, 'stepped')
+
+    def set_rate(self, req, resp):
+        if not req.rate > 0.0:
+            return self._reply(resp, False, f'rate must be positive, got {req.rate}')
+        with self._cv:
+            self.clock.set_rate(req.rate)
+        return self._reply(resp, True, f'rate {req.rate:g}')
+
+    def publish_clock(self) -> None:
+        msg = Clock()
+        t = self.clock.bag_now()
+        msg.clock.sec, msg.clock.nanosec = t // 10**9, t % 10**9
+        self._clock_pub.publish(msg)
+
+    def check_done(self) -> None:
+        if self.done and not self.thread.is_alive():
+            self.get_logger().info(f'done: {self.published} messages')
+            raise SystemExit(0)
+
+    def on_shutdown(self) -> None:
+        self.done = True
+        with self._cv:
+            self._cv.notify_all()
+
+
+def main() -> None:
+    run_node(Player)
+
+
+if __name__ == '__main__':
+    main()

@@ -11,6 +11,12 @@ EXECUTABLES = {
     'demo_device': 'nodekit.demo.device:main',
     'demo_monitor': 'nodekit.demo.monitor:main',
     'demo_launch': 'nodekit.demo.launch:main',
+    # recording and replay (shared by all robots)
+    'bag_recorder': 'nodekit.bags.recorder:main',
+    'bag_player': 'nodekit.bags.player:main',
+    'bag_info': 'nodekit.bags.info:main',
+    'bag_recover': 'nodekit.bags.recover:main',
+    'bag_report': 'nodekit.bags.report:main',
 }
 
 setup(

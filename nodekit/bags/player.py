@@ -36,7 +36,7 @@ def playback_qos(profiles) -> tuple[QoSProfile, bool]:
                          durability=DurabilityPolicy.VOLATILE)
     if not profiles:
         return default, False
-    keys = {(int(p.reliability), int(p.durability)) for p in profiles}
+    keys = {(p.reliability.value, p.durability.value) for p in profiles}
     if len(keys) != 1:
         return default, False
     rel, dur = keys.pop()

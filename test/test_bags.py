@@ -1,0 +1,203 @@
+"""Recorder, player, info, recovery and report on real bags of a running graph."""
+import signal
+import threading
+import time
+from collections import defaultdict
+
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+
+from nodekit.bags import info, recover, report
+from nodekit.bags.playback_clock import PlaybackClock
+from nodekit.bags.reader import open_bag
+from nodekit.launcher import Launcher, NodeSpec
+from nodekit.testing import spawn, spin_until, stop
+
+NS = '/bagtest'
+TOPICS = {f'{NS}/measured_js', f'{NS}/servo_jp', f'{NS}/operating_state',
+          f'{NS}/state_command'}
+
+
+def _graph(ns):
+    return Launcher([NodeSpec('device', 'nodekit.demo.device', namespace=ns),
+                     NodeSpec('monitor', 'nodekit.demo.monitor', namespace=ns)],
+                    out=lambda line: None)
+
+
+def _record(path, regex, *extra):
+    return spawn('nodekit.bags.recorder', '-p', f'output:={path}', '-p', f'regex:={regex}',
+                 *extra)
+
+
+def _messages(path):
+    """topic -> [raw bytes] in recorded order, and the (t, topic) sequence."""
+    per_topic, order = defaultdict(list), []
+    with open_bag(path) as r:
+        for conn, t, raw in r.messages():
+            per_topic[conn.topic].append(bytes(raw))
+            order.append((t, conn.topic))
+    return per_topic, order
+
+
+@pytest.fixture(scope='module')
+def recorded(tmp_path_factory):
+    """A live demo graph recorded for ~5 s by two recorders; one is SIGKILLed at ~4 s."""
+    d = tmp_path_factory.mktemp('bags')
+    launcher = _graph(NS)
+    t = threading.Thread(target=launcher.run)
+    t.start()
+    full = _record(d / 'full', f'^{NS}/')
+    killed = _record(d / 'killed', f'^{NS}/')
+    time.sleep(5.0)
+    killed.send_signal(signal.SIGKILL)
+    t_kill_ns = time.time_ns()
+    killed.communicate(timeout=10)
+    time.sleep(1.5)
+    rc, out, err = stop(full)
+    launcher.request_stop()
+    t.join(timeout=30)
+    assert rc == 0, err
+    return {'dir': d, 'full': d / 'full', 'killed': d / 'killed', 't_kill_ns': t_kill_ns}
+
+
+def test_recorded_bag_opens_with_rosbags(recorded):
+    with open_bag(recorded['full']) as r:
+        assert {c.topic for c in r.connections} == TOPICS
+        n = 0
+        for conn, t, raw in r.messages():
+            msg = r.deserialize(raw, conn.msgtype)
+            n += 1
+            if conn.msgtype == 'lab_robots_msgs/msg/OperatingState':
+                assert msg.state in ('DISABLED', 'ENABLED')
+        assert n == r.message_count and n > 300
+        qos = {c.topic: c.ext.offered_qos_profiles for c in r.connections}
+        assert qos[f'{NS}/operating_state'][0].durability.name == 'TRANSIENT_LOCAL'
+        assert qos[f'{NS}/measured_js'][0].reliability.name == 'BEST_EFFORT'
+
+
+def test_recorded_bag_decodes_with_mcap_ros2(recorded):
+    (mcap_file,) = recorded['full'].glob('*.mcap')
+    types = set()
+    with mcap_file.open('rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        assert all(ch.message_encoding == 'cdr' for ch in summary.channels.values())
+        assert all(s.encoding == 'ros2msg' for s in summary.schemas.values())
+        assert {c.compression for c in summary.chunk_indexes} == {'zstd'}
+        n = 0
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            types.add(schema.name)
+            n += 1
+            if schema.name == 'lab_robots_msgs/msg/StringStamped':
+                assert decoded.string == 'enable'
+    assert {'lab_robots_msgs/msg/OperatingState', 'lab_robots_msgs/msg/StringStamped',
+            'sensor_msgs/msg/JointState'} <= types
+    assert n == sum(summary.statistics.channel_message_counts.values())
+
+
+def test_sigkill_loses_at_most_the_last_second(recorded):
+    killed = recorded['killed']
+    assert not (killed / 'metadata.yaml').exists()
+    with pytest.raises(FileNotFoundError, match='bag_recover'):
+        open_bag(killed)
+    target, n = recover.recover(killed)
+    assert n > 0
+    got, _ = _messages(target)
+    ref = defaultdict(list)
+    with open_bag(recorded['full']) as r:
+        for conn, t, raw in r.messages():
+            if t < recorded['t_kill_ns'] - 1_000_000_000:
+                ref[conn.topic].append(bytes(raw))
+    for topic, msgs in ref.items():
+        missing = set(msgs) - set(got[topic])
+        assert not missing, f'{topic}: {len(missing)} of {len(msgs)} messages older than 1 s lost'
+
+
+def test_info_reports_topics_counts_and_rates(recorded):
+    s = info.summary(recorded['full'])
+    assert set(s['topics']) == TOPICS
+    js = s['topics'][f'{NS}/measured_js']
+    assert js['type'] == 'sensor_msgs/msg/JointState'
+    assert 80.0 < js['rate_hz'] < 110.0         # demo_device publishes at 100 Hz
+    text = info.format_summary(s)
+    assert f"Count: {js['count']}" in text and 'Storage id:        mcap' in text
+
+
+def test_replay_then_record_gives_the_same_messages(recorded, tmp_path):
+    again = tmp_path / 'again'
+    rec = _record(again, f'^{NS}/')
+    player = spawn('nodekit.bags.player', '-p', f'bag:={recorded["full"]}', '-p', 'delay_s:=2.0')
+    out, err = player.communicate(timeout=60)
+    assert player.returncode == 0, err
+    time.sleep(0.5)
+    rc, _, err = stop(rec)
+    assert rc == 0, err
+    orig, orig_order = _messages(recorded['full'])
+    back, back_order = _messages(again)
+    for topic in TOPICS:
+        assert back[topic] == orig[topic], f'{topic}: replay differs'
+    # the interleaving across topics is the recorded one (receive stamps may tie within 1 ms)
+    assert [tp for _, tp in sorted(back_order)] == [tp for _, tp in sorted(orig_order)] or \
+        sum(a != b for (_, a), (_, b) in zip(sorted(back_order), sorted(orig_order))) \
+        < 0.02 * len(orig_order)
+
+
+def test_player_pause_step_resume(recorded, node: Node):
+    from sensor_msgs.msg import JointState
+    from nodekit import qos
+    got = []
+    node.create_subscription(JointState, f'{NS}/measured_js', lambda m: got.append(m), qos.STREAM)
+    player = spawn('nodekit.bags.player', '-p', f'bag:={recorded["full"]}',
+                   '-p', 'start_paused:=true', '-p', 'delay_s:=0.5',
+                   '-p', f'topics:=[{NS}/measured_js]', '-r', '__node:=stepper')
+    try:
+        clients = {n: node.create_client(Trigger, f'/stepper/{n}')
+                   for n in ('play_next', 'resume', 'pause')}
+        assert spin_until(node, lambda: clients['play_next'].service_is_ready(), 20.0)
+        time.sleep(1.0)
+        assert got == []                                  # paused: nothing published
+        for _ in range(3):
+            fut = clients['play_next'].call_async(Trigger.Request())
+            assert spin_until(node, fut.done, 10.0) and fut.result().success
+        assert spin_until(node, lambda: len(got) == 3, 5.0)
+        fut = clients['resume'].call_async(Trigger.Request())
+        assert spin_until(node, fut.done, 10.0) and fut.result().success
+        assert spin_until(node, lambda: len(got) > 50, 10.0)
+    finally:
+        stop(player)
+
+
+def test_playback_clock_rate_pause_and_no_drift():
+    now = [100.0]
+    c = PlaybackClock(start_bag_ns=0, rate=2.0, now=lambda: now[0])
+    assert c.deadline(1_000_000_000) == pytest.approx(100.5)
+    now[0] = 100.25
+    assert c.bag_now() == 500_000_000
+    c.pause()
+    now[0] = 200.0
+    assert c.bag_now() == 500_000_000
+    c.resume()
+    assert c.deadline(1_000_000_000) == pytest.approx(200.25)
+    c.set_rate(0.5)
+    assert c.deadline(1_000_000_000) == pytest.approx(201.0)
+    # one hour of 500 Hz messages: the deadline of the last is exact (no accumulation)
+    c2 = PlaybackClock(0, 1.0, now=lambda: 0.0)
+    assert c2.deadline(3600 * 10**9) == 3600.0
+    with pytest.raises(ValueError):
+        c.set_rate(0.0)
+
+
+def test_report_from_bag(recorded, tmp_path):
+    import matplotlib
+    matplotlib.use('Agg')
+    from nodekit.demo import experiment
+    experiment.COMMAND, experiment.FEEDBACK = f'{NS}/servo_jp', f'{NS}/measured_js'
+    rep = experiment.report([recorded['full']])
+    paths = report.write(rep, tmp_path)
+    assert {p.suffix for p in paths} == {'.json', '.md', '.png'}
+    err = rep.data['error_rad']
+    assert 0.0 < err['mean_abs'] <= err['max'] < 0.5
+    assert rep.data['samples'] > 100

@@ -11,8 +11,14 @@ Timing is held against the wall clock (see PlaybackClock), so long replays do no
 """
 from __future__ import annotations
 
+import gc
+import os
+import sys
 import threading
 import time
+from pathlib import Path
+
+import numpy as np
 
 from lab_robots_msgs.srv import SetRate
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -21,7 +27,6 @@ from std_srvs.srv import Trigger
 
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param, ParameterError
-from nodekit.period_stats import PeriodStats
 
 from .playback_clock import PlaybackClock, sleep_until
 from .reader import open_bag, raw_messages
@@ -58,6 +63,16 @@ class Player(LabNode):
         'clock_hz': Param(100.0, '/clock rate', range=(1.0, 10000.0)),
         'start_paused': Param(False, 'wait for ~/resume or ~/play_next'),
         'delay_s': Param(0.5, 'wait before playing, for discovery', range=(0.0, 3600.0)),
+        'preload_mb': Param(512, 'read the selected messages into memory before playing when '
+                            'they fit (keeps chunk decompression out of the timing loop)',
+                            range=(0, 65536)),
+        'realtime_priority': Param(0, 'SCHED_FIFO priority of the playback thread (0: normal '
+                                   'scheduling; needs CAP_SYS_NICE or an rtprio limit)',
+                                   range=(0, 99)),
+        'gil_switch_interval_s': Param(1e-4, 'CPython thread switch interval (timing accuracy '
+                                       'of the playback thread)', range=(1e-6, 0.1)),
+        'wait_for_subscribers': Param(0, 'before playing, wait (up to 30 s) until every topic '
+                                      'has this many subscribers', range=(0, 1000)),
     }
 
     def __init__(self) -> None:
@@ -89,6 +104,7 @@ class Player(LabNode):
         self.start_ns = self.reader.start_time + int(self.p.start_offset_s * 1e9)
         self.stop_ns = (self.start_ns + int(self.p.duration_s * 1e9) if self.p.duration_s
                         else self.reader.end_time + 1)
+        self._preload()
         self.clock = PlaybackClock(self.start_ns, self.p.rate)
         if self.p.start_paused:
             self.clock.pause()
@@ -96,8 +112,8 @@ class Player(LabNode):
         self._step = 0
         self.done = False
         self.published = 0
-        self.lateness = PeriodStats(1.0)          # reuse the ring buffer for lateness
-        self._late_s: list[float] = []
+        self._late = np.zeros(4096)                # publish time - deadline, ring buffer
+        self._n_late = 0
         self._clock_pub = None
         if self.p.clock:
             self._clock_pub = self.create_publisher(Clock, '/clock', 10)
@@ -106,47 +122,100 @@ class Player(LabNode):
                          ('toggle_paused', self.toggle), ('play_next', self.play_next)):
             self.create_service(Trigger, f'~/{name}', fn)
         self.create_service(SetRate, '~/set_rate', self.set_rate)
-        self.create_timer(0.05, self.check_done)
+        self._done_guard = self.create_guard_condition(self.check_done)
         self.add_status('playback', lambda: (0, 'paused' if self.clock.paused else 'playing', {
             'published': self.published, 'rate': self.clock.rate,
+            'lateness_p50_p99_ms': '%.3f %.3f' % self.lateness_ms(),
             'bag_time_s': f'{(self.clock.bag_now() - self.reader.start_time) / 1e9:.3f}'}))
         self.get_logger().info(
             f'playing {self.p.bag}: {len(self.pubs)} topics at rate {self.p.rate:g}'
             + (' (paused)' if self.p.start_paused else ''))
+        # The playback thread must get the GIL back within a fraction of a millisecond when
+        # a message is due, not after CPython's default 5 ms switch interval.
+        sys.setswitchinterval(self.p.gil_switch_interval_s)
         self.thread = threading.Thread(target=self.play, daemon=True)
         self.thread.start()
 
     # ------------------------------------------------------------------ playback thread
+    def messages(self):
+        """The selected messages in time order: preloaded when they fit, else streamed."""
+        if self._preloaded is not None:
+            return self._preloaded
+        return ((m.topic, m.t_ns, m.data) for _, m in
+                raw_messages(self.reader, self.topics, self.start_ns, self.stop_ns))
+
+    def _preload(self) -> None:
+        self._preloaded = None
+        size = sum(c.msgcount for c in self.reader.connections if c.topic in self.topics)
+        files = list(Path(self.p.bag).glob('*.mcap'))
+        if size and sum(f.stat().st_size for f in files) * 8 < self.p.preload_mb * 2**20:
+            self._preloaded = [(m.topic, m.t_ns, m.data) for _, m in raw_messages(
+                self.reader, self.topics, self.start_ns, self.stop_ns)]
+            gc.collect()
+            gc.freeze()         # later collections do not walk the preloaded messages
+
+    def _set_realtime(self) -> None:
+        """SCHED_FIFO for the playback thread, so other threads (DDS, executor) do not
+        preempt it for a scheduler tick when a message is due."""
+        prio = self.p.realtime_priority
+        if prio <= 0:
+            return
+        try:
+            os.sched_setscheduler(threading.get_native_id(), os.SCHED_FIFO, os.sched_param(prio))
+            self.get_logger().info(f'playback thread at SCHED_FIFO priority {prio}')
+        except (PermissionError, OSError, AttributeError) as err:
+            self.get_logger().warning(f'no real-time priority for playback ({err}); '
+                                      'timing is best effort')
+
     def play(self) -> None:
+        self._set_realtime()
+        t_end = time.monotonic() + 30.0
+        while (self.p.wait_for_subscribers and time.monotonic() < t_end and not self.done and
+               min(p.get_subscription_count() for p in self.pubs.values())
+               < self.p.wait_for_subscribers):
+            time.sleep(0.02)
         time.sleep(self.p.delay_s)
         with self._cv:
             self.clock.reanchor(self.clock.bag_now() if self.clock.paused else self.start_ns)
         while True:
-            for _, msg in raw_messages(self.reader, self.topics, self.start_ns, self.stop_ns):
-                if not self._wait_for(msg.t_ns):
+            for topic, t_ns, data in self.messages():
+                deadline = self._wait_for(t_ns)
+                if deadline is None:
                     return
-                self.pubs[msg.topic].publish(msg.data)
+                self.pubs[topic].publish(data)
+                self._late[self._n_late % self._late.size] = time.monotonic() - deadline
+                self._n_late += 1
                 self.published += 1
             if not self.p.loop or self.done:
                 break
             with self._cv:
                 self.clock.reanchor(self.start_ns)
         self.done = True
+        self._done_guard.trigger()
 
-    def _wait_for(self, t_ns: int) -> bool:
-        """Block until the message is due (or stepped); False when the node stops."""
+    def _wait_for(self, t_ns: int) -> float | None:
+        """Block until the message is due (or stepped); returns its deadline, None when the
+        node stops."""
         with self._cv:
             while self.clock.paused and not self._step:
                 if self.done:
-                    return False
+                    return None
                 self._cv.wait(0.1)
             if self._step:
                 self._step -= 1
                 self.clock.reanchor(t_ns)
-                return True
+                return time.monotonic()
             deadline = self.clock.deadline(t_ns)
         sleep_until(deadline)
-        return not self.done
+        return None if self.done else deadline
+
+    def lateness_ms(self) -> tuple[float, float]:
+        """p50 and p99 of publish time - deadline over the last 4096 messages."""
+        n = min(self._n_late, self._late.size)
+        if n == 0:
+            return 0.0, 0.0
+        p50, p99 = np.percentile(self._late[:n], [50, 99]) * 1e3
+        return float(p50), float(p99)
 
     # ------------------------------------------------------------------ services
     def _reply(self, resp, ok: bool, message: str):
@@ -189,8 +258,11 @@ class Player(LabNode):
         self._clock_pub.publish(msg)
 
     def check_done(self) -> None:
-        if self.done and not self.thread.is_alive():
-            self.get_logger().info(f'done: {self.published} messages')
+        self.thread.join(timeout=1.0)
+        if self.done:
+            p50, p99 = self.lateness_ms()
+            self.get_logger().info(f'done: {self.published} messages, publish lateness '
+                                   f'p50 {p50:.3f} ms, p99 {p99:.3f} ms')
             raise SystemExit(0)
 
     def on_shutdown(self) -> None:

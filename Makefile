@@ -20,8 +20,7 @@ PKG_STAMP := $(VENV)/.stamp-package
 MSG_SOURCES := $(wildcard msgs/msg/*.msg msgs/srv/*.srv) msgs/CMakeLists.txt msgs/package.xml
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
 
-.PHONY: all env demo test bench experiment-esd experiment-delta-tracking \
-        experiment-delta-repeatability experiment-urchin clean distclean
+.PHONY: all env demo test bench experiment-esd clean distclean
 all: env
 env: $(PKG_STAMP)
 
@@ -56,7 +55,11 @@ test: env
 	$(PY) -m pytest -q test
 
 bench: env
-	$(PY) bench/run_all.py
+	$(PY) bench/bench_replay.py
+	$(PY) bench/bench_esd_graph.py
+
+experiment-esd: env
+	$(PY) -m esd_robot.experiment --cycles 2
 
 clean:
 	rm -rf $(BUILD) $(MSGS_STAMP) $(PKG_STAMP)

@@ -17,6 +17,16 @@ EXECUTABLES = {
     'bag_info': 'nodekit.bags.info:main',
     'bag_recover': 'nodekit.bags.recover:main',
     'bag_report': 'nodekit.bags.report:main',
+    # ESD robot
+    'esd_master_console': 'esd_robot.nodes.master_console:main',
+    'esd_teleop': 'esd_robot.nodes.teleop:main',
+    'esd_ik': 'esd_robot.nodes.ik:main',
+    'esd_feedback_controller': 'esd_robot.nodes.feedback_controller:main',
+    'esd_servo_drive': 'esd_robot.nodes.servo_drive:main',
+    'esd_tracker_driver': 'esd_robot.nodes.tracker_driver:main',
+    'esd_mock_arm': 'esd_robot.nodes.mock_arm:main',
+    'esd_launch': 'esd_robot.launch.esd:main',
+    'esd_experiment': 'esd_robot.experiment:main',
 }
 
 setup(

@@ -15,6 +15,7 @@ import sys
 import time
 from typing import Any, Callable, Sequence
 
+import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from lab_robots_msgs.msg import OperatingState as OperatingStateMsg
@@ -81,6 +82,10 @@ class LabNode(Node):
         self._watchdogs: list[Watchdog] = []
         self.device_state: OperatingState | None = None
         self._state_pub = None
+        self.traffic: dict[str, int] = {}
+        self._latency = np.zeros(4096)
+        self._n_latency = 0
+        self.add_status('traffic', self._traffic_status)
 
     def on_shutdown(self) -> None:
         """Called once before the node is destroyed (after SIGINT/SIGTERM); override to
@@ -100,6 +105,26 @@ class LabNode(Node):
                 message=message, hardware_id=self.get_fully_qualified_name(),
                 values=[KeyValue(key=k, value=str(v)) for k, v in values.items()]))
         self._diag_pub.publish(arr)
+
+    def count(self, name: str) -> None:
+        """Count one message on ``name`` (sent or received); reported on /diagnostics."""
+        self.traffic[name] = self.traffic.get(name, 0) + 1
+
+    def record_latency(self, stamp: Any) -> None:
+        """Record now - ``stamp`` (a builtin_interfaces/Time from the source sample)."""
+        now = self.get_clock().now().nanoseconds
+        self._latency[self._n_latency % self._latency.size] = (
+            now - stamp.sec * 10**9 - stamp.nanosec) * 1e-9
+        self._n_latency += 1
+
+    def _traffic_status(self) -> tuple[bytes, str, dict[str, Any]]:
+        values: dict[str, Any] = dict(self.traffic)
+        n = min(self._n_latency, self._latency.size)
+        if n:
+            p50, p99 = np.percentile(self._latency[:n], [50.0, 99.0])
+            values.update(latency_samples=self._n_latency, latency_p50_ms=f'{1e3 * p50:.3f}',
+                          latency_p99_ms=f'{1e3 * p99:.3f}')
+        return OK, f'{sum(self.traffic.values())} messages', values
 
     # ----------------------------------------------------------------- loops, inputs
     def create_loop(self, name: str, rate_hz: float, callback: Callable[[], None]) -> RateLoop:
@@ -126,8 +151,8 @@ class LabNode(Node):
 
         wd = Watchdog(name, timeout_s, on_stale, stale, fresh)
         self._watchdogs.append(wd)
-        if len(self._watchdogs) == 1:
-            self.create_timer(0.02, self.check_watchdogs)
+        if len(self._watchdogs) == 1:      # one 20 Hz check for all (a wake-up costs ~0.5 ms)
+            self.create_timer(0.05, self.check_watchdogs)
 
         def status() -> tuple[bytes, str, dict[str, Any]]:
             age = wd.age()
@@ -216,8 +241,10 @@ def run_node(node_cls: Callable[..., Node], args: Sequence[str] | None = None) -
         code = EXIT_BAD_PARAMETER
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RCLError:
-        # SIGTERM: rclpy's handler shuts the context down under a waiting executor.
+    except (RCLError, RuntimeError):
+        # SIGINT/SIGTERM: rclpy's handler shuts the context down under the executor, and a
+        # callback already running then fails to publish. That is the shutdown, not a crash;
+        # the same errors while the context is valid are real and propagate.
         if rclpy.ok():
             raise
     finally:

@@ -21,6 +21,7 @@ from .reader import open_bag
 
 EXPERIMENTS = {
     'demo_tracking': 'nodekit.demo.experiment:report',
+    'esd_circle': 'esd_robot.experiment:report',
 }
 
 

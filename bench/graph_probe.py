@@ -1,0 +1,79 @@
+"""Shared by the graph benchmarks: run a launch graph, read its /diagnostics, sample CPU.
+
+The probe subscribes to /diagnostics only (1 Hz per node), so it adds almost no load: the
+nodes count their own traffic (LabNode.count), measure their loop periods and, where a
+command reaches the hardware, the latency from the source sample's stamp.
+"""
+from __future__ import annotations
+
+import threading
+import time
+from typing import Sequence
+
+import psutil
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.executors import SingleThreadedExecutor
+
+from nodekit import qos
+from nodekit.launcher import Launcher, NodeSpec
+
+
+class GraphProbe:
+    def __init__(self, nodes: Sequence[NodeSpec]) -> None:
+        self.lines: list[str] = []
+        self.launcher = Launcher(nodes, out=self.lines.append)
+        self.thread = threading.Thread(target=self.launcher.run, daemon=True)
+        self.status: dict[str, dict[str, str]] = {}
+        if not rclpy.ok():
+            rclpy.init()
+        self.node = rclpy.create_node('graph_probe')
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag,
+                                      qos.DIAGNOSTICS)
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+
+    def _on_diag(self, msg: DiagnosticArray) -> None:
+        for st in msg.status:
+            self.status[st.name] = {kv.key: kv.value for kv in st.values} | {
+                '_message': st.message}
+
+    def spin_for(self, seconds: float) -> None:
+        t_end = time.monotonic() + seconds
+        while time.monotonic() < t_end:
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def start(self, warmup_s: float) -> None:
+        self.thread.start()
+        self.spin_for(warmup_s)
+
+    def snapshot(self) -> dict[str, dict[str, str]]:
+        return {k: dict(v) for k, v in self.status.items()}
+
+    def processes(self) -> dict[str, psutil.Process]:
+        return {p.spec.name: psutil.Process(p.popen.pid) for p in self.launcher.procs
+                if p.popen and p.popen.poll() is None}
+
+    def measure(self, seconds: float) -> tuple[dict, dict, dict[str, float]]:
+        """(diagnostics before, after, CPU % per node) over ``seconds``."""
+        procs = self.processes()
+        for p in procs.values():
+            p.cpu_percent(None)
+        before = self.snapshot()
+        self.spin_for(seconds)
+        after = self.snapshot()
+        cpu = {n: p.cpu_percent(None) for n, p in procs.items()}
+        return before, after, cpu
+
+    def stop(self) -> None:
+        self.launcher.request_stop()
+        self.thread.join(timeout=30)
+        self.node.destroy_node()
+
+
+def counter(snap: dict, node_fqn: str, key: str) -> int:
+    return int(snap.get(f'{node_fqn}: traffic', {}).get(key, 0))
+
+
+def loop_rate(snap: dict, node_fqn: str, loop: str) -> float:
+    return float(snap.get(f'{node_fqn}: loop {loop}', {}).get('rate_hz', 'nan'))

@@ -1,0 +1,55 @@
+"""Scripted master-console motions: the circle of the experiment, a figure-eight, hold.
+
+The circle is chosen so that the bending vector theta_d traces a circle of amplitude A
+(rad) and period T (s): the master moves so that, through the teleop scaling, the arm tip
+follows P(theta_d(t)) at constant insertion. A radial ramp (raised cosine) leads from the
+straight posture onto the circle, so engaging at the centre never jumps.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kinematics as kin
+
+MOTIONS = ('circle', 'figure8', 'hold')
+
+
+@dataclass
+class ScriptConfig:
+    motion: str = 'circle'
+    amplitude_rad: float = 0.6
+    period_s: float = 8.0
+    cycles: float = 2.0
+    ramp_s: float = 2.0
+    start_s: float = 1.0          # operator present at 0.5 s, motion from start_s
+    scale: float = 0.25           # teleop scaling the script is computed for
+    s_mm: float = 30.0
+    gripper_rad: float = 0.2
+
+
+def theta_path(cfg: ScriptConfig, t: float) -> np.ndarray:
+    """theta_d at script time t (before the start: straight)."""
+    tm = t - cfg.start_s
+    if cfg.motion == 'hold' or tm <= 0.0:
+        return np.zeros(2)
+    A, w = cfg.amplitude_rad, 2.0 * np.pi / cfg.period_s
+    if tm < cfg.ramp_s:
+        a = A * (0.5 - 0.5 * np.cos(np.pi * tm / cfg.ramp_s))
+        return np.array([a, 0.0]) if cfg.motion == 'circle' else np.zeros(2)
+    tc = min(tm - cfg.ramp_s, cfg.cycles * cfg.period_s)
+    if cfg.motion == 'circle':
+        return A * np.array([np.cos(w * tc), np.sin(w * tc)])
+    return A * np.array([np.sin(w * tc), 0.5 * np.sin(2.0 * w * tc)])     # figure-eight
+
+
+def duration(cfg: ScriptConfig) -> float:
+    return cfg.start_s + cfg.ramp_s + cfg.cycles * cfg.period_s + 1.0
+
+
+def master_sample(cfg: ScriptConfig, t: float) -> tuple[np.ndarray, float, bool, bool]:
+    """(master position mm, gripper rad, operator present, clutch) at script time t."""
+    theta = theta_path(cfg, t)
+    tip = kin.tip_position(theta, cfg.s_mm) - kin.tip_position(np.zeros(2), cfg.s_mm)
+    return tip / cfg.scale, cfg.gripper_rad, t >= 0.5, False

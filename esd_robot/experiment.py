@@ -1,0 +1,133 @@
+"""The circle experiment of the seed (section 3.1, Table 1), through the ESD node graph.
+
+``python -m esd_robot.experiment [--cycles N] [--out results] [--bags bags]`` runs the graph
+twice with the scripted circle on the lifter, open loop then closed loop, each recorded by
+bag_recorder (console topics, the lifter's configuration setpoint and the tracker's
+measurement), then computes from the bags the error |theta_d - theta_m| (rad) at every
+tracker measurement of the circle phase: theta_m from the measured tip orientation, theta_d
+the setpoint at the measurement's capture stamp (as the seed did: tracker against
+setpoint). Writes results/esd_circle.{json,md,png}.
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from esd_robot import kinematics as kin
+from esd_robot.launch.esd import graph, parser as launch_parser
+from nodekit.bags.report import Report, decoded, error_stats, markdown_table, stamp_s, write
+from nodekit.launcher import Launcher, NodeSpec
+
+NS = '/esd'
+SETPOINT, MEASURED = f'{NS}/lifter/configuration/setpoint_js', f'{NS}/lifter/measured_cp'
+RECORD_REGEX = rf'^{NS}/(console/.*|lifter/configuration/setpoint_js|lifter/measured_cp)$'
+SEED_TABLE = {'open_loop': (0.0785, 0.482, 0.0204), 'closed_loop': (0.0181, 0.150, 0.0067)}
+
+
+def run_mode(mode: str, bag: Path, cycles: float) -> int:
+    if bag.exists():
+        shutil.rmtree(bag)
+    args = launch_parser().parse_args(['--mode', mode, '--until-console-done',
+                                       '--cycles', str(cycles)])
+    nodes = graph(args)
+    nodes.append(NodeSpec('recorder', 'nodekit.bags.recorder', namespace=NS, required=False,
+                          params={'output': str(bag), 'regex': RECORD_REGEX}))
+    print(f'[experiment] {mode}: recording into {bag}', flush=True)
+    return Launcher(nodes, duration_s=60.0 + 10.0 * cycles,
+                    out=lambda line: print(line, flush=True) if 'ERROR' in line else None).run()
+
+
+def errors(bag: Path, amplitude: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(t, error, theta_d, theta_m) at the tracker measurements of the circle phase."""
+    s = decoded(bag, [SETPOINT, MEASURED])
+    if not s[SETPOINT] or not s[MEASURED]:
+        raise ValueError(f'{bag}: no {SETPOINT} or {MEASURED} messages')
+    td = np.array([stamp_s(m) for _, m in s[SETPOINT]])
+    qd = np.array([m.position[:2] for _, m in s[SETPOINT]])
+    order = np.argsort(td)
+    td, qd = td[order], qd[order]
+    on_circle = np.linalg.norm(qd, axis=1) > 0.95 * amplitude
+    if not on_circle.any():
+        raise ValueError(f'{bag}: the setpoint never reached the circle')
+    t_start = td[np.argmax(on_circle)] + 0.5          # settled onto the circle
+    t_end = td[len(on_circle) - 1 - np.argmax(on_circle[::-1])]
+    rows = []
+    for _, m in s[MEASURED]:
+        t = stamp_s(m)
+        if not t_start <= t <= t_end:
+            continue
+        o = m.pose.orientation
+        theta_m = kin.theta_from_pointing(Rotation.from_quat([o.x, o.y, o.z, o.w]).apply(
+            [0.0, 0.0, 1.0]))
+        theta_d = np.array([np.interp(t, td, qd[:, 0]), np.interp(t, td, qd[:, 1])])
+        rows.append((t, np.linalg.norm(theta_d - theta_m), *theta_d, *theta_m))
+    a = np.array(rows)
+    return a[:, 0], a[:, 1], a[:, 2:4], a[:, 4:6]
+
+
+def report(bags: list[Path], amplitude: float = 0.6) -> Report:
+    """Table 1 from the open-loop and closed-loop bags (in that order)."""
+    data: dict = {}
+    series = {}
+    for mode, bag in zip(('open_loop', 'closed_loop'), bags):
+        t, e, qd, qm = errors(Path(bag), amplitude)
+        st = error_stats(e)
+        data[mode] = {'mean_abs_rad': st['mean_abs'], 'max_rad': st['max'], 'sd_rad': st['sd'],
+                      'samples': int(len(e)), 'bag': str(bag)}
+        series[mode] = (t - t[0], e, qd, qm)
+    ol, cl = data['open_loop'], data['closed_loop']
+    data['reduction_pct'] = {'mean': 100.0 * (1.0 - cl['mean_abs_rad'] / ol['mean_abs_rad']),
+                             'max': 100.0 * (1.0 - cl['max_rad'] / ol['max_rad'])}
+    rows = [[label, f"{d['mean_abs_rad']:.4f} rad", f"{d['max_rad']:.4f} rad",
+             f"{d['sd_rad']:.4f} rad", f'{SEED_TABLE[m][0]} / {SEED_TABLE[m][1]} / '
+             f'{SEED_TABLE[m][2]} rad']
+            for m, label, d in (('open_loop', 'Open loop', ol), ('closed_loop', 'Closed loop', cl))]
+    md = ('Circle experiment (lifter), error |theta_d - theta_m| at the tracker measurements\n\n'
+          + markdown_table(['', 'Mean absolute error', 'Maximum error', 'SD',
+                            'seed (mean / max / SD)'], rows)
+          + f"\nReduction by the feedback controller: mean {data['reduction_pct']['mean']:.0f} %,"
+          f" max {data['reduction_pct']['max']:.0f} % (seed: 77 %, 68 %).\n")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7))
+    for col, mode in enumerate(('open_loop', 'closed_loop')):
+        t, e, qd, qm = series[mode]
+        ax = axes[0, col]
+        ax.plot(qd[:, 0], qd[:, 1], label='desired theta_d')
+        ax.plot(qm[:, 0], qm[:, 1], '.', ms=2, label='measured theta_m')
+        ax.set_title(mode.replace('_', ' ')), ax.set_xlabel('theta_x [rad]')
+        ax.set_ylabel('theta_y [rad]'), ax.axis('equal'), ax.legend(loc='upper right')
+        axes[1, col].plot(t, e)
+        axes[1, col].set_xlabel('t [s]'), axes[1, col].set_ylabel('|theta_d - theta_m| [rad]')
+    fig.tight_layout()
+    return Report('esd_circle', data, md, {'esd_circle': fig})
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--cycles', type=float, default=2.0)
+    ap.add_argument('--bags', type=Path, default=Path('bags'))
+    ap.add_argument('--out', type=Path, default=Path('results'))
+    ap.add_argument('--report-only', action='store_true', help='use the existing bags')
+    args = ap.parse_args(argv)
+    import matplotlib
+    matplotlib.use('Agg')
+    bags = [args.bags / f'esd_circle_{m}' for m in ('open_loop', 'closed_loop')]
+    if not args.report_only:
+        for mode, bag in zip(('open_loop', 'closed_loop'), bags):
+            if run_mode(mode, bag, args.cycles) != 0:
+                print(f'[experiment] the {mode} run failed', file=sys.stderr)
+                return 1
+    rep = report(bags)
+    for p in write(rep, args.out):
+        print(f'wrote {p}')
+    print(rep.markdown)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

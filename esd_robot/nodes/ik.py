@@ -1,0 +1,80 @@
+"""ik: ``<arm>/setpoint_cp`` (tip target) -> ``<arm>/configuration/setpoint_js``.
+
+The 3-D tip target with the insertion free gives the bending vector and the insertion
+(esd_robot.kinematics.solve_tip_target); the published JointState carries
+``theta_x, theta_y`` (rad) and ``insertion`` (mm) with their velocities (finite
+differences, low-passed) for the controller's feed-forward, stamped with the source
+sample's stamp. Non-finite targets are rejected (the last setpoint holds); unreachable ones
+are held at the boundary, both with a diagnostic.
+"""
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import JointState
+
+from esd_robot import kinematics as kin
+from nodekit import qos
+from nodekit.conversions import joint_state, pose_to_np, stamp_to_s
+from nodekit.node import WARN, LabNode, run_node
+from nodekit.params import Param
+
+ARMS = ('lifter', 'dissector')
+CONFIG_NAMES = ('theta_x', 'theta_y', 'insertion')
+
+
+class Ik(LabNode):
+    PARAMS = {
+        'arm_length_mm': Param(30.0, 'continuum section length', range=(1.0, 500.0)),
+        'bend_limit_rad': Param(float(kin.BEND_LIMIT_RAD), 'bending limit', range=(0.0, 2.2)),
+        'insertion_min_mm': Param(0.0, 'insertion range start', range=(-100.0, 500.0)),
+        'insertion_max_mm': Param(60.0, 'insertion range end', range=(0.0, 500.0)),
+        'velocity_filter': Param(0.2, 'velocity low-pass weight per sample', range=(0.001, 1.0)),
+    }
+
+    def __init__(self) -> None:
+        super().__init__('ik')
+        self.last: dict[str, tuple[float, np.ndarray] | None] = {a: None for a in ARMS}
+        self.vel = {a: np.zeros(3) for a in ARMS}
+        self.rejected = {a: 0 for a in ARMS}
+        self.clamped = {a: 0 for a in ARMS}
+        self.pub = {a: self.create_publisher(JointState, f'{a}/configuration/setpoint_js',
+                                             qos.STREAM) for a in ARMS}
+        for a in ARMS:
+            self.create_subscription(PoseStamped, f'{a}/setpoint_cp',
+                                     lambda m, a=a: self.on_setpoint(a, m), qos.STREAM)
+        self.add_status('ik', lambda: (WARN if any(self.rejected.values()) else 0, 'solving', {
+            **{f'{a}_rejected': n for a, n in self.rejected.items()},
+            **{f'{a}_at_boundary': n for a, n in self.clamped.items()}}))
+
+    def on_setpoint(self, arm: str, msg: PoseStamped) -> None:
+        parsed = pose_to_np(msg.pose)
+        if parsed is None:
+            self.rejected[arm] += 1
+            self.get_logger().warning(f'{arm}: non-finite setpoint_cp rejected',
+                                      throttle_duration_sec=1.0)
+            return
+        theta, d_ins, ok = kin.solve_tip_target(parsed[0], self.p.arm_length_mm,
+                                                self.p.bend_limit_rad)
+        d_c = float(np.clip(d_ins, self.p.insertion_min_mm, self.p.insertion_max_mm))
+        if not ok or d_c != d_ins:
+            self.clamped[arm] += 1
+            self.get_logger().warning(f'{arm}: target outside the workspace, held at the '
+                                      'boundary', throttle_duration_sec=1.0)
+        q = np.array([theta[0], theta[1], d_c])
+        t = stamp_to_s(msg.header.stamp)
+        last = self.last[arm]
+        if last is not None and t > last[0]:
+            raw = (q - last[1]) / (t - last[0])
+            a = self.p.velocity_filter
+            self.vel[arm] = (1 - a) * self.vel[arm] + a * raw
+        self.last[arm] = (t, q)
+        self.pub[arm].publish(joint_state(CONFIG_NAMES, q, msg.header.stamp, self.vel[arm]))
+
+
+def main() -> None:
+    run_node(Ik)
+
+
+if __name__ == '__main__':
+    main()

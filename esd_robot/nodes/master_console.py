@@ -1,0 +1,187 @@
+"""master_console: the surgeon's console of two Omega.7 devices (mock: scripted or keyboard).
+
+Publishes, per hand (``left`` drives the lifter, ``right`` the dissector):
+``console/<hand>/measured_cp`` (PoseStamped, mm in the device frame),
+``console/<hand>/gripper/measured_js`` (JointState ``gripper``, rad), and for the console
+``console/clutch`` and ``console/operator_present`` (sensor_msgs/Joy, buttons[0]).
+Accepts ``console/<hand>/servo_cf`` (WrenchStamped) and reports, on /diagnostics, the
+force the device would render (saturated at its 12 N).
+
+``source: scripted`` plays ``motion`` (circle | figure8 | hold) on the left hand (the right
+hand holds); ``exit_when_done`` ends the node when the script ends. ``source: keyboard``
+reads a terminal: w/s a/d r/f move the selected hand in x/y/z, 1/2 select the hand,
+g/h close/open its gripper, c toggles the clutch, p toggles operator presence, q quits.
+"""
+from __future__ import annotations
+
+import os
+import select
+import sys
+import time
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, WrenchStamped
+from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import JointState, Joy
+
+from esd_robot.console_script import MOTIONS, ScriptConfig, duration, master_sample
+from esd_robot.devices.omega7 import GRIPPER_MAX_RAD, Omega7, Omega7Params
+from nodekit import qos
+from nodekit.conversions import joint_state, np_to_pose_stamped
+from nodekit.node import LabNode, run_node
+from nodekit.params import Param
+
+HANDS = ('left', 'right')
+
+
+class MasterConsole(LabNode):
+    PARAMS = {
+        'rate_hz': Param(500.0, 'device sampling rate', range=(10.0, 2000.0)),
+        'source': Param('scripted', 'where the hands come from', choices=('scripted', 'keyboard')),
+        'motion': Param('circle', 'scripted motion of the left hand', choices=MOTIONS),
+        'amplitude_rad': Param(0.6, 'bending amplitude of the scripted motion',
+                               range=(0.0, 2.0)),
+        'period_s': Param(8.0, 'period of the scripted motion', range=(0.5, 120.0)),
+        'cycles': Param(2.0, 'scripted cycles', range=(0.0, 1000.0)),
+        'ramp_s': Param(2.0, 'ramp onto the scripted motion', range=(0.1, 60.0)),
+        'start_s': Param(1.0, 'scripted motion starts after this', range=(0.5, 60.0)),
+        'teleop_scale': Param(0.25, 'teleop scaling the script is computed for',
+                              range=(0.01, 10.0)),
+        'arm_length_mm': Param(30.0, 'continuum section length the script is computed for',
+                               range=(1.0, 500.0)),
+        'exit_when_done': Param(False, 'end the node when the script ends'),
+        'noise_mm': Param(0.005, 'device position noise (1 sigma)', range=(0.0, 1.0)),
+        'resolution_mm': Param(0.01, 'device position resolution', range=(0.0, 1.0)),
+        'gripper_every': Param(5, 'publish the gripper every N device samples',
+                               range=(1, 1000)),
+        'keyboard_step_mm': Param(2.0, 'keyboard: position step per key press',
+                                  range=(0.01, 50.0)),
+    }
+
+    def __init__(self) -> None:
+        super().__init__('master_console')
+        p = self.p
+        self.script = ScriptConfig(p.motion, p.amplitude_rad, p.period_s, p.cycles, p.ramp_s,
+                                   p.start_s, p.teleop_scale, p.arm_length_mm)
+        self.devices = {h: Omega7(Omega7Params(noise_mm=p.noise_mm,
+                                               resolution_mm=p.resolution_mm), seed=i)
+                        for i, h in enumerate(HANDS)}
+        self.pose_pub = {h: self.create_publisher(PoseStamped, f'console/{h}/measured_cp',
+                                                  qos.STREAM) for h in HANDS}
+        self.grip_pub = {h: self.create_publisher(JointState, f'console/{h}/gripper/measured_js',
+                                                  qos.STREAM) for h in HANDS}
+        self.clutch_pub = self.create_publisher(Joy, 'console/clutch', qos.STATE)
+        self.present_pub = self.create_publisher(Joy, 'console/operator_present', qos.STATE)
+        self.rendered = {h: np.zeros(3) for h in HANDS}
+        for h in HANDS:
+            self.create_subscription(WrenchStamped, f'console/{h}/servo_cf',
+                                     lambda m, h=h: self.on_force(h, m), qos.STREAM)
+        # keyboard state
+        self.kb_pos = {h: np.zeros(3) for h in HANDS}
+        self.kb_grip = {h: 0.0 for h in HANDS}
+        self.kb_hand = 'left'
+        self.kb_clutch, self.kb_present = False, True
+        self._tty = None
+        if p.source == 'keyboard':
+            self._setup_tty()
+        self.setup_operating_state('ENABLED')
+        self.t0 = time.monotonic()
+        self._ticks = 0
+        self.clutch, self.present = None, None
+        self.create_loop('device', p.rate_hz, self.step)
+        self.create_timer(0.1, self.publish_buttons)
+        self.add_status('force rendering', lambda: (0, 'rendering', {
+            f'{h}_force_n': np.array2string(self.rendered[h], precision=2) for h in HANDS}))
+        if p.source == 'scripted':
+            self.get_logger().info(f'scripted {p.motion}: amplitude {p.amplitude_rad} rad, '
+                                   f'period {p.period_s} s, {p.cycles} cycles, '
+                                   f'{duration(self.script):.1f} s')
+
+    # ------------------------------------------------------------------ sources
+    def sample(self, t: float) -> dict:
+        if self.p.source == 'scripted':
+            pos, grip, present, clutch = master_sample(self.script, t)
+            return {'left': (pos, grip), 'right': (np.zeros(3), self.script.gripper_rad),
+                    'present': present, 'clutch': clutch}
+        self._read_keys()
+        return {h: (self.kb_pos[h], self.kb_grip[h]) for h in HANDS} | {
+            'present': self.kb_present, 'clutch': self.kb_clutch}
+
+    def _setup_tty(self) -> None:
+        if not sys.stdin.isatty():
+            self.get_logger().warning('keyboard source without a terminal: hands hold still')
+            return
+        import termios
+        import tty
+        self._tty = termios.tcgetattr(sys.stdin)
+        tty.setcbreak(sys.stdin.fileno())
+        self.get_logger().info('keyboard: w/s a/d r/f move, 1/2 hand, g/h gripper, '
+                               'c clutch, p presence, q quit')
+
+    def _read_keys(self) -> None:
+        if self._tty is None:
+            return
+        step = self.p.keyboard_step_mm
+        moves = {'w': (0, step), 's': (0, -step), 'd': (1, step), 'a': (1, -step),
+                 'r': (2, step), 'f': (2, -step)}
+        while select.select([sys.stdin], [], [], 0)[0]:
+            ch = os.read(sys.stdin.fileno(), 1).decode(errors='ignore')
+            if ch in moves:
+                axis, d = moves[ch]
+                self.kb_pos[self.kb_hand][axis] += d
+            elif ch in ('1', '2'):
+                self.kb_hand = HANDS[int(ch) - 1]
+            elif ch in ('g', 'h'):
+                g = self.kb_grip[self.kb_hand] + (0.05 if ch == 'g' else -0.05)
+                self.kb_grip[self.kb_hand] = float(np.clip(g, 0.0, GRIPPER_MAX_RAD))
+            elif ch == 'c':
+                self.kb_clutch = not self.kb_clutch
+            elif ch == 'p':
+                self.kb_present = not self.kb_present
+            elif ch == 'q':
+                raise SystemExit(0)
+
+    # ------------------------------------------------------------------ loop
+    def step(self) -> None:
+        t = time.monotonic() - self.t0
+        s = self.sample(t)
+        stamp = self.get_clock().now().to_msg()
+        for h in HANDS:
+            pos, grip = s[h]
+            sensed = self.devices[h].sense(pos)
+            self.pose_pub[h].publish(np_to_pose_stamped(sensed, Rotation.identity(), stamp,
+                                                        f'console_{h}'))
+            self.count(f'{h}/measured_cp')
+            if self._ticks % self.p.gripper_every == 0:
+                self.grip_pub[h].publish(joint_state(['gripper'], [grip], stamp))
+        self._ticks += 1
+        self.present, self.clutch = s['present'], s['clutch']
+        if self.p.source == 'scripted' and self.p.exit_when_done and t > duration(self.script):
+            self.get_logger().info('script done')
+            raise SystemExit(0)
+
+    def publish_buttons(self) -> None:
+        if self.present is None:
+            return
+        stamp = self.get_clock().now().to_msg()
+        for pub, val in ((self.clutch_pub, self.clutch), (self.present_pub, self.present)):
+            msg = Joy(buttons=[int(bool(val))])
+            msg.header.stamp = stamp
+            pub.publish(msg)
+
+    def on_force(self, hand: str, msg: WrenchStamped) -> None:
+        f = np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z])
+        self.rendered[hand] = self.devices[hand].render_force(f)
+
+    def on_shutdown(self) -> None:
+        if self._tty is not None:
+            import termios
+            termios.tcsetattr(sys.stdin, termios.TCSADRAIN, self._tty)
+
+
+def main() -> None:
+    run_node(MasterConsole)
+
+
+if __name__ == '__main__':
+    main()

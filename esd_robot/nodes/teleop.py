@@ -1,0 +1,127 @@
+"""teleop: the console's hands -> the arms' setpoints (left -> lifter, right -> dissector).
+
+In: ``console/<hand>/measured_cp``, ``console/<hand>/gripper/measured_js``,
+``console/clutch``, ``console/operator_present``. Out, per arm: ``<arm>/setpoint_cp``
+(PoseStamped: tip target in the arm base frame, mm, stamped with the console sample it came
+from; every ``publish_every``-th filtered sample, 100 Hz by default: the 8 Hz tremor filter
+is the anti-aliasing filter, and the servo drive interpolates at 500 Hz), ``<arm>/tool/setpoint_js`` (lifter: jaw_upper/jaw_lower; dissector: knife_hinge), and
+the boundary spring force ``console/<hand>/servo_cf``. The mapping itself (engage, clutch,
+scaling, tremor filter, boundary, tool rate limits) is esd_robot.teleop_core. A console that
+goes silent disengages both arms (they hold); the next sample re-engages without a jump.
+"""
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, WrenchStamped
+from sensor_msgs.msg import JointState, Joy
+
+from esd_robot.arm_model import TOOLS
+from esd_robot.teleop_core import ArmTeleop, TeleopConfig
+from nodekit import qos
+from nodekit.conversions import joint_state, np_to_pose_stamped, pose_to_np
+from nodekit.node import LabNode, run_node
+from nodekit.params import Param
+
+ARMS = {'lifter': 'left', 'dissector': 'right'}
+
+
+class Teleop(LabNode):
+    PARAMS = {
+        'rate_hz': Param(500.0, 'console sample rate (filter design)', range=(10.0, 2000.0)),
+        'scale': Param(0.25, 'arm mm per master mm', range=(0.01, 10.0)),
+        'tremor_cutoff_hz': Param(8.0, 'tremor filter cut-off', range=(0.5, 100.0)),
+        'arm_length_mm': Param(30.0, 'continuum section length', range=(1.0, 500.0)),
+        'home_insertion_mm': Param(20.0, 'insertion of the arm at start', range=(0.0, 60.0)),
+        'insertion_max_mm': Param(60.0, 'insertion range end', range=(0.0, 500.0)),
+        'tool_rate_rad_s': Param(1.5, 'jaw/knife rate limit', range=(0.01, 20.0)),
+        'spring_n_per_mm': Param(0.5, 'boundary force stiffness', range=(0.0, 10.0)),
+        'publish_every': Param(5, 'publish the tip setpoints every N console samples '
+                               '(filtered at the console rate)', range=(1, 1000)),
+        'tool_publish_every': Param(25, 'publish tool setpoints and forces every N samples',
+                                    range=(1, 1000)),
+        'console_timeout_s': Param(0.1, 'console watchdog', range=(0.005, 10.0)),
+    }
+
+    def __init__(self) -> None:
+        super().__init__('teleop')
+        p = self.p
+        cfg = TeleopConfig(scale=p.scale, tremor_cutoff_hz=p.tremor_cutoff_hz,
+                           rate_hz=p.rate_hz, tool_rate_rad_s=p.tool_rate_rad_s,
+                           spring_n_per_mm=p.spring_n_per_mm,
+                           insertion_max_mm=p.insertion_max_mm)
+        self.maps = {a: ArmTeleop(cfg, p.arm_length_mm, p.home_insertion_mm) for a in ARMS}
+        self.gripper = {h: 0.0 for h in ARMS.values()}
+        self.present = False
+        self.clutch = False
+        self.samples = {a: 0 for a in ARMS}
+        self.sp_pub = {a: self.create_publisher(PoseStamped, f'{a}/setpoint_cp', qos.STREAM)
+                       for a in ARMS}
+        self.tool_pub = {a: self.create_publisher(JointState, f'{a}/tool/setpoint_js',
+                                                  qos.STREAM) for a in ARMS}
+        self.force_pub = {h: self.create_publisher(WrenchStamped, f'console/{h}/servo_cf',
+                                                   qos.STREAM) for h in ARMS.values()}
+        for arm, hand in ARMS.items():
+            self.create_subscription(PoseStamped, f'console/{hand}/measured_cp',
+                                     lambda m, a=arm: self.on_pose(a, m), qos.STREAM)
+            self.create_subscription(JointState, f'console/{hand}/gripper/measured_js',
+                                     lambda m, h=hand: self.on_gripper(h, m), qos.STREAM)
+        self.create_subscription(Joy, 'console/clutch', self.on_clutch, qos.STATE)
+        self.create_subscription(Joy, 'console/operator_present', self.on_present, qos.STATE)
+        self.console_wd = self.create_watchdog('console', p.console_timeout_s, 'hold',
+                                               stale_cb=lambda _: self.disengage())
+        self.add_status('mapping', lambda: (0, ', '.join(
+            f'{a} {"engaged" if m.engaged else "idle"}' for a, m in self.maps.items()), {
+            'rejected_samples': sum(m.rejected for m in self.maps.values()),
+            'present': self.present, 'clutch': self.clutch}))
+
+    def disengage(self) -> None:
+        for m in self.maps.values():
+            m.engaged = False
+
+    def on_clutch(self, msg: Joy) -> None:
+        self.clutch = bool(msg.buttons and msg.buttons[0])
+
+    def on_present(self, msg: Joy) -> None:
+        self.present = bool(msg.buttons and msg.buttons[0])
+
+    def on_gripper(self, hand: str, msg: JointState) -> None:
+        if msg.position:
+            self.gripper[hand] = float(msg.position[0])
+
+    def on_pose(self, arm: str, msg: PoseStamped) -> None:
+        self.console_wd.feed()
+        self.count(f'{ARMS[arm]}/measured_cp')
+        hand = ARMS[arm]
+        parsed = pose_to_np(msg.pose)
+        m = self.maps[arm]
+        if parsed is None:
+            pos, pitch = np.full(3, np.nan), float('nan')
+        else:
+            pos, rot = parsed
+            pitch = float(rot.as_euler('xyz')[1])
+        if self.console_wd.stale:
+            return
+        out = m.update(pos, pitch, self.gripper[hand], self.present, self.clutch)
+        stamp = msg.header.stamp
+        self.samples[arm] += 1
+        n = self.samples[arm]
+        if n % self.p.publish_every == 0:      # the tremor filter is the anti-alias filter
+            self.sp_pub[arm].publish(np_to_pose_stamped(out.target_mm, None, stamp,
+                                                        f'{arm}_base'))
+        if n % self.p.tool_publish_every == 0:
+            tools = TOOLS[arm]
+            vals = [out.jaw_rad, out.jaw_rad] if arm == 'lifter' else [out.pitch_rad]
+            self.tool_pub[arm].publish(joint_state(tools, vals, stamp))
+            w = WrenchStamped()
+            w.header.stamp = stamp
+            w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(f) for f in
+                                                                    out.force_n)
+            self.force_pub[hand].publish(w)
+
+
+def main() -> None:
+    run_node(Teleop)
+
+
+if __name__ == '__main__':
+    main()

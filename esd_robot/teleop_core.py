@@ -1,0 +1,131 @@
+"""Master -> arm mapping of one hand (pure logic; the teleop node wires it).
+
+- Engages only with the operator present and the clutch released. Translation is relative:
+  arm = scale * (master - master_at_engage) + arm_at_engage, so engaging (or re-engaging
+  after a clutch) never makes the arm jump; the clutch suspends following and re-centres.
+- Tremor filter: a 2nd-order Butterworth low-pass on the master position.
+- Targets outside the reachable set (the 120 deg bending limit, the insertion range) are
+  held at the boundary; the excess is rendered as a spring force on the master.
+- Gripper -> jaws, pitch -> knife holder, both rate-limited so engaging never snaps them.
+- Non-finite master samples and out-of-range gripper values are rejected (last value held).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import butter
+
+from . import kinematics as kin
+from .devices.omega7 import GRIPPER_MAX_RAD
+
+
+@dataclass
+class TeleopConfig:
+    scale: float = 0.25                  # arm mm per master mm
+    tremor_cutoff_hz: float = 8.0
+    rate_hz: float = 500.0
+    jaw_max_rad: float = np.deg2rad(60.0)
+    tool_rate_rad_s: float = 1.5         # jaw / knife rate limit
+    pitch_limit_rad: float = np.deg2rad(60.0)
+    spring_n_per_mm: float = 0.5         # boundary force, per master mm beyond the boundary
+    insertion_min_mm: float = 0.0
+    insertion_max_mm: float = 60.0
+
+
+class LowPass3:
+    """2nd-order Butterworth on a 3-vector (transposed direct form II, allocation-free)."""
+
+    def __init__(self, cutoff_hz: float, rate_hz: float) -> None:
+        b, a = butter(2, cutoff_hz, fs=rate_hz)
+        self.b, self.a = b, a
+        self.z = np.zeros((2, 3))
+        self.y = np.zeros(3)
+
+    def reset(self, x: np.ndarray) -> None:
+        """Start at steady state x (no transient)."""
+        b, a = self.b, self.a
+        self.z[1] = (b[2] - a[2]) * x
+        self.z[0] = (b[1] - a[1]) * x + self.z[1]
+        self.y[:] = x
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        b, a, z = self.b, self.a, self.z
+        y = b[0] * x + z[0]
+        z[0] = b[1] * x - a[1] * y + z[1]
+        z[1] = b[2] * x - a[2] * y
+        self.y[:] = y
+        return self.y
+
+
+@dataclass
+class TeleopOutput:
+    target_mm: np.ndarray      # arm tip target (arm base frame)
+    theta: np.ndarray          # its bending vector (for the boundary check)
+    insertion_mm: float
+    jaw_rad: float
+    pitch_rad: float
+    engaged: bool
+    force_n: np.ndarray        # spring force to render on the master
+    at_boundary: bool
+
+
+class ArmTeleop:
+    def __init__(self, cfg: TeleopConfig, s_mm: float, home_insertion_mm: float) -> None:
+        self.cfg, self.s = cfg, s_mm
+        self.filter = LowPass3(cfg.tremor_cutoff_hz, cfg.rate_hz)
+        self.arm = kin.tip_position(np.zeros(2), s_mm, home_insertion_mm)
+        self.theta = np.zeros(2)
+        self.insertion = home_insertion_mm
+        self.engaged = False
+        self.master_at_engage = np.zeros(3)
+        self.arm_at_engage = self.arm.copy()
+        self.jaw = 0.0
+        self.pitch = 0.0
+        self.rejected = 0
+        self._last_master = np.zeros(3)
+        self._last_gripper = 0.0
+        self._last_pitch = 0.0
+
+    def _reach(self, target: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, bool]:
+        theta, d_ins, ok = kin.solve_tip_target(target, self.s)
+        d_clamped = float(np.clip(d_ins, self.cfg.insertion_min_mm, self.cfg.insertion_max_mm))
+        ok = ok and d_clamped == d_ins
+        return kin.tip_position(theta, self.s, d_clamped), theta, d_clamped, ok
+
+    def update(self, master_mm: np.ndarray, pitch_rad: float, gripper_rad: float,
+               present: bool, clutch: bool) -> TeleopOutput:
+        cfg, dt = self.cfg, 1.0 / self.cfg.rate_hz
+        master_mm = np.asarray(master_mm, dtype=float)
+        if not np.all(np.isfinite(master_mm)) or not np.isfinite(pitch_rad):
+            self.rejected += 1
+            master_mm, pitch_rad = self._last_master, self._last_pitch
+        if not (np.isfinite(gripper_rad) and 0.0 <= gripper_rad <= GRIPPER_MAX_RAD + 1e-9):
+            self.rejected += 1
+            gripper_rad = self._last_gripper
+        self._last_master, self._last_pitch, self._last_gripper = (
+            master_mm.copy(), pitch_rad, gripper_rad)
+
+        want = present and not clutch
+        if want and not self.engaged:            # (re-)engage: re-centre, no jump
+            self.filter.reset(master_mm)
+            self.master_at_engage = master_mm.copy()
+            self.arm_at_engage = self.arm.copy()
+        self.engaged = want
+        filtered = self.filter(master_mm)
+        force = np.zeros(3)
+        at_boundary = False
+        if self.engaged:
+            target = self.arm_at_engage + cfg.scale * (filtered - self.master_at_engage)
+            reached, theta, d_ins, ok = self._reach(target)
+            if not ok:
+                at_boundary = True
+                force = -cfg.spring_n_per_mm * (target - reached) / cfg.scale
+            self.arm, self.theta, self.insertion = reached, theta, d_ins
+            jaw_goal = gripper_rad / GRIPPER_MAX_RAD * cfg.jaw_max_rad
+            pitch_goal = float(np.clip(pitch_rad, -cfg.pitch_limit_rad, cfg.pitch_limit_rad))
+            step = cfg.tool_rate_rad_s * dt
+            self.jaw += float(np.clip(jaw_goal - self.jaw, -step, step))
+            self.pitch += float(np.clip(pitch_goal - self.pitch, -step, step))
+        return TeleopOutput(self.arm.copy(), self.theta.copy(), self.insertion, self.jaw,
+                            self.pitch, self.engaged, force, at_boundary)

@@ -1,0 +1,170 @@
+"""ESD core without ROS: controller, tracker fit, teleop mapping, device models."""
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from esd_robot import kinematics as kin
+from esd_robot import tracker as trk
+from esd_robot.actuation import WireGeometry
+from esd_robot.console_script import ScriptConfig, master_sample, theta_path
+from esd_robot.controller import CLOSED_LOOP, OPEN_LOOP, FeedbackConfig, KinematicFeedback
+from esd_robot.devices.omega7 import Omega7, Omega7Params
+from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
+from esd_robot.devices.tendon_sheath import TendonSheath, TendonSheathParams
+from esd_robot.teleop_core import ArmTeleop, TeleopConfig
+
+D = 2.5
+
+
+def test_wire_map_and_jacobian():
+    g = WireGeometry(30.0, D)
+    th = np.array([0.3, -0.7])
+    l = g.wire_lengths(th)
+    np.testing.assert_allclose(l[:2] + l[2:], 60.0)            # antagonists sum to 2 s
+    np.testing.assert_allclose(g.theta_from_wires(l), th)
+    np.testing.assert_allclose(g.jacobian @ g.pair_displacement(th), th)
+
+
+def test_open_loop_is_the_inverse_map():
+    c = KinematicFeedback(D, FeedbackConfig(), OPEN_LOOP)
+    np.testing.assert_allclose(c.update(0.0, [0.2, -0.1], [0, 0]), [0.5, -0.25])
+
+
+def _plant_run(mode, offset=np.array([0.05, -0.03]), seconds=4.0, dt=0.01, lose_after=None):
+    """theta_m = u/d + offset (a constant model error), measured 10 ms late."""
+    c = KinematicFeedback(D, FeedbackConfig(gain=8.0, measurement_timeout_s=0.05), mode)
+    u = None
+    errs, us = [], []
+    for k in range(int(seconds / dt)):
+        t = k * dt
+        theta_d = np.array([0.4, 0.1])
+        if u is not None and (lose_after is None or t < lose_after):
+            c.measure(t - 0.01, u / D + offset)
+        u = c.update(t, theta_d, np.zeros(2))
+        us.append(u.copy())
+        errs.append(np.linalg.norm(theta_d - (u / D + offset)))
+    return np.array(errs), np.array(us)
+
+
+def test_closed_loop_removes_a_model_error_open_loop_keeps_it():
+    e_ol, _ = _plant_run(OPEN_LOOP)
+    e_cl, _ = _plant_run(CLOSED_LOOP)
+    assert e_ol[-1] == pytest.approx(np.hypot(0.05, 0.03))
+    assert e_cl[-1] < 1e-3
+
+
+def test_tracker_loss_falls_back_without_a_jump():
+    e, us = _plant_run(CLOSED_LOOP, lose_after=2.0)
+    jumps = np.abs(np.diff(us, axis=0)).max()
+    assert jumps < 0.05                      # mm per 10 ms step: no jump at the fallback
+    np.testing.assert_allclose(us[-1], us[int(2.2 / 0.01)], atol=1e-9)   # holds, no drift
+
+
+def test_error_and_rate_saturation():
+    c = KinematicFeedback(D, FeedbackConfig(gain=100.0, error_limit_rad=0.1,
+                                            rate_limit_mm_s=1.0, measurement_timeout_s=1.0),
+                          CLOSED_LOOP)
+    c.update(0.0, [0.0, 0.0], [0, 0])
+    c.measure(0.0, np.array([-2.0, 0.0]))
+    assert np.linalg.norm(c.theta_e) == pytest.approx(0.1)
+    u = c.update(0.1, [0.0, 0.0], [0, 0])
+    assert np.abs(u).max() == pytest.approx(0.1)           # 1 mm/s for 0.1 s
+
+
+def test_rigid_fit_recovers_pose_with_noise_and_rejects_dropout():
+    lay = trk.marker_layout(8.0)
+    rot = Rotation.from_rotvec([0.4, -0.2, 0.0])
+    p = np.array([3.0, -2.0, 45.0])
+    m = trk.markers_world(rot, p, lay)
+    r2, p2, rms = trk.fit_pose(m, lay)
+    assert rms < 1e-9 and np.allclose(p2, p) and (r2.inv() * rot).magnitude() < 1e-9
+    noisy = m + np.random.default_rng(1).normal(0, 0.05, m.shape)
+    r3, _, rms = trk.fit_pose(noisy, lay)
+    assert 0 < rms < 0.2 and (r3.inv() * rot).magnitude() < 0.02
+    m[1] = np.nan
+    assert trk.fit_pose(m, lay) is None
+    assert trk.fit_pose(np.zeros((3, 3)), lay) is None
+
+
+def test_tracker_device_rate_latency_dropout():
+    tr = OpticalTracker(TrackerParams(rate_hz=50.0, latency_s=0.02, dropout_prob=1.0,
+                                      dropout_s=0.1))
+    m = np.zeros((3, 3))
+    frames = []
+    for k in range(100):
+        t = k * 0.001
+        if tr.capture_due(t):
+            tr.capture(t, m)
+        frames += [(t, tc, x) for tc, x in tr.delivered(t)]
+    assert [round(tc, 3) for _, tc, _ in frames] == [0.0, 0.02, 0.04, 0.06]
+    assert all(t - tc >= 0.02 - 1e-9 for t, tc, _ in frames)
+    assert all(np.isnan(x).any() for _, _, x in frames)       # dropout every frame
+    with pytest.raises(ValueError):
+        OpticalTracker(TrackerParams(rate_hz=120.0))
+
+
+def test_tendon_sheath_backlash():
+    ts = TendonSheath(1, TendonSheathParams(backlash_mm=0.2, gain=1.0, tau_s=0.0))
+    assert ts.step(0.001, np.array([0.1]))[0] == pytest.approx(0.0)    # inside the play
+    assert ts.step(0.001, np.array([1.0]))[0] == pytest.approx(0.8)
+    assert ts.step(0.001, np.array([0.7]))[0] == pytest.approx(0.8)    # reversal: slack
+    assert ts.step(0.001, np.array([0.0]))[0] == pytest.approx(0.2)
+
+
+def _teleop():
+    return ArmTeleop(TeleopConfig(scale=0.5, rate_hz=500.0), 30.0, 20.0)
+
+
+def test_teleop_engages_without_jump_and_recentres_after_clutch():
+    t = _teleop()
+    home = t.arm.copy()
+    out = t.update(np.array([40.0, 0, 0]), 0.0, 0.0, present=True, clutch=False)
+    np.testing.assert_allclose(out.target_mm, home)           # engaged far away: no jump
+    for _ in range(500):
+        out = t.update(np.array([42.0, 0, 0]), 0.0, 0.0, True, False)
+    np.testing.assert_allclose(out.target_mm - home, [1.0, 0, 0], atol=1e-3)  # 0.5 x 2 mm
+    moved = out.target_mm.copy()
+    for _ in range(10):                                       # clutch: hand moves, arm holds
+        out = t.update(np.array([10.0, 5.0, 0]), 0.0, 0.0, True, True)
+    assert not out.engaged
+    out = t.update(np.array([10.0, 5.0, 0]), 0.0, 0.0, True, False)
+    np.testing.assert_allclose(out.target_mm, moved, atol=1e-9)
+    out = t.update(np.array([10.0, 5.0, 0]), 0.0, 0.0, False, False)   # operator leaves
+    assert not out.engaged
+
+
+def test_teleop_boundary_force_and_bad_samples():
+    t = _teleop()
+    t.update(np.zeros(3), 0.0, 0.0, True, False)
+    for _ in range(2000):
+        out = t.update(np.array([80.0, 0, 0]), 0.0, 0.0, True, False)  # 40 mm sideways
+    assert out.at_boundary and np.hypot(*out.theta) == pytest.approx(kin.BEND_LIMIT_RAD)
+    assert out.force_n[0] < 0                                 # pulls the hand back
+    before = out.target_mm.copy()
+    out = t.update(np.array([np.nan, 0, 0]), 0.0, 0.0, True, False)
+    out = t.update(np.array([80.0, 0, 0]), 0.0, 5.0, True, False)        # gripper out of range
+    assert t.rejected == 2 and np.allclose(out.target_mm, before, atol=1e-6)
+
+
+def test_jaw_is_rate_limited():
+    t = _teleop()
+    out = t.update(np.zeros(3), 0.0, 0.5, True, False)
+    assert 0 < out.jaw_rad <= 1.5 / 500 + 1e-12
+
+
+def test_console_circle_traces_theta_circle_through_the_mapping():
+    cfg = ScriptConfig(amplitude_rad=0.6, period_s=8.0, scale=0.25)
+    for t in (3.5, 5.0, 7.25, 9.0):
+        pos, _, present, clutch = master_sample(cfg, t)
+        tip = kin.tip_position(np.zeros(2), 30.0, 20.0) + cfg.scale * pos
+        theta, _, ok = kin.solve_tip_target(tip, 30.0)
+        assert ok and present and not clutch
+        np.testing.assert_allclose(theta, theta_path(cfg, t), atol=1e-9)
+        assert np.hypot(*theta) == pytest.approx(0.6)
+
+
+def test_omega7_workspace_and_force_saturation():
+    dev = Omega7(Omega7Params(noise_mm=0.0, resolution_mm=0.01))
+    assert np.hypot(*dev.sense(np.array([200.0, 0, 0]))[:2]) == pytest.approx(80.0)
+    np.testing.assert_allclose(dev.render_force(np.array([30.0, 0, 40.0])), [7.2, 0, 9.6])
+    np.testing.assert_allclose(dev.render_force(np.array([np.nan, 0, 0])), 0.0)

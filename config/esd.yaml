@@ -3,7 +3,7 @@
 # open-loop error of the circle in the seed's range (mean absolute 0.06-0.10 rad).
 /esd/master_console:
   ros__parameters:
-    rate_hz: 200.0              # 500 Hz is not sustained on this machine: see README
+    rate_hz: 100.0              # 500 Hz is not sustained on this machine: see README
     source: scripted
     motion: circle
     amplitude_rad: 0.6          # |theta_d| of the circle
@@ -17,15 +17,15 @@
     resolution_mm: 0.01
 /esd/teleop:
   ros__parameters:
-    rate_hz: 200.0
+    rate_hz: 100.0
     scale: 0.25
     tremor_cutoff_hz: 8.0
     arm_length_mm: 30.0
     home_insertion_mm: 20.0
     tool_rate_rad_s: 1.5
     spring_n_per_mm: 0.5
-    publish_every: 2            # tip setpoints at 100 Hz
-    tool_publish_every: 10
+    publish_every: 1            # tip setpoints at the console rate
+    tool_publish_every: 5
     console_timeout_s: 0.1
 /esd/ik:
   ros__parameters:
@@ -47,7 +47,7 @@
     tracking_error_time_s: 0.5
 /esd/servo_drive:
   ros__parameters:
-    rate_hz: 200.0
+    rate_hz: 100.0
     drum_radius_mm: 4.0
     lead_mm_per_rev: 2.0
     insertion_range_mm: [0.0, 60.0]
@@ -66,9 +66,9 @@
     timeout_s: 0.2
 /esd/mock_arm:
   ros__parameters:
-    rate_hz: 200.0
-    substeps: 5                 # physics at 1 kHz
-    encoder_every: 2            # encoders at 100 Hz
+    rate_hz: 100.0
+    substeps: 10                # physics at 1 kHz
+    encoder_every: 1            # encoders at 100 Hz
     arm_length_mm: 30.0
     wire_offset_mm: 2.5
     drum_radius_mm: 4.0

@@ -135,7 +135,10 @@ def test_info_reports_topics_counts_and_rates(recorded):
 def test_replay_then_record_gives_the_same_messages(recorded, tmp_path):
     again = tmp_path / 'again'
     rec = _record(again, f'^{NS}/')
-    player = spawn('nodekit.bags.player', '-p', f'bag:={recorded["full"]}', '-p', 'delay_s:=2.0')
+    # reliable override: best-effort streams may drop a sample under load, which would make
+    # "the same messages" a property of the machine's load rather than of the player
+    player = spawn('nodekit.bags.player', '-p', f'bag:={recorded["full"]}', '-p', 'delay_s:=2.0',
+                   '-p', 'reliable:=true')
     out, err = player.communicate(timeout=60)
     assert player.returncode == 0, err
     time.sleep(0.5)
@@ -144,11 +147,23 @@ def test_replay_then_record_gives_the_same_messages(recorded, tmp_path):
     orig, orig_order = _messages(recorded['full'])
     back, back_order = _messages(again)
     for topic in TOPICS:
-        assert back[topic] == orig[topic], f'{topic}: replay differs'
-    # the interleaving across topics is the recorded one (receive stamps may tie within 1 ms)
-    assert [tp for _, tp in sorted(back_order)] == [tp for _, tp in sorted(orig_order)] or \
-        sum(a != b for (_, a), (_, b) in zip(sorted(back_order), sorted(orig_order))) \
-        < 0.02 * len(orig_order)
+        a, b = orig[topic], back[topic]
+        first = next((i for i, (x, y) in enumerate(zip(a, b)) if x != y), None)
+        assert len(a) == len(b) and first is None, (
+            f'{topic}: replay differs: {len(a)} recorded, {len(b)} replayed, '
+            f'first difference at {first}')
+    # and with the recorded timing: each stream spans what it spanned when recorded (the
+    # order across topics is not compared: the recorder stamps each topic when its own
+    # callback runs, and latched topics deliver their history at discovery)
+    for topic in (f'{NS}/measured_js', f'{NS}/servo_jp'):
+        span_o = _span(orig_order, topic)
+        span_b = _span(back_order, topic)
+        assert abs(span_b - span_o) < 0.05 + 0.01 * span_o, (topic, span_o, span_b)
+
+
+def _span(order, topic):
+    ts = [t for t, tp in order if tp == topic]
+    return (max(ts) - min(ts)) / 1e9
 
 
 def test_player_pause_step_resume(recorded, node: Node):

@@ -63,6 +63,8 @@ class Player(LabNode):
         'clock_hz': Param(100.0, '/clock rate', range=(1.0, 10000.0)),
         'start_paused': Param(False, 'wait for ~/resume or ~/play_next'),
         'delay_s': Param(0.5, 'wait before playing, for discovery', range=(0.0, 3600.0)),
+        'reliable': Param(False, 'publish every topic reliable whatever was recorded (a QoS '
+                          'override, as rosbag2 offers, for loss-free replays)'),
         'preload_mb': Param(512, 'read the selected messages into memory before playing when '
                             'they fit (keeps chunk decompression out of the timing loop)',
                             range=(0, 65536)),
@@ -96,7 +98,10 @@ class Player(LabNode):
             profiles = [c.ext.offered_qos_profiles for c in self.reader.connections
                         if c.topic == conn.topic]
             qos, consistent = playback_qos([q for ps in profiles for q in ps])
-            if not consistent:
+            if self.p.reliable:
+                qos.reliability = ReliabilityPolicy.RELIABLE
+                qos.depth = max(qos.depth, 100)
+            elif not consistent:
                 self.get_logger().warning(f'{conn.topic}: recorded QoS missing or mixed; '
                                           'playing reliable/volatile')
             self.pubs[conn.topic] = self.create_publisher(message_class(conn.msgtype),

@@ -17,6 +17,7 @@ from .devices.motor import MotorBank, MotorParams
 from .devices.tendon_sheath import TendonSheath, TendonSheathParams
 
 TOOLS = {'lifter': ('jaw_upper', 'jaw_lower'), 'dissector': ('knife_hinge',)}
+ARMS = tuple(TOOLS)                 # ('lifter', 'dissector')
 
 
 def motor_names(arm: str) -> list[str]:

@@ -17,14 +17,15 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
+from esd_robot.arm_model import ARMS
 from esd_robot import kinematics as kin
 from esd_robot.controller import CLOSED_LOOP, OPEN_LOOP, FeedbackConfig, KinematicFeedback
+from esd_robot.parameters import ARM_LENGTH, WIRE_OFFSET
 from nodekit import qos
 from nodekit.conversions import finite_joint_values, joint_state, pose_to_np, stamp_to_s
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
 
-ARMS = ('lifter', 'dissector')
 CONFIG_NAMES = ('theta_x', 'theta_y', 'insertion')
 ACTUATOR_NAMES = ('insertion', 'bend_x', 'bend_y')
 
@@ -39,8 +40,8 @@ class FeedbackController(LabNode):
         'backlash_comp_mm': Param(0.1, 'inverse-backlash feed-forward', range=(0.0, 5.0)),
         'measurement_timeout_s': Param(0.1, 'tracker older than this: open-loop fallback',
                                        range=(0.005, 10.0)),
-        'wire_offset_mm': Param(2.5, 'wire offset d from the backbone', range=(0.1, 50.0)),
-        'arm_length_mm': Param(30.0, 'continuum section length', range=(1.0, 500.0)),
+        'wire_offset_mm': WIRE_OFFSET,
+        'arm_length_mm': ARM_LENGTH,
         'tracking_error_limit_mm': Param(8.0, 'Cartesian tracking-error limit',
                                          range=(0.1, 1000.0)),
         'tracking_error_time_s': Param(0.5, 'how long the error may stay above the limit',

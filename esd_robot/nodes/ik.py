@@ -13,19 +13,20 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
+from esd_robot.arm_model import ARMS
 from esd_robot import kinematics as kin
+from esd_robot.parameters import ARM_LENGTH
 from nodekit import qos
 from nodekit.conversions import joint_state, pose_to_np, stamp_to_s
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 
-ARMS = ('lifter', 'dissector')
 CONFIG_NAMES = ('theta_x', 'theta_y', 'insertion')
 
 
 class Ik(LabNode):
     PARAMS = {
-        'arm_length_mm': Param(30.0, 'continuum section length', range=(1.0, 500.0)),
+        'arm_length_mm': ARM_LENGTH,
         'bend_limit_rad': Param(float(kin.BEND_LIMIT_RAD), 'bending limit', range=(0.0, 2.2)),
         'insertion_min_mm': Param(0.0, 'insertion range start', range=(-100.0, 500.0)),
         'insertion_max_mm': Param(60.0, 'insertion range end', range=(0.0, 500.0)),

@@ -26,6 +26,7 @@ from sensor_msgs.msg import JointState, Joy
 
 from esd_robot.console_script import MOTIONS, ScriptConfig, duration, master_sample
 from esd_robot.devices.omega7 import GRIPPER_MAX_RAD, Omega7, Omega7Params
+from esd_robot.parameters import ARM_LENGTH
 from nodekit import qos
 from nodekit.conversions import joint_state, np_to_pose_stamped
 from nodekit.node import LabNode, run_node
@@ -47,8 +48,7 @@ class MasterConsole(LabNode):
         'start_s': Param(1.0, 'scripted motion starts after this', range=(0.5, 60.0)),
         'teleop_scale': Param(0.25, 'teleop scaling the script is computed for',
                               range=(0.01, 10.0)),
-        'arm_length_mm': Param(30.0, 'continuum section length the script is computed for',
-                               range=(1.0, 500.0)),
+        'arm_length_mm': ARM_LENGTH,
         'exit_when_done': Param(False, 'end the node when the script ends'),
         'noise_mm': Param(0.005, 'device position noise (1 sigma)', range=(0.0, 1.0)),
         'resolution_mm': Param(0.01, 'device position resolution', range=(0.0, 1.0)),

@@ -19,17 +19,17 @@ from sensor_msgs.msg import JointState
 
 from esd_robot import tracker as trk
 from esd_robot.actuation import Transmission, WireGeometry
-from esd_robot.arm_model import ArmModel, ArmParams
+from esd_robot.arm_model import ARMS, ArmModel, ArmParams
 from esd_robot.devices.continuum import ContinuumParams
 from esd_robot.devices.motor import MotorParams
 from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
 from esd_robot.devices.tendon_sheath import TendonSheathParams
+from esd_robot.parameters import ARM_LENGTH, DRUM_RADIUS, HOME_INSERTION, LEAD, WIRE_OFFSET
 from nodekit import qos
 from nodekit.conversions import finite_joint_values, joint_state
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
 
-ARMS = ('lifter', 'dissector')
 
 
 class MockArm(LabNode):
@@ -37,11 +37,11 @@ class MockArm(LabNode):
         'rate_hz': Param(200.0, 'hardware tick rate', range=(10.0, 5000.0)),
         'substeps': Param(5, 'physics steps per tick', range=(1, 100)),
         'encoder_every': Param(2, 'publish the encoders every N ticks', range=(1, 1000)),
-        'arm_length_mm': Param(30.0, 'continuum section length s', range=(1.0, 500.0)),
-        'wire_offset_mm': Param(2.5, 'wire offset d', range=(0.1, 50.0)),
-        'drum_radius_mm': Param(4.0, 'wire drum radius', range=(0.1, 100.0)),
-        'lead_mm_per_rev': Param(2.0, 'insertion lead screw', range=(0.01, 100.0)),
-        'home_insertion_mm': Param(20.0, 'insertion at power-up', range=(0.0, 500.0)),
+        'arm_length_mm': ARM_LENGTH,
+        'wire_offset_mm': WIRE_OFFSET,
+        'drum_radius_mm': DRUM_RADIUS,
+        'lead_mm_per_rev': LEAD,
+        'home_insertion_mm': HOME_INSERTION,
         'motor_inertia': Param(2e-6, 'kg m^2', range=(1e-9, 1.0)),
         'motor_viscous': Param(1e-6, 'N m s/rad', range=(0.0, 1.0)),
         'motor_coulomb': Param(2e-4, 'N m', range=(0.0, 1.0)),

@@ -18,21 +18,21 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from esd_robot.actuation import Transmission
-from esd_robot.arm_model import TOOLS, motor_names
+from esd_robot.arm_model import ARMS, TOOLS, motor_names
+from esd_robot.parameters import DRUM_RADIUS, LEAD
 from nodekit import qos
 from nodekit.conversions import finite_joint_values, joint_state
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
 
-ARMS = ('lifter', 'dissector')
 ACTUATOR_NAMES = ('insertion', 'bend_x', 'bend_y')
 
 
 class ServoDrive(LabNode):
     PARAMS = {
         'rate_hz': Param(500.0, 'servo loop rate', range=(10.0, 5000.0)),
-        'drum_radius_mm': Param(4.0, 'wire drum radius', range=(0.1, 100.0)),
-        'lead_mm_per_rev': Param(2.0, 'insertion lead screw', range=(0.01, 100.0)),
+        'drum_radius_mm': DRUM_RADIUS,
+        'lead_mm_per_rev': LEAD,
         'insertion_range_mm': Param([0.0, 60.0], 'insertion limits', range=(-100.0, 500.0),
                                     length=2),
         'pair_limit_mm': Param(5.3, 'wire pair displacement limit (|d| * bend limit)',

@@ -17,12 +17,13 @@ from sensor_msgs.msg import JointState, Joy
 
 from esd_robot.arm_model import TOOLS
 from esd_robot.teleop_core import ArmTeleop, TeleopConfig
+from esd_robot.parameters import ARM_LENGTH, HOME_INSERTION
 from nodekit import qos
 from nodekit.conversions import joint_state, np_to_pose_stamped, pose_to_np
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
 
-ARMS = {'lifter': 'left', 'dissector': 'right'}
+HAND_OF = {'lifter': 'left', 'dissector': 'right'}   # arm -> console hand
 
 
 class Teleop(LabNode):
@@ -30,8 +31,8 @@ class Teleop(LabNode):
         'rate_hz': Param(500.0, 'console sample rate (filter design)', range=(10.0, 2000.0)),
         'scale': Param(0.25, 'arm mm per master mm', range=(0.01, 10.0)),
         'tremor_cutoff_hz': Param(8.0, 'tremor filter cut-off', range=(0.5, 100.0)),
-        'arm_length_mm': Param(30.0, 'continuum section length', range=(1.0, 500.0)),
-        'home_insertion_mm': Param(20.0, 'insertion of the arm at start', range=(0.0, 60.0)),
+        'arm_length_mm': ARM_LENGTH,
+        'home_insertion_mm': HOME_INSERTION,
         'insertion_max_mm': Param(60.0, 'insertion range end', range=(0.0, 500.0)),
         'tool_rate_rad_s': Param(1.5, 'jaw/knife rate limit', range=(0.01, 20.0)),
         'spring_n_per_mm': Param(0.5, 'boundary force stiffness', range=(0.0, 10.0)),
@@ -49,18 +50,18 @@ class Teleop(LabNode):
                            rate_hz=p.rate_hz, tool_rate_rad_s=p.tool_rate_rad_s,
                            spring_n_per_mm=p.spring_n_per_mm,
                            insertion_max_mm=p.insertion_max_mm)
-        self.maps = {a: ArmTeleop(cfg, p.arm_length_mm, p.home_insertion_mm) for a in ARMS}
-        self.gripper = {h: 0.0 for h in ARMS.values()}
+        self.maps = {a: ArmTeleop(cfg, p.arm_length_mm, p.home_insertion_mm) for a in HAND_OF}
+        self.gripper = {h: 0.0 for h in HAND_OF.values()}
         self.present = False
         self.clutch = False
-        self.samples = {a: 0 for a in ARMS}
+        self.samples = {a: 0 for a in HAND_OF}
         self.sp_pub = {a: self.create_publisher(PoseStamped, f'{a}/setpoint_cp', qos.STREAM)
-                       for a in ARMS}
+                       for a in HAND_OF}
         self.tool_pub = {a: self.create_publisher(JointState, f'{a}/tool/setpoint_js',
-                                                  qos.STREAM) for a in ARMS}
+                                                  qos.STREAM) for a in HAND_OF}
         self.force_pub = {h: self.create_publisher(WrenchStamped, f'console/{h}/servo_cf',
-                                                   qos.STREAM) for h in ARMS.values()}
-        for arm, hand in ARMS.items():
+                                                   qos.STREAM) for h in HAND_OF.values()}
+        for arm, hand in HAND_OF.items():
             self.create_subscription(PoseStamped, f'console/{hand}/measured_cp',
                                      lambda m, a=arm: self.on_pose(a, m), qos.STREAM)
             self.create_subscription(JointState, f'console/{hand}/gripper/measured_js',
@@ -90,8 +91,8 @@ class Teleop(LabNode):
 
     def on_pose(self, arm: str, msg: PoseStamped) -> None:
         self.console_wd.feed()
-        self.count(f'{ARMS[arm]}/measured_cp')
-        hand = ARMS[arm]
+        self.count(f'{HAND_OF[arm]}/measured_cp')
+        hand = HAND_OF[arm]
         parsed = pose_to_np(msg.pose)
         m = self.maps[arm]
         if parsed is None:

@@ -11,13 +11,13 @@ from __future__ import annotations
 import numpy as np
 from geometry_msgs.msg import PoseArray, PoseStamped
 
+from esd_robot.arm_model import ARMS
 from esd_robot import tracker as trk
 from nodekit import qos
 from nodekit.conversions import np_to_pose_stamped
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 
-ARMS = ('lifter', 'dissector')
 
 
 class TrackerDriver(LabNode):

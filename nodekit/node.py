@@ -213,12 +213,17 @@ class LabNode(Node):
 
 
 def make_executor() -> Any:
-    """The executor every node spins on: ``LAB_EXECUTOR=events`` selects rclpy's
-    experimental EventsExecutor (see bench/ for the measurements), default single-threaded."""
-    if os.environ.get('LAB_EXECUTOR', 'single') == 'events':
+    """The executor every node spins on, chosen by ``LAB_EXECUTOR``: ``lean`` (default,
+    nodekit.lean_executor), ``single`` (rclpy's SingleThreadedExecutor) or ``events``
+    (rclpy's experimental EventsExecutor, which busy-spins in rclpy 7.1.6: see README)."""
+    kind = os.environ.get('LAB_EXECUTOR', 'lean')
+    if kind == 'events':
         from rclpy.experimental import EventsExecutor
         return EventsExecutor()
-    return SingleThreadedExecutor()
+    if kind == 'single':
+        return SingleThreadedExecutor()
+    from .lean_executor import LeanExecutor
+    return LeanExecutor()
 
 
 def run_node(node_cls: Callable[..., Node], args: Sequence[str] | None = None) -> None:

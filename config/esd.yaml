@@ -10,7 +10,7 @@
     period_s: 8.0
     cycles: 2.0
     ramp_s: 2.0
-    start_s: 1.0
+    start_s: 3.0                # every node is up and engaged before the motion starts
     teleop_scale: 0.25
     arm_length_mm: 30.0
     noise_mm: 0.005
@@ -26,7 +26,7 @@
     spring_n_per_mm: 0.5
     publish_every: 1            # tip setpoints at the console rate
     tool_publish_every: 5
-    console_timeout_s: 0.1
+    console_timeout_s: 0.25
 /esd/ik:
   ros__parameters:
     arm_length_mm: 30.0
@@ -35,7 +35,7 @@
 /esd/feedback_controller:
   ros__parameters:
     mode: closed_loop
-    gain: 8.0                   # the graph adds 20-100 ms of loop delay on this machine
+    gain: 15.0                  # K (1/s); the graph adds 10-25 ms of loop delay here
     error_limit_rad: 0.3
     rate_limit_mm_s: 20.0
     feedforward: true
@@ -67,7 +67,7 @@
 /esd/mock_arm:
   ros__parameters:
     rate_hz: 100.0
-    substeps: 10                # physics at 1 kHz
+    substeps: 4                 # physics at 400 Hz (stable: kd/J dt = 0.75)
     encoder_every: 1            # encoders at 100 Hz
     arm_length_mm: 30.0
     wire_offset_mm: 2.5

@@ -77,8 +77,12 @@ def report(bags: list[Path], amplitude: float = 0.6) -> Report:
     for mode, bag in zip(('open_loop', 'closed_loop'), bags):
         t, e, qd, qm = errors(Path(bag), amplitude)
         st = error_stats(e)
+        centre = qd.mean(axis=0)
         data[mode] = {'mean_abs_rad': st['mean_abs'], 'max_rad': st['max'], 'sd_rad': st['sd'],
-                      'samples': int(len(e)), 'bag': str(bag)}
+                      'samples': int(len(e)), 'bag': str(bag),
+                      'setpoint_circle': {'centre_rad': [float(c) for c in centre],
+                                          'radius_rad': float(np.linalg.norm(qd - centre,
+                                                                             axis=1).mean())}}
         series[mode] = (t - t[0], e, qd, qm)
     ol, cl = data['open_loop'], data['closed_loop']
     data['reduction_pct'] = {'mean': 100.0 * (1.0 - cl['mean_abs_rad'] / ol['mean_abs_rad']),

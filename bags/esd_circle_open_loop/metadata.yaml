@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 20623783672
+    nanoseconds: 22020532280
   files:
   - duration:
-      nanoseconds: 20623783672
-    message_count: 6143
+      nanoseconds: 22020532280
+    message_count: 9425
     path: esd_circle_open_loop.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797164585955167992
-  message_count: 6143
+      nanoseconds_since_epoch: 1797166596753424767
+  message_count: 9425
   relative_file_paths:
   - esd_circle_open_loop.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797164585955167992
+    nanoseconds_since_epoch: 1797166596753424767
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 715
+  - message_count: 1290
     topic_metadata:
       name: /esd/lifter/measured_cp
       offered_qos_profiles:
@@ -42,7 +42,7 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: 
         RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-  - message_count: 193
+  - message_count: 216
     topic_metadata:
       name: /esd/console/clutch
       offered_qos_profiles:
@@ -65,7 +65,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/Joy
       type_description_hash: 
         RIHS01_0d356c79cad3401e35ffeb75a96a96e08be3ef896b8b83841d73e890989372c5
-  - message_count: 380
+  - message_count: 413
     topic_metadata:
       name: /esd/console/left/gripper/measured_js
       offered_qos_profiles:
@@ -88,7 +88,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/JointState
       type_description_hash: 
         RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 1896
+  - message_count: 2066
     topic_metadata:
       name: /esd/console/left/measured_cp
       offered_qos_profiles:
@@ -111,7 +111,7 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: 
         RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-  - message_count: 193
+  - message_count: 216
     topic_metadata:
       name: /esd/console/operator_present
       offered_qos_profiles:
@@ -134,7 +134,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/Joy
       type_description_hash: 
         RIHS01_0d356c79cad3401e35ffeb75a96a96e08be3ef896b8b83841d73e890989372c5
-  - message_count: 380
+  - message_count: 413
     topic_metadata:
       name: /esd/console/right/gripper/measured_js
       offered_qos_profiles:
@@ -157,7 +157,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/JointState
       type_description_hash: 
         RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 1896
+  - message_count: 2063
     topic_metadata:
       name: /esd/console/right/measured_cp
       offered_qos_profiles:
@@ -180,7 +180,7 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: 
         RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-  - message_count: 351
+  - message_count: 1963
     topic_metadata:
       name: /esd/lifter/configuration/setpoint_js
       offered_qos_profiles:
@@ -203,7 +203,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/JointState
       type_description_hash: 
         RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 74
+  - message_count: 393
     topic_metadata:
       name: /esd/console/left/servo_cf
       offered_qos_profiles:
@@ -226,7 +226,7 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/WrenchStamped
       type_description_hash: 
         RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77
-  - message_count: 65
+  - message_count: 392
     topic_metadata:
       name: /esd/console/right/servo_cf
       offered_qos_profiles:

@@ -14,6 +14,10 @@ import sys
 from nodekit.launcher import NodeSpec, config_path, launch_argparser, launch_main
 
 NS = '/esd'
+# what the master console publishes: a console session in a bag is these topics
+CONSOLE_TOPICS = [f'{NS}/console/{h}/{t}' for h in ('left', 'right')
+                  for t in ('measured_cp', 'gripper/measured_js')] + [
+    f'{NS}/console/clutch', f'{NS}/console/operator_present']
 
 
 def graph(args) -> list[NodeSpec]:
@@ -37,7 +41,8 @@ def graph(args) -> list[NodeSpec]:
         console_params['cycles'] = args.cycles
     if args.replay:
         nodes.append(NodeSpec('console_replay', 'nodekit.bags.player', namespace=NS,
-                              params={'bag': args.replay, 'delay_s': 2.0},
+                              params={'bag': args.replay, 'delay_s': 2.0,
+                                      'topics': CONSOLE_TOPICS},
                               exit_ends_graph=args.until_console_done))
     else:
         nodes.append(node('master_console', params=console_params,

@@ -33,7 +33,7 @@ ACTUATOR_NAMES = ('insertion', 'bend_x', 'bend_y')
 class FeedbackController(LabNode):
     PARAMS = {
         'mode': Param(CLOSED_LOOP, 'open_loop or closed_loop', choices=(OPEN_LOOP, CLOSED_LOOP)),
-        'gain': Param(25.0, 'K (1/s)', range=(0.0, 200.0)),
+        'gain': Param(15.0, 'K (1/s)', range=(0.0, 200.0)),
         'error_limit_rad': Param(0.3, 'configuration error saturation', range=(0.001, 2.0)),
         'rate_limit_mm_s': Param(20.0, 'wire pair speed limit', range=(0.01, 500.0)),
         'feedforward': Param(True, 'tracking form with theta_d_dot (False: the seed law)'),

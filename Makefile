@@ -20,7 +20,7 @@ PKG_STAMP := $(VENV)/.stamp-package
 MSG_SOURCES := $(wildcard msgs/msg/*.msg msgs/srv/*.srv) msgs/CMakeLists.txt msgs/package.xml
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
 
-.PHONY: all env demo test bench experiment-esd clean distclean
+.PHONY: all env demo demo-graph test bench experiment-esd clean distclean
 all: env
 env: $(PKG_STAMP)
 
@@ -48,7 +48,12 @@ $(BUILD):
 	@mkdir -p $@
 $(MSGS_STAMP): | $(BUILD)
 
+# the main job: a short ESD circle experiment (1 cycle per mode) through the whole graph,
+# its bags and results under build/ (make experiment-esd writes bags/ and results/)
 demo: env
+	$(PY) -m esd_robot.experiment --cycles 1 --bags $(BUILD)/demo/bags --out $(BUILD)/demo/results
+
+demo-graph: env
 	$(PY) -m nodekit.demo.launch --run-s 5 --duration 30
 
 test: env

@@ -84,6 +84,11 @@ def report(bags: list[Path], amplitude: float = 0.6) -> Report:
                                           'radius_rad': float(np.linalg.norm(qd - centre,
                                                                              axis=1).mean())}}
         series[mode] = (t - t[0], e, qd, qm)
+    for mode in ('open_loop', 'closed_loop'):
+        off = float(np.hypot(*data[mode]['setpoint_circle']['centre_rad']))
+        if off > 0.05:
+            raise ValueError(f'{mode}: the setpoint circle is off-centre by {off:.3f} rad '
+                             '(teleop re-engaged during the motion); run the experiment again')
     ol, cl = data['open_loop'], data['closed_loop']
     data['reduction_pct'] = {'mean': 100.0 * (1.0 - cl['mean_abs_rad'] / ol['mean_abs_rad']),
                              'max': 100.0 * (1.0 - cl['max_rad'] / ol['max_rad'])}

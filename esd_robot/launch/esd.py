@@ -41,7 +41,8 @@ def graph(args) -> list[NodeSpec]:
         console_params['cycles'] = args.cycles
     if args.replay:
         nodes.append(NodeSpec('console_replay', 'nodekit.bags.player', namespace=NS,
-                              params={'bag': args.replay, 'delay_s': 2.0,
+                              params={'bag': args.replay, 'delay_s': 1.0, 'restamp': True,
+                                      'wait_for_subscribers': 1,
                                       'topics': CONSOLE_TOPICS},
                               exit_ends_graph=args.until_console_done))
     else:

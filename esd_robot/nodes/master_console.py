@@ -85,7 +85,7 @@ class MasterConsole(LabNode):
         if p.source == 'keyboard':
             self._setup_tty()
         self.setup_operating_state('ENABLED')
-        self.t0 = time.monotonic()
+        self.t0: float | None = None if p.source == 'scripted' else time.monotonic()
         self._ticks = 0
         self.clutch, self.present = None, None
         self.create_loop('device', p.rate_hz, self.step)
@@ -143,6 +143,12 @@ class MasterConsole(LabNode):
 
     # ------------------------------------------------------------------ loop
     def step(self) -> None:
+        if self.t0 is None:
+            # the script's clock starts once teleop listens, so a slow start-up can never
+            # make it engage in the middle of the motion (it would re-centre there)
+            if self.pose_pub['left'].get_subscription_count() == 0:
+                return
+            self.t0 = time.monotonic()
         t = time.monotonic() - self.t0
         s = self.sample(t)
         stamp = self.get_clock().now().to_msg()

@@ -30,6 +30,7 @@ from nodekit.params import Param, ParameterError
 
 from .playback_clock import PlaybackClock, sleep_until
 from .reader import open_bag, raw_messages
+from .restamp import shift_stamp, starts_with_header
 from .types import message_class
 
 
@@ -63,6 +64,9 @@ class Player(LabNode):
         'clock_hz': Param(100.0, '/clock rate', range=(1.0, 10000.0)),
         'start_paused': Param(False, 'wait for ~/resume or ~/play_next'),
         'delay_s': Param(0.5, 'wait before playing, for discovery', range=(0.0, 3600.0)),
+        'restamp': Param(False, 'shift the header stamps of messages that start with a '
+                         'std_msgs/Header to the replay time, so a recorded session drives a '
+                         'live graph as if it were live'),
         'reliable': Param(False, 'publish every topic reliable whatever was recorded (a QoS '
                           'override, as rosbag2 offers, for loss-free replays)'),
         'preload_mb': Param(512, 'read the selected messages into memory before playing when '
@@ -109,6 +113,10 @@ class Player(LabNode):
         self.start_ns = self.reader.start_time + int(self.p.start_offset_s * 1e9)
         self.stop_ns = (self.start_ns + int(self.p.duration_s * 1e9) if self.p.duration_s
                         else self.reader.end_time + 1)
+        self.restamped = {c.topic for c in self.reader.connections if c.topic in self.topics
+                          and starts_with_header(self.reader.typestore, c.msgtype)} \
+            if self.p.restamp else set()
+        self._stamp_offset_ns = 0
         self._preload()
         self.clock = PlaybackClock(self.start_ns, self.p.rate)
         if self.p.start_paused:
@@ -182,8 +190,11 @@ class Player(LabNode):
         time.sleep(self.p.delay_s)
         with self._cv:
             self.clock.reanchor(self.clock.bag_now() if self.clock.paused else self.start_ns)
+        self._stamp_offset_ns = time.time_ns() - self.start_ns
         while True:
             for topic, t_ns, data in self.messages():
+                if topic in self.restamped:
+                    data = shift_stamp(data, self._stamp_offset_ns)
                 deadline = self._wait_for(t_ns)
                 if deadline is None:
                     return
@@ -195,6 +206,7 @@ class Player(LabNode):
                 break
             with self._cv:
                 self.clock.reanchor(self.start_ns)
+            self._stamp_offset_ns = time.time_ns() - self.start_ns
         self.done = True
         self._done_guard.trigger()
 

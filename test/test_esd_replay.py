@@ -1,0 +1,37 @@
+"""The shipped console session, replayed into the ESD graph, reproduces the experiment.
+
+bags/esd_circle_closed_loop holds the console topics of a closed-loop circle session. The
+graph runs without its console; bag_player replays those topics (header stamps shifted to
+the replay time) and ends the graph when the session ends; a recorder keeps the lifter's
+setpoint and the tracker's measurement, from which the experiment's error is computed.
+"""
+from pathlib import Path
+
+import numpy as np
+
+from esd_robot.experiment import errors
+from esd_robot.launch.esd import graph, parser
+from nodekit.launcher import Launcher, NodeSpec
+
+REPO = Path(__file__).resolve().parent.parent
+BAG = REPO / 'bags' / 'esd_circle_closed_loop'
+SEED_CLOSED_LOOP_MEAN = 0.0181
+
+
+def test_replayed_console_session_reproduces_the_circle(tmp_path):
+    rec = tmp_path / 'replayed'
+    nodes = graph(parser().parse_args(['--mode', 'closed_loop', '--replay', str(BAG),
+                                       '--until-console-done']))
+    nodes.append(NodeSpec('recorder', 'nodekit.bags.recorder', namespace='/esd',
+                          required=False, params={
+                              'output': str(rec),
+                              'regex': '^/esd/lifter/(configuration/setpoint_js|measured_cp)$'}))
+    lines = []
+    assert Launcher(nodes, duration_s=120.0, out=lines.append).run() == 0, '\n'.join(lines[-30:])
+    t, e, qd, qm = errors(rec, 0.6)
+    centre = qd.mean(axis=0)
+    radius = float(np.linalg.norm(qd - centre, axis=1).mean())
+    assert np.hypot(*centre) < 0.05, f'setpoint circle off-centre: {centre}'
+    assert abs(radius - 0.6) < 0.03, f'setpoint circle radius {radius}'
+    assert t[-1] - t[0] > 10.0 and len(e) > 400          # most of the two circles measured
+    assert float(e.mean()) < SEED_CLOSED_LOOP_MEAN, f'closed-loop mean error {e.mean():.4f} rad'

@@ -47,8 +47,7 @@ class ArmModel:
              enabled: bool) -> None:
         self.motors.step(dt, phi_cmd, omega_cmd, enabled)
         tr = self.p.transmission
-        x_p = self.motors.phi[1:3] * tr.drum_radius_mm
-        x_d = self.tendon.step(dt, x_p)
+        x_d = self.tendon.step(dt, tr.pair_from_motor(self.motors.phi[1:3]))
         self.theta = bending(x_d, self.p.geometry.d_mm, self.p.continuum)
         self.insertion = tr.insertion_from_motor(self.motors.phi[0])
 

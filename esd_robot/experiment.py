@@ -20,8 +20,9 @@ from scipy.spatial.transform import Rotation
 
 from esd_robot import kinematics as kin
 from esd_robot.launch.esd import graph, parser as launch_parser
-from nodekit.bags.report import Report, decoded, error_stats, markdown_table, stamp_s, write
+from nodekit.bags.report import Report, decoded, error_stats, markdown_table, write
 from nodekit.launcher import Launcher, NodeSpec
+from nodekit.stamps import stamp_to_s
 
 NS = '/esd'
 SETPOINT, MEASURED = f'{NS}/lifter/configuration/setpoint_js', f'{NS}/lifter/measured_cp'
@@ -47,7 +48,7 @@ def errors(bag: Path, amplitude: float) -> tuple[np.ndarray, np.ndarray, np.ndar
     s = decoded(bag, [SETPOINT, MEASURED])
     if not s[SETPOINT] or not s[MEASURED]:
         raise ValueError(f'{bag}: no {SETPOINT} or {MEASURED} messages')
-    td = np.array([stamp_s(m) for _, m in s[SETPOINT]])
+    td = np.array([stamp_to_s(m.header.stamp) for _, m in s[SETPOINT]])
     qd = np.array([m.position[:2] for _, m in s[SETPOINT]])
     order = np.argsort(td)
     td, qd = td[order], qd[order]
@@ -58,7 +59,7 @@ def errors(bag: Path, amplitude: float) -> tuple[np.ndarray, np.ndarray, np.ndar
     t_end = td[len(on_circle) - 1 - np.argmax(on_circle[::-1])]
     rows = []
     for _, m in s[MEASURED]:
-        t = stamp_s(m)
+        t = stamp_to_s(m.header.stamp)
         if not t_start <= t <= t_end:
             continue
         o = m.pose.orientation

@@ -56,7 +56,3 @@ def finite_joint_values(msg: JointState, names: Sequence[str]) -> np.ndarray | N
     if vals is None or not np.all(np.isfinite(vals)):
         return None
     return vals
-
-
-def stamp_to_s(stamp: Time) -> float:
-    return stamp.sec + 1e-9 * stamp.nanosec

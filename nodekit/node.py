@@ -15,7 +15,6 @@ import sys
 import time
 from typing import Any, Callable, Sequence
 
-import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from lab_robots_msgs.msg import OperatingState as OperatingStateMsg
@@ -27,7 +26,8 @@ from rclpy.node import Node
 from . import qos
 from .operating_state import FAULT, OperatingState
 from .params import ParameterError, ParamSpec, declare_params
-from .period_stats import PeriodStats
+from .period_stats import PeriodStats, SampleWindow
+from .stamps import stamp_to_s
 from .watchdog import OnStale, Watchdog
 
 OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
@@ -83,8 +83,7 @@ class LabNode(Node):
         self.device_state: OperatingState | None = None
         self._state_pub = None
         self.traffic: dict[str, int] = {}
-        self._latency = np.zeros(4096)
-        self._n_latency = 0
+        self._latency = SampleWindow()
         self.add_status('traffic', self._traffic_status)
 
     def on_shutdown(self) -> None:
@@ -112,18 +111,15 @@ class LabNode(Node):
 
     def record_latency(self, stamp: Any) -> None:
         """Record now - ``stamp`` (a builtin_interfaces/Time from the source sample)."""
-        now = self.get_clock().now().nanoseconds
-        self._latency[self._n_latency % self._latency.size] = (
-            now - stamp.sec * 10**9 - stamp.nanosec) * 1e-9
-        self._n_latency += 1
+        self._latency.add(self.get_clock().now().nanoseconds * 1e-9 - stamp_to_s(stamp))
 
     def _traffic_status(self) -> tuple[bytes, str, dict[str, Any]]:
         values: dict[str, Any] = dict(self.traffic)
-        n = min(self._n_latency, self._latency.size)
-        if n:
-            p50, p99 = np.percentile(self._latency[:n], [50.0, 99.0])
-            values.update(latency_samples=self._n_latency, latency_p50_ms=f'{1e3 * p50:.3f}',
-                          latency_p99_ms=f'{1e3 * p99:.3f}')
+        pct = self._latency.percentiles([50.0, 99.0])
+        if pct is not None:
+            values.update(latency_samples=self._latency.count,
+                          latency_p50_ms=f'{1e3 * pct[0]:.3f}',
+                          latency_p99_ms=f'{1e3 * pct[1]:.3f}')
         return OK, f'{sum(self.traffic.values())} messages', values
 
     # ----------------------------------------------------------------- loops, inputs

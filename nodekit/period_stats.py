@@ -1,4 +1,5 @@
-"""Period statistics of a fixed-rate loop (pure numpy, allocation-free per tick)."""
+"""Sample windows and the period statistics of a fixed-rate loop (pure numpy,
+allocation-free per sample)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -17,6 +18,26 @@ class PeriodSummary:
     late: int              # periods longer than 1.5 x nominal (a missed tick)
 
 
+class SampleWindow:
+    """The last ``size`` samples of a quantity (a ring buffer), for percentiles."""
+
+    def __init__(self, size: int = 4096) -> None:
+        self._buf = np.zeros(size)
+        self.count = 0
+
+    def add(self, x: float) -> None:
+        self._buf[self.count % self._buf.size] = x
+        self.count += 1
+
+    def values(self) -> np.ndarray:
+        """The samples held (unordered once the window has wrapped)."""
+        return self._buf[:min(self.count, self._buf.size)]
+
+    def percentiles(self, qs: list[float]) -> np.ndarray | None:
+        v = self.values()
+        return np.percentile(v, qs) if v.size else None
+
+
 class PeriodStats:
     """Ring buffer of the last ``window`` tick periods and callback durations."""
 
@@ -24,9 +45,7 @@ class PeriodStats:
         if nominal_period_s <= 0.0:
             raise ValueError('nominal period must be positive')
         self.nominal = nominal_period_s
-        self._periods = np.zeros(window)
-        self._i = 0
-        self._n = 0
+        self._periods = SampleWindow(window)
         self._last: float | None = None
         self.count = 0
         self.overruns = 0
@@ -35,9 +54,7 @@ class PeriodStats:
     def tick(self, now_s: float, callback_duration_s: float = 0.0) -> None:
         if self._last is not None:
             period = now_s - self._last
-            self._periods[self._i] = period
-            self._i = (self._i + 1) % self._periods.size
-            self._n = min(self._n + 1, self._periods.size)
+            self._periods.add(period)
             if period > 1.5 * self.nominal:
                 self.late += 1
         self._last = now_s
@@ -46,9 +63,9 @@ class PeriodStats:
             self.overruns += 1
 
     def summary(self) -> PeriodSummary:
-        if self._n == 0:
+        p = self._periods.values()
+        if p.size == 0:
             return PeriodSummary(self.count, 0.0, 0.0, 0.0, 0.0, self.overruns, self.late)
-        p = self._periods[:self._n]
         p50, p99 = np.percentile(p, [50.0, 99.0])
         return PeriodSummary(self.count, 1.0 / float(np.mean(p)), float(p50), float(p99),
                              float(np.max(p)), self.overruns, self.late)

@@ -10,7 +10,6 @@ import time
 from pathlib import Path
 from typing import Callable, Sequence
 
-import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -72,8 +71,3 @@ def spin_until(node: Node, predicate: Callable[[], bool], timeout: float = 10.0)
         return predicate()
     finally:
         executor.remove_node(node)
-
-
-def ensure_rclpy() -> None:
-    if not rclpy.ok():
-        rclpy.init()

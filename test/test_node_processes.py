@@ -1,6 +1,5 @@
 """Nodes as real processes over DDS: custom messages, parameter errors, clean shutdown."""
 import signal
-import time
 
 import pytest
 from lab_robots_msgs.msg import OperatingState, StringStamped

@@ -22,7 +22,8 @@ from esd_robot import kinematics as kin
 from esd_robot.controller import CLOSED_LOOP, OPEN_LOOP, FeedbackConfig, KinematicFeedback
 from esd_robot.parameters import ARM_LENGTH, WIRE_OFFSET
 from nodekit import qos
-from nodekit.conversions import finite_joint_values, joint_state, pose_to_np, stamp_to_s
+from nodekit.conversions import finite_joint_values, joint_state, pose_to_np
+from nodekit.stamps import stamp_to_s
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
 

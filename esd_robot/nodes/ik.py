@@ -17,7 +17,8 @@ from esd_robot.arm_model import ARMS
 from esd_robot import kinematics as kin
 from esd_robot.parameters import ARM_LENGTH
 from nodekit import qos
-from nodekit.conversions import joint_state, pose_to_np, stamp_to_s
+from nodekit.conversions import joint_state, pose_to_np
+from nodekit.stamps import stamp_to_s
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 

@@ -18,7 +18,6 @@ import threading
 import time
 from pathlib import Path
 
-import numpy as np
 
 from lab_robots_msgs.srv import SetRate
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -27,6 +26,7 @@ from std_srvs.srv import Trigger
 
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param, ParameterError
+from nodekit.period_stats import SampleWindow
 
 from .playback_clock import PlaybackClock, sleep_until
 from .reader import open_bag, raw_messages
@@ -125,8 +125,7 @@ class Player(LabNode):
         self._step = 0
         self.done = False
         self.published = 0
-        self._late = np.zeros(4096)                # publish time - deadline, ring buffer
-        self._n_late = 0
+        self._late = SampleWindow()                # publish time - deadline
         self._clock_pub = None
         if self.p.clock:
             self._clock_pub = self.create_publisher(Clock, '/clock', 10)
@@ -199,8 +198,7 @@ class Player(LabNode):
                 if deadline is None:
                     return
                 self.pubs[topic].publish(data)
-                self._late[self._n_late % self._late.size] = time.monotonic() - deadline
-                self._n_late += 1
+                self._late.add(time.monotonic() - deadline)
                 self.published += 1
             if not self.p.loop or self.done:
                 break
@@ -228,11 +226,10 @@ class Player(LabNode):
 
     def lateness_ms(self) -> tuple[float, float]:
         """p50 and p99 of publish time - deadline over the last 4096 messages."""
-        n = min(self._n_late, self._late.size)
-        if n == 0:
+        pct = self._late.percentiles([50.0, 99.0])
+        if pct is None:
             return 0.0, 0.0
-        p50, p99 = np.percentile(self._late[:n], [50, 99]) * 1e3
-        return float(p50), float(p99)
+        return float(pct[0] * 1e3), float(pct[1] * 1e3)
 
     # ------------------------------------------------------------------ services
     def _reply(self, resp, ok: bool, message: str):

@@ -44,10 +44,6 @@ def decoded(bag: str | Path, topics: Iterable[str]) -> dict[str, list[tuple[int,
     return out
 
 
-def stamp_s(msg: Any) -> float:
-    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-
-
 def error_stats(err: np.ndarray) -> dict[str, float]:
     """Mean absolute, maximum absolute and standard deviation of an error series."""
     a = np.abs(np.asarray(err, dtype=float))

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from nodekit.bags.report import Report, decoded, error_stats, markdown_table, stamp_s
+from nodekit.bags.report import Report, decoded, error_stats, markdown_table
+from nodekit.stamps import stamp_to_s
 
 COMMAND, FEEDBACK = '/demo/servo_jp', '/demo/measured_js'
 
@@ -14,9 +15,9 @@ def report(bags: list[Path]) -> Report:
     series = decoded(bags[0], [COMMAND, FEEDBACK])
     if not series[COMMAND] or not series[FEEDBACK]:
         raise ValueError(f'{bags[0]} needs messages on {COMMAND} and {FEEDBACK}')
-    tc = np.array([stamp_s(m) for _, m in series[COMMAND]])
+    tc = np.array([stamp_to_s(m.header.stamp) for _, m in series[COMMAND]])
     qc = np.array([m.position[0] for _, m in series[COMMAND]])
-    tm = np.array([stamp_s(m) for _, m in series[FEEDBACK]])
+    tm = np.array([stamp_to_s(m.header.stamp) for _, m in series[FEEDBACK]])
     qm = np.array([m.position[0] for _, m in series[FEEDBACK]])
     inside = (tc >= tm[0]) & (tc <= tm[-1])
     err = qc[inside] - np.interp(tc[inside], tm, qm)   # measured at the command's stamp

@@ -27,6 +27,16 @@ EXECUTABLES = {
     'esd_mock_arm': 'esd_robot.nodes.mock_arm:main',
     'esd_launch': 'esd_robot.launch.esd:main',
     'esd_experiment': 'esd_robot.experiment:main',
+    # Delta robot
+    'delta_trajectory': 'delta_robot.nodes.trajectory:main',
+    'delta_ik': 'delta_robot.nodes.ik:main',
+    'delta_servo_drive': 'delta_robot.nodes.servo_drive:main',
+    'delta_encoder_driver': 'delta_robot.nodes.encoder_driver:main',
+    'delta_force_driver': 'delta_robot.nodes.force_driver:main',
+    'delta_fk': 'delta_robot.nodes.fk:main',
+    'delta_mock': 'delta_robot.nodes.mock_delta:main',
+    'delta_launch': 'delta_robot.launch.delta:main',
+    'delta_experiment': 'delta_robot.experiment:main',
 }
 
 setup(

@@ -22,6 +22,8 @@ from .reader import open_bag
 EXPERIMENTS = {
     'demo_tracking': 'nodekit.demo.experiment:report',
     'esd_circle': 'esd_robot.experiment:report',
+    'delta_tracking': 'delta_robot.experiment:tracking_report',
+    'delta_repeatability': 'delta_robot.experiment:repeatability_report',
 }
 
 

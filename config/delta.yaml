@@ -1,0 +1,65 @@
+# Delta robot graph (namespace /delta). The seed gives no dimensions; the geometry is the
+# project's choice: every trajectory of Tables 2-4 and every point of eq. 24 is reachable
+# inside the limits of eq. 21 with margin (test_delta_kinematics). The base frame U0 is on
+# top with z pointing down to the platform (the platform hangs from the arms). Lengths mm.
+/delta/**:
+  ros__parameters:
+    R_mm: 250.0
+    H_mm: -200.0
+    b_mm: 20.0
+    l1_mm: 300.0
+    l2_mm: 800.0
+    r_mm: 100.0
+    h_mm: 0.0
+    zeta_deg: [-45.0, 45.0, 75.0, 165.0, 195.0, 285.0]
+    a_mm: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    d_mm: [-60.0, 60.0, -60.0, 60.0, -60.0, 60.0]
+    muscle_rest_length_m: 0.40
+    muscle_radius_m: 0.010
+    muscle_braid_angle_deg: 23.0
+    supply_bar: 6.0
+    pulley_diameter_mm: 63.66
+/delta/trajectory:
+  ros__parameters:
+    mode: tracking
+    rate_hz: 100.0
+    periods: 2.0
+    move_s: 3.0
+    settle_s: 2.0
+    start_s: 3.0
+/delta/encoder_driver:
+  ros__parameters:
+    baud: 115200
+    frame_rate_hz: 500.0
+    control_rate_hz: 500.0      # 1000 (the seed: faster than the frames) is not sustained here: README
+    max_extrapolation_s: 0.004
+    stale_s: 0.02
+/delta/servo_drive:
+  ros__parameters:
+    kp: 40.0
+    ki: 100.0
+    kd: 0.3
+    cocontraction_n: 900.0
+    force_gain_pa_per_n: 300.0
+    friction_ff: 0.6
+    lead_s: 0.01
+    fault_error_rad: 0.15
+/delta/fk:
+  ros__parameters:
+    rate_hz: 500.0
+/delta/mock_delta:
+  ros__parameters:
+    rate_hz: 500.0              # converter frames
+    substeps: 2                 # physics at 1 kHz
+    payload_kg: 0.0
+    platform_mass_kg: 0.8
+    arm_inertia: 0.004
+    viscous: 0.6
+    muscle_friction_n: 3.0
+    muscle_friction_per_bar: 3.0
+    muscle_dahl_stiffness: 300000.0
+    valve_tau_s: 0.012
+    valve_delay_s: 0.002
+    force_samples: 40            # per 2 ms tick: 40 per control period
+    force_every: 2               # one block of 80 readings every 4 ms
+    force_noise_v: 0.02

@@ -1,0 +1,204 @@
+"""The seed's experiments (section 4) through the Delta node graph.
+
+    python -m delta_robot.experiment tracking [--trajectories ...] [--loads 0 1.1]
+    python -m delta_robot.experiment repeatability [--cycles 117]
+
+Each run launches the whole graph with the trajectory program, records setpoint_cp,
+measured_cp (the online FK of the measured encoder angles) and trajectory/segment, and the
+report is computed from the bags: the error of every measured pose against the prescribed
+pose at the same stamp.
+- tracking (Tables 2-4): per trajectory and load, the mean absolute errors e_x..e_gamma
+  (eq. 22) over the trajectory's periods and l = sqrt(e_x^2 + e_y^2 + e_z^2) (eq. 23);
+- repeatability (Tables 5-6): per hold the mean pose over seconds 4-5, its error against the
+  point; per point and coordinate the mean absolute error, maximum and SD over the cycles.
+Writes results/delta_tracking.{json,md,png} or results/delta_repeatability.{json,md,png}.
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from delta_robot import trajectories as tj
+from delta_robot.launch.delta import NS, graph, parser as launch_parser
+from delta_robot.parameters import POSE_NAMES
+from delta_robot.pose import pose_from_msg
+from nodekit.bags.report import Report, decoded, markdown_table, write
+from nodekit.launcher import Launcher, NodeSpec
+from nodekit.stamps import stamp_to_s
+
+SETPOINT, MEASURED, SEGMENT = f'{NS}/setpoint_cp', f'{NS}/measured_cp', f'{NS}/trajectory/segment'
+RECORD_REGEX = rf'^{NS}/(setpoint_cp|measured_cp|trajectory/segment)$'
+COORDS = POSE_NAMES
+
+
+def run(bag: Path, launch_args: list[str], timeout_s: float) -> int:
+    if bag.exists():
+        shutil.rmtree(bag)
+    nodes = graph(launch_parser().parse_args(launch_args + ['--until-done']))
+    nodes.append(NodeSpec('recorder', 'nodekit.bags.recorder', namespace=NS, required=False,
+                          params={'output': str(bag), 'regex': RECORD_REGEX}))
+    print(f'[experiment] {" ".join(launch_args)}: recording into {bag}', flush=True)
+    return Launcher(nodes, duration_s=timeout_s,
+                    out=lambda line: print(line, flush=True) if 'ERROR' in line else None).run()
+
+
+def series(bag: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[float, str]]]:
+    """(t, measured p, prescribed p at t, segments [(start stamp, name)]) of a bag."""
+    s = decoded(bag, [SETPOINT, MEASURED, SEGMENT])
+    for topic in (SETPOINT, MEASURED, SEGMENT):
+        if not s[topic]:
+            raise ValueError(f'{bag}: no {topic} messages')
+    sp = sorted((stamp_to_s(m.header.stamp), pose_from_msg(m)) for _, m in s[SETPOINT])
+    ts = np.array([t for t, _ in sp])
+    ps = np.array([p for _, p in sp])
+    meas = sorted((stamp_to_s(m.header.stamp), pose_from_msg(m)) for _, m in s[MEASURED])
+    tm = np.array([t for t, _ in meas])
+    pm = np.array([p for _, p in meas])
+    inside = (tm >= ts[0]) & (tm <= ts[-1])
+    tm, pm = tm[inside], pm[inside]
+    pd = np.column_stack([np.interp(tm, ts, ps[:, k]) for k in range(6)])
+    segs = sorted((stamp_to_s(m.header.stamp), m.string) for _, m in s[SEGMENT])
+    return tm, pm, pd, segs
+
+
+def segment_windows(segs: list[tuple[float, str]]) -> list[tuple[str, float, float]]:
+    return [(name, t0, segs[i + 1][0] if i + 1 < len(segs) else np.inf)
+            for i, (t0, name) in enumerate(segs)]
+
+
+def tracking_report(bags: list[Path]) -> Report:
+    rows, data, plots = [], [], []
+    for bag in bags:
+        bag = Path(bag)
+        load = float(bag.name.rsplit('_', 1)[-1].replace('kg', '')) if 'kg' in bag.name else 0.0
+        t, pm, pd, segs = series(bag)
+        for name, t0, t1 in segment_windows(segs):
+            if name not in tj.TRAJECTORIES:
+                continue
+            sel = (t >= t0) & (t < t1)
+            if sel.sum() < 10:
+                raise ValueError(f'{bag}: {name} has {sel.sum()} measurements')
+            e = np.abs(pm[sel] - pd[sel]).mean(axis=0)                  # eq. 22
+            l_mm = float(np.linalg.norm(e[:3]))                         # eq. 23
+            tr = tj.TRAJECTORIES[name]
+            seed_l = tr.seed_l_mm[1 if load > 0 else 0]
+            data.append({'name': name, 'dims': tr.dims, 'load_kg': load, 'text': tr.text,
+                         'e_mm': dict(zip(COORDS[:3], map(float, e[:3]))),
+                         'e_rad': dict(zip(COORDS[3:], map(float, e[3:]))),
+                         'l_mm': l_mm, 'max_abs_mm': float(np.abs(pm[sel] - pd[sel])[:, :3].max()),
+                         'samples': int(sel.sum()), 'seed_l_mm': seed_l, 'bag': str(bag)})
+            rows.append([name, f'{load:g}', *[f'{v:.3f}' for v in e], f'{l_mm:.3f}', seed_l])
+            plots.append((name, load, t[sel] - t0, pm[sel], pd[sel]))
+    md = ('Tracking (Tables 2-4): mean absolute errors (eq. 22), l (eq. 23), from the online '
+          'FK of the measured encoder angles\n\n'
+          + markdown_table(['trajectory', 'load kg', 'e_x mm', 'e_y mm', 'e_z mm', 'e_alpha rad',
+                            'e_beta rad', 'e_gamma rad', 'l mm', 'seed l mm'], rows))
+    import matplotlib.pyplot as plt
+    names = sorted({p[0] for p in plots}, key=list(tj.TRAJECTORIES).index)
+    fig, axes = plt.subplots(len(names), 2, figsize=(12, 2.6 * len(names)), squeeze=False)
+    for r, name in enumerate(names):
+        for name_, load, tt, pm_, pd_ in plots:
+            if name_ != name:
+                continue
+            varied = int(np.argmax(np.ptp(pd_, axis=0)[:3] + 1e3 * np.ptp(pd_, axis=0)[3:]))
+            axes[r, 0].plot(tt, pd_[:, varied], 'k-', lw=0.8)
+            axes[r, 0].plot(tt, pm_[:, varied], lw=0.8, label=f'{load:g} kg')
+            axes[r, 0].set_ylabel(f'{name}\n{COORDS[varied]}', fontsize=8)
+            axes[r, 1].plot(tt, np.linalg.norm(pm_[:, :3] - pd_[:, :3], axis=1), lw=0.8,
+                            label=f'{load:g} kg')
+            axes[r, 1].set_ylabel('|position error| mm', fontsize=8)
+        axes[r, 0].legend(fontsize=7, loc='upper right')
+    axes[-1, 0].set_xlabel('t [s] (black: prescribed)')
+    axes[-1, 1].set_xlabel('t [s]')
+    fig.tight_layout()
+    return Report('delta_tracking', {'trajectories': data}, md, {'delta_tracking': fig})
+
+
+def repeatability_report(bags: list[Path]) -> Report:
+    points: dict[tuple[str, float], list[np.ndarray]] = {}
+    cycles = 0
+    for bag in bags:
+        bag = Path(bag)
+        load = float(bag.name.rsplit('_', 1)[-1].replace('kg', '')) if 'kg' in bag.name else 0.0
+        t, pm, pd, segs = series(bag)
+        for name, t0, t1 in segment_windows(segs):
+            if name not in tj.POINTS or not np.isfinite(t1):
+                continue
+            sel = (t >= t0 + 4.0) & (t < t0 + 5.0)      # the mean of seconds 4-5 of the hold
+            if sel.sum() < 10:
+                continue
+            points.setdefault((name, load), []).append(pm[sel].mean(axis=0) - tj.POINTS[name])
+        cycles = max([cycles] + [len(v) for v in points.values()])
+    if not points:
+        raise ValueError('no complete hold in the bags')
+    data, rows = [], []
+    for (name, load), errs in sorted(points.items()):
+        e = np.array(errs)
+        coords = {c: {'mean_abs': float(np.abs(e[:, k]).mean()),
+                      'max': float(np.abs(e[:, k]).max()), 'sd': float(e[:, k].std())}
+                  for k, c in enumerate(COORDS)}
+        data.append({'name': name, 'load_kg': load, 'cycles': len(errs), 'coords': coords})
+        for stat in ('mean_abs', 'max', 'sd'):
+            seed = tj.SEED_REPEATABILITY.get(name, {}).get(stat)
+            rows.append([name, f'{load:g}', stat, *[f"{coords[c][stat]:.3f}" for c in COORDS],
+                         ' / '.join(f'{v:.3f}' for v in seed) if seed else '-'])
+    md = (f'Repeatability (Tables 5-6): error of the mean pose over seconds 4-5 of each hold, '
+          f'{cycles} cycles (mm, rad)\n\n'
+          + markdown_table(['point', 'load kg', 'stat', *COORDS, 'seed'], rows))
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+    for (name, load), errs in sorted(points.items()):
+        e = np.array(errs)
+        axes[0].plot(np.linalg.norm(e[:, :3], axis=1), '.-', label=f'{name} {load:g} kg')
+        axes[1].plot(np.linalg.norm(e[:, 3:], axis=1), '.-', label=f'{name} {load:g} kg')
+    axes[0].set_ylabel('|position error| mm'), axes[1].set_ylabel('|orientation error| rad')
+    for ax in axes:
+        ax.set_xlabel('cycle'), ax.legend(fontsize=7)
+    fig.tight_layout()
+    return Report('delta_repeatability', {'cycles': cycles, 'points': data}, md,
+                  {'delta_repeatability': fig})
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('experiment', choices=('tracking', 'repeatability'))
+    ap.add_argument('--trajectories', nargs='+', default=list(tj.TRAJECTORIES))
+    ap.add_argument('--periods', type=float, default=2.0)
+    ap.add_argument('--loads', nargs='+', type=float, default=[0.0, 1.1])
+    ap.add_argument('--cycles', type=int, default=117)
+    ap.add_argument('--bags', type=Path, default=Path('bags'))
+    ap.add_argument('--out', type=Path, default=Path('results'))
+    ap.add_argument('--report-only', action='store_true', help='use the existing bags')
+    args = ap.parse_args(argv)
+    import matplotlib
+    matplotlib.use('Agg')
+    bags = []
+    for load in args.loads:
+        bag = args.bags / f'delta_{args.experiment}_{load:g}kg'
+        bags.append(bag)
+        if args.report_only:
+            continue
+        if args.experiment == 'tracking':
+            launch = ['--mode', 'tracking', '--payload', str(load), '--periods',
+                      str(args.periods), '--trajectories', *args.trajectories]
+            timeout = 30.0 + len(args.trajectories) * (5.0 + args.periods * 2 * np.pi + 1.0)
+        else:
+            launch = ['--mode', 'repeatability', '--payload', str(load), '--cycles',
+                      str(args.cycles)]
+            timeout = 30.0 + args.cycles * 50.0 + 10.0
+        if run(bag, launch, timeout) != 0:
+            print(f'[experiment] the run with {load:g} kg failed', file=sys.stderr)
+            return 1
+    rep = (tracking_report if args.experiment == 'tracking' else repeatability_report)(bags)
+    for p in write(rep, args.out):
+        print(f'wrote {p}')
+    print(rep.markdown)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

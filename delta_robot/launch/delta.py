@@ -1,0 +1,72 @@
+"""Launch script of the Delta graph (namespace /delta): trajectory, ik, servo drive, encoder
+driver, force driver, fk and the mock hardware, each its own process.
+
+    python -m delta_robot.launch.delta [--mode tracking|repeatability|hold]
+        [--trajectories NAME ...] [--cycles N] [--payload KG] [--record BAG]
+        [--until-done] [--duration S] [--port DEV]
+
+``--port DEV`` drives a real converter board: no mock hardware is started and the encoder
+driver reads DEV.
+"""
+from __future__ import annotations
+
+import sys
+
+from nodekit.launcher import NodeSpec, config_path, launch_argparser, launch_main
+
+NS = '/delta'
+
+
+def graph(args) -> list[NodeSpec]:
+    params = [config_path('delta.yaml')]
+
+    def node(name: str, **kw) -> NodeSpec:
+        return NodeSpec(name, f'delta_robot.nodes.{name}', namespace=NS, params_files=params,
+                        **kw)
+
+    traj = {'mode': args.mode, 'exit_when_done': args.until_done}
+    if args.trajectories:
+        traj['trajectories'] = args.trajectories
+    if args.cycles is not None:
+        traj['cycles'] = args.cycles
+    if args.periods is not None:
+        traj['periods'] = args.periods
+    enc = {'port': args.port} if args.port else {}
+    nodes = [
+        node('encoder_driver', params=enc),
+        node('force_driver'),
+        node('servo_drive'),
+        node('fk'),
+        node('ik'),
+        node('trajectory', params=traj, exit_ends_graph=args.until_done),
+    ]
+    if not args.port:
+        nodes.insert(0, node('mock_delta', params={'payload_kg': args.payload}))
+    if args.record:
+        nodes.append(NodeSpec('recorder', 'nodekit.bags.recorder', namespace=NS,
+                              params={'output': args.record, 'regex': args.record_regex},
+                              required=False))
+    return nodes
+
+
+def parser():
+    p = launch_argparser(__doc__.splitlines()[0])
+    p.add_argument('--mode', choices=('tracking', 'repeatability', 'hold'), default='tracking')
+    p.add_argument('--trajectories', nargs='+', default=None)
+    p.add_argument('--periods', type=float, default=None)
+    p.add_argument('--cycles', type=int, default=None)
+    p.add_argument('--payload', type=float, default=0.0, help='kg on the platform')
+    p.add_argument('--port', default=None, help='serial port of a real converter board')
+    p.add_argument('--record', default=None, help='record /delta topics into this bag')
+    p.add_argument('--record-regex', default=f'^{NS}/(setpoint_cp|measured_cp|trajectory/.*|'
+                   'actuators/.*|valves/.*|muscles/.*)$')
+    p.add_argument('--until-done', action='store_true', help='end with the trajectory program')
+    return p
+
+
+def main(argv=None) -> int:
+    return launch_main(graph, parser(), argv)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

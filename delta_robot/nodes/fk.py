@@ -1,0 +1,77 @@
+"""fk: ``actuators/measured_js`` -> ``measured_cp`` (platform pose, PoseStamped in m), online.
+
+Newton on the six closure equations, warm-started from the last pose (kinematics.
+ForwardKinematics). Runs at most at ``rate_hz`` (the encoder rate; the driver publishes
+faster, extrapolated). A failed solve publishes nothing, is counted on /diagnostics and
+restarts the next solve from the last good pose.
+"""
+from __future__ import annotations
+
+import time
+
+from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import JointState
+
+from delta_robot.kinematics import FKError, ForwardKinematics
+from delta_robot.parameters import ACTUATORS, GEOMETRY, geometry
+from delta_robot.pose import pose_msg
+from delta_robot.trajectories import NOMINAL
+from nodekit import qos
+from nodekit.conversions import finite_joint_values
+from nodekit.node import WARN, LabNode, run_node
+from nodekit.params import Param
+from nodekit.period_stats import SampleWindow
+
+
+class Fk(LabNode):
+    PARAMS = {**GEOMETRY,
+              'rate_hz': Param(500.0, 'maximum solve rate', range=(1.0, 5000.0))}
+
+    def __init__(self) -> None:
+        super().__init__('fk')
+        self.fk = ForwardKinematics(geometry(self.p), NOMINAL)
+        self.good = NOMINAL.copy()
+        self.failures = 0
+        self.rejected = 0
+        self.solve_time = SampleWindow()
+        self.min_dt = 1.0 / self.p.rate_hz
+        self.last_t = 0.0
+        self.pub = self.create_publisher(PoseStamped, 'measured_cp', qos.STREAM)
+        self.create_subscription(JointState, 'actuators/measured_js', self.on_js, qos.STREAM)
+
+        def status():
+            pct = self.solve_time.percentiles([50.0, 99.0])
+            vals = {'failures': self.failures, 'rejected': self.rejected}
+            if pct is not None:
+                vals.update(solve_p50_us=f'{1e6 * pct[0]:.1f}', solve_p99_us=f'{1e6 * pct[1]:.1f}')
+            return (WARN if self.failures else 0, 'solving', vals)
+        self.add_status('fk', status)
+
+    def on_js(self, msg: JointState) -> None:
+        now = time.monotonic()
+        if now - self.last_t < 0.9 * self.min_dt:
+            return
+        self.last_t = now
+        q = finite_joint_values(msg, ACTUATORS)
+        if q is None:
+            self.rejected += 1
+            return
+        t0 = time.perf_counter()
+        try:
+            p = self.fk.solve(q)
+        except FKError as err:
+            self.failures += 1
+            self.fk.reset(self.good)
+            self.get_logger().warning(f'FK failed: {err}', throttle_duration_sec=1.0)
+            return
+        self.solve_time.add(time.perf_counter() - t0)
+        self.good = p
+        self.pub.publish(pose_msg(p, msg.header.stamp))
+
+
+def main() -> None:
+    run_node(Fk)
+
+
+if __name__ == '__main__':
+    main()

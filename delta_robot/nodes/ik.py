@@ -1,0 +1,72 @@
+"""ik: ``setpoint_cp`` (platform pose) -> ``actuators/setpoint_js`` (six actuator angles, rad,
+with their velocities by finite difference for the servo's feed-forward).
+
+The seed's IK (eqs. 6-12): both roots, the smaller |q| kept, the secondary coordinates and the
+limits of eq. 21. Unreachable or non-finite poses are refused with a diagnostic and the last
+reachable setpoint is held (republished, so the servo's input stays fresh).
+"""
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from sensor_msgs.msg import JointState
+
+from delta_robot.kinematics import ik
+from delta_robot.parameters import ACTUATORS, GEOMETRY, geometry
+from delta_robot.pose import pose_from_msg
+from nodekit import qos
+from nodekit.conversions import joint_state
+from nodekit.node import WARN, LabNode, run_node
+from nodekit.params import Param
+from nodekit.stamps import stamp_to_s
+
+
+class Ik(LabNode):
+    PARAMS = {
+        **GEOMETRY,
+        'velocity_filter': Param(0.5, 'velocity low-pass weight per sample', range=(0.001, 1.0)),
+    }
+
+    def __init__(self) -> None:
+        super().__init__('ik')
+        self.g = geometry(self.p)
+        self.last: tuple[float, np.ndarray] | None = None
+        self.vel = np.zeros(6)
+        self.refused = {'non_finite': 0, 'unreachable': 0, 'limits': 0}
+        self.pub = self.create_publisher(JointState, 'actuators/setpoint_js', qos.STREAM)
+        self.create_subscription(PoseStamped, 'setpoint_cp', self.on_setpoint, qos.STREAM)
+        self.add_status('ik', lambda: (WARN if any(self.refused.values()) else 0, 'solving',
+                                       dict(self.refused)))
+
+    def refuse(self, why: str, msg: PoseStamped) -> None:
+        self.refused[why] += 1
+        self.get_logger().warning(f'setpoint_cp refused ({why}); holding the last reachable '
+                                  'setpoint', throttle_duration_sec=1.0)
+        if self.last is not None:
+            self.vel[:] = 0.0
+            self.pub.publish(joint_state(ACTUATORS, self.last[1], msg.header.stamp, self.vel))
+
+    def on_setpoint(self, msg: PoseStamped) -> None:
+        p = pose_from_msg(msg)
+        if p is None:
+            return self.refuse('non_finite', msg)
+        res = ik(self.g, p)
+        if not res.reachable:
+            return self.refuse('unreachable', msg)
+        if not res.within_limits:
+            return self.refuse('limits', msg)
+        q = res.q1
+        t = stamp_to_s(msg.header.stamp)
+        if self.last is not None and t > self.last[0]:
+            a = self.p.velocity_filter
+            self.vel = (1 - a) * self.vel + a * (q - self.last[1]) / (t - self.last[0])
+        self.last = (t, q)
+        self.pub.publish(joint_state(ACTUATORS, q, msg.header.stamp, self.vel))
+
+
+def main() -> None:
+    run_node(Ik)
+
+
+if __name__ == '__main__':
+    main()

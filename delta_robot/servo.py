@@ -1,0 +1,124 @@
+"""The muscle servo drive of the six arms (seed 002, section 3.3; refs [1, 22] there).
+
+Inputs per arm: present angle q, prescribed angle q_d, the two measured muscle tensions;
+output: the two valve voltages. Position PID (with a filtered derivative and conditional
+integration as anti-windup) -> drive torque tau; antagonistic distribution with a
+co-contraction (stiffness) term: T_1,2 = (T_sum +/- tau / r_p) / 2, each at least T_min;
+the pressure that gives each tension by the inverse Tondu-Lopez model at the present
+contraction, corrected by tension feedback; voltages clamped to 0-10 V. Vectorised over
+the six arms.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from delta_robot.devices.muscle import MuscleParams, pressure_for_force
+
+
+@dataclass
+class ServoParams:
+    kp: float = 40.0                  # N m / rad
+    ki: float = 100.0                 # N m / (rad s)
+    kd: float = 0.3                   # N m s / rad
+    derivative_filter_s: float = 0.004
+    cocontraction_n: float = 900.0    # T_1 + T_2: the stiffness term
+    min_tension_n: float = 40.0
+    force_gain_pa_per_n: float = 300.0   # tension feedback
+    integral_limit: float = 0.05      # rad s
+    # feed-forward from the prescribed motion (q_d_dot, and q_d_ddot by filtered difference)
+    inertia_ff: float = 0.02          # N m s^2 / rad
+    viscous_ff: float = 0.05          # N m s / rad
+    friction_ff: float = 0.6          # N m, times tanh(q_d_dot / friction_ff_speed)
+    friction_ff_speed: float = 0.02   # rad / s
+    accel_filter_s: float = 0.02
+    max_speed_rad_s: float = 0.5      # the prescribed angle is rate limited: no jumps
+    jump_rad: float = 0.05            # a measured step this large restarts the rate limiter
+    lead_s: float = 0.01              # valve + muscle lag the prescribed angle is advanced by
+    u_max_v: float = 10.0
+    pulley_diameter_m: float = 0.06366
+    eps0: float = 0.12
+    q_mid: float = -math.pi / 6
+
+
+class ServoDrive:
+    def __init__(self, p: ServoParams, muscle: MuscleParams, n: int = 6) -> None:
+        self.p, self.muscle = p, muscle
+        self.integral = np.zeros(n)
+        self.derivative = np.zeros(n)
+        self._last_error: np.ndarray | None = None
+        self._last_qd_dot: np.ndarray | None = None
+        self.q_cmd: np.ndarray | None = None     # the rate-limited prescribed angle
+        self._last_q = np.zeros(n)
+        self.qd_ddot = np.zeros(n)
+        self.u = np.zeros(2 * n)
+        self.saturated = np.zeros(n, dtype=bool)
+
+    def reset(self) -> None:
+        self.integral[:] = 0.0
+        self.derivative[:] = 0.0
+        self._last_error = None
+        self._last_qd_dot = None
+        self.q_cmd = None
+
+    def step(self, dt: float, q: np.ndarray, q_d: np.ndarray, tension: np.ndarray,
+             qd_dot: np.ndarray | None = None, q_dot: np.ndarray | None = None) -> np.ndarray:
+        """Twelve valve voltages (drive0 muscle1, drive0 muscle2, ...) from the present and
+        prescribed angles, the measured tensions, the prescribed velocity and the measured
+        velocity (if given, the derivative term uses it instead of differencing the error:
+        robust to control steps that arrive in bursts)."""
+        p = self.p
+        r_p = 0.5 * p.pulley_diameter_m
+        # rate limit: starting from the present angle, the prescribed one is approached at
+        # most at max_speed (a step or a start far from the setpoint never saturates the
+        # valves); while limiting, the limiter's own velocity is the feed-forward
+        if self.q_cmd is None or float(np.abs(q - self._last_q).max()) > p.jump_rad:
+            # start, or the measurement jumped (the driver's initial values replaced by the
+            # first frames): approach the prescribed angle from where the arm really is
+            self.q_cmd = np.array(q, dtype=float)
+            self.integral[:] = 0.0
+        self._last_q = np.array(q, dtype=float)
+        gap = q_d - self.q_cmd
+        step = np.clip(gap, -p.max_speed_rad_s * dt, p.max_speed_rad_s * dt)
+        limited = np.abs(gap) > np.abs(step) + 1e-12
+        self.q_cmd = np.where(limited, self.q_cmd + step, q_d)
+        q_d = self.q_cmd
+        if qd_dot is not None:
+            qd_dot = np.where(limited, step / dt if dt > 0 else 0.0, qd_dot)
+            q_d = q_d + p.lead_s * qd_dot       # first-order prediction over the pneumatic lag
+        e = q_d - q
+        if q_dot is not None:
+            rate = (qd_dot if qd_dot is not None else 0.0) - q_dot
+            a = dt / (p.derivative_filter_s + dt)
+            self.derivative += a * (rate - self.derivative)
+        elif self._last_error is not None and dt > 0:
+            a = dt / (p.derivative_filter_s + dt)
+            self.derivative += a * ((e - self._last_error) / dt - self.derivative)
+        self._last_error = e.copy()
+        # conditional integration: not while that arm's valves are saturated
+        grow = ~self.saturated | (np.sign(e) != np.sign(self.integral))
+        self.integral = np.where(grow, np.clip(self.integral + e * dt, -p.integral_limit,
+                                               p.integral_limit), self.integral)
+        tau = p.kp * e + p.ki * self.integral + p.kd * self.derivative
+        if qd_dot is not None:
+            if self._last_qd_dot is not None and dt > 0:
+                a = dt / (p.accel_filter_s + dt)
+                self.qd_ddot += a * ((qd_dot - self._last_qd_dot) / dt - self.qd_ddot)
+            self._last_qd_dot = qd_dot.copy()
+            tau = tau + p.inertia_ff * self.qd_ddot + p.viscous_ff * qd_dot + \
+                p.friction_ff * np.tanh(qd_dot / p.friction_ff_speed)
+        half = 0.5 * tau / r_p
+        t1 = np.maximum(0.5 * p.cocontraction_n + half, p.min_tension_n)
+        t2 = np.maximum(0.5 * p.cocontraction_n - half, p.min_tension_n)
+        t_d = np.column_stack((t1, t2)).ravel()
+        d = r_p * (q - p.q_mid) / self.muscle.rest_length_m
+        eps = np.column_stack((p.eps0 + d, p.eps0 - d)).ravel()
+        pressure = pressure_for_force(self.muscle, t_d, eps) + \
+            p.force_gain_pa_per_n * (t_d - tension)
+        u = pressure / self.muscle.p_max_pa * p.u_max_v
+        self.u = np.clip(u, 0.0, p.u_max_v)
+        sat = (self.u != u).reshape(-1, 2)
+        self.saturated = sat.any(axis=1)
+        return self.u

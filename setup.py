@@ -37,6 +37,15 @@ EXECUTABLES = {
     'delta_mock': 'delta_robot.nodes.mock_delta:main',
     'delta_launch': 'delta_robot.launch.delta:main',
     'delta_experiment': 'delta_robot.experiment:main',
+    # sea-urchin robot
+    'urchin_master_console': 'urchin_robot.nodes.master_console:main',
+    'urchin_gait': 'urchin_robot.nodes.gait:main',
+    'urchin_ik': 'urchin_robot.nodes.ik:main',
+    'urchin_controller': 'urchin_robot.nodes.controller:main',
+    'urchin_encoder_driver': 'urchin_robot.nodes.encoder_driver:main',
+    'urchin_mock': 'urchin_robot.nodes.mock_urchin:main',
+    'urchin_launch': 'urchin_robot.launch.urchin:main',
+    'urchin_experiment': 'urchin_robot.experiment:main',
 }
 
 setup(

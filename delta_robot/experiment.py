@@ -80,12 +80,16 @@ def tracking_report(bags: list[Path]) -> Report:
             if name not in tj.TRAJECTORIES:
                 continue
             sel = (t >= t0) & (t < t1)
-            if sel.sum() < 10:
-                raise ValueError(f'{bag}: {name} has {sel.sum()} measurements')
-            e = np.abs(pm[sel] - pd[sel]).mean(axis=0)                  # eq. 22
-            l_mm = float(np.linalg.norm(e[:3]))                         # eq. 23
             tr = tj.TRAJECTORIES[name]
             seed_l = tr.seed_l_mm[1 if load > 0 else 0]
+            if sel.sum() < 0.5 * (t1 - t0) * 100:
+                # the FK stopped publishing (a FAULT relaxed the drives): no result, said so
+                data.append({'name': name, 'dims': tr.dims, 'load_kg': load, 'text': tr.text,
+                             'failed': f'{int(sel.sum())} measured poses', 'bag': str(bag)})
+                rows.append([name, f'{load:g}', *['-'] * 7, seed_l])
+                continue
+            e = np.abs(pm[sel] - pd[sel]).mean(axis=0)                  # eq. 22
+            l_mm = float(np.linalg.norm(e[:3]))                         # eq. 23
             data.append({'name': name, 'dims': tr.dims, 'load_kg': load, 'text': tr.text,
                          'e_mm': dict(zip(COORDS[:3], map(float, e[:3]))),
                          'e_rad': dict(zip(COORDS[3:], map(float, e[3:]))),

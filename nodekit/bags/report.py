@@ -24,6 +24,7 @@ EXPERIMENTS = {
     'esd_circle': 'esd_robot.experiment:report',
     'delta_tracking': 'delta_robot.experiment:tracking_report',
     'delta_repeatability': 'delta_robot.experiment:repeatability_report',
+    'urchin_tracking': 'urchin_robot.experiment:report',
 }
 
 

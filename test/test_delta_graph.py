@@ -1,0 +1,180 @@
+"""The Delta graph: bad input injected into a running graph, serial faults, the experiment.
+
+Every valve command stays finite and inside 0-10 V; unreachable and NaN poses are refused and
+the last reachable setpoint holds; corrupt frames are counted and dropped; an unplugged port
+is retried without a crash; a stuck encoder drives the servo to FAULT.
+"""
+import json
+import os
+import threading
+import time
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from lab_robots_msgs.msg import OperatingState
+from sensor_msgs.msg import JointState
+
+from delta_robot import experiment
+from delta_robot.kinematics import Q1_LIMITS
+from delta_robot.launch.delta import graph, parser
+from delta_robot.pose import pose_msg
+from delta_robot.trajectories import NOMINAL
+from nodekit import qos
+from nodekit.launcher import Launcher
+from nodekit.testing import spawn, spin_until, stop
+
+NS = '/delta'
+
+
+def launch(args, drop=(), params=None):
+    nodes = [n for n in graph(parser().parse_args(args)) if n.name not in drop]
+    for n in nodes:
+        n.params.update((params or {}).get(n.name, {}))
+    lines = []
+    launcher = Launcher(nodes, out=lines.append)
+    t = threading.Thread(target=launcher.run)
+    t.start()
+    return launcher, t, lines
+
+
+class Diagnostics:
+    def __init__(self, node):
+        self.values = {}
+        node.create_subscription(DiagnosticArray, '/diagnostics', self.on, qos.DIAGNOSTICS)
+
+    def on(self, msg):
+        for st in msg.status:
+            self.values[st.name] = {kv.key: kv.value for kv in st.values} | {'_msg': st.message}
+
+    def get(self, name, key):
+        return self.values.get(name, {}).get(key)
+
+
+@pytest.fixture(scope='module')
+def delta_graph():
+    launcher, t, lines = launch(['--mode', 'hold'], drop=('trajectory',),
+                                params={'mock_delta': {'frame_corrupt_prob': 0.02,
+                                                       'frame_truncate_prob': 0.01}})
+    yield launcher, lines
+    launcher.request_stop()
+    t.join(timeout=60)
+
+
+def test_bad_poses_and_frames_never_reach_the_valves(delta_graph, node):
+    launcher, lines = delta_graph
+    valves, setpoints, measured = [], [], []
+    node.create_subscription(JointState, f'{NS}/valves/command',
+                             lambda m: valves.append(np.array(m.effort)), qos.STREAM)
+    node.create_subscription(JointState, f'{NS}/actuators/setpoint_js',
+                             lambda m: setpoints.append(np.array(m.position)), qos.STREAM)
+    node.create_subscription(JointState, f'{NS}/actuators/measured_js',
+                             lambda m: measured.append(np.array(m.position)), qos.STREAM)
+    diag = Diagnostics(node)
+    pub = node.create_publisher(PoseStamped, f'{NS}/setpoint_cp', qos.STREAM)
+
+    def send(p):
+        m = pose_msg(np.asarray(p, float), node.get_clock().now().to_msg())
+        if not np.all(np.isfinite(p)):
+            m.pose.position.x = float('nan')
+        pub.publish(m)
+
+    t_end = time.monotonic() + 60
+    while not valves and time.monotonic() < t_end:
+        send(NOMINAL)
+        spin_until(node, lambda: bool(valves), 0.05)
+    assert valves, 'the servo drive never commanded the valves'
+    bad = [np.array([0, 0, 500, 0, 0, 0.0]) + d for d in
+           ([np.nan, 0, 0, 0, 0, 0], [900, 0, 0, 0, 0, 0], [0, 0, 5000, 0, 0, 0],
+            [0, 0, 0, 1.5, 0, 0], [0, 0, -700, 0, 0, 0])]
+    t_end = time.monotonic() + 6.0
+    k = 0
+    while time.monotonic() < t_end:
+        send(bad[k % len(bad)] if k % 2 else NOMINAL + [20 * np.sin(k / 30), 0, 0, 0, 0, 0])
+        spin_until(node, lambda: False, 0.01)
+        k += 1
+    spin_until(node, lambda: diag.get(f'{NS}/ik: ik', 'unreachable') not in (None, '0'), 5.0)
+    u = np.array(valves)
+    assert np.all(np.isfinite(u)) and u.min() >= 0.0 and u.max() <= 10.0
+    sp = np.array(setpoints)
+    assert np.all(np.isfinite(sp)) and sp.min() >= Q1_LIMITS[0] and sp.max() <= Q1_LIMITS[1]
+    q = np.array(measured[-100:])
+    assert np.abs(q - setpoints[-1]).max() < 0.05, 'the arm did not hold the reachable setpoint'
+    assert int(diag.get(f'{NS}/ik: ik', 'non_finite') or 0) > 0
+    assert int(diag.get(f'{NS}/ik: ik', 'unreachable') or 0) + \
+        int(diag.get(f'{NS}/ik: ik', 'limits') or 0) > 0
+    spin_until(node, lambda: int(diag.get(f'{NS}/encoder_driver: serial', 'corrupt_frames')
+                                 or 0) > 0, 5.0)
+    assert int(diag.get(f'{NS}/encoder_driver: serial', 'corrupt_frames')) > 0
+    assert not [line for line in lines if 'died' in line or 'Traceback' in line]
+
+
+def test_unplugged_port_is_retried(node, tmp_path):
+    link = str(tmp_path / 'converter')
+    measured = []
+    node.create_subscription(JointState, f'{NS}/actuators/measured_js',
+                             lambda m: measured.append(m), qos.STREAM)
+    diag = Diagnostics(node)
+    drv = spawn('delta_robot.nodes.encoder_driver', '-r', f'__ns:={NS}', '-p', f'port:={link}',
+                '-p', 'retry_s:=0.2')
+    try:
+        assert spin_until(node, lambda: int(diag.get(f'{NS}/encoder_driver: serial',
+                                                     'open_errors') or 0) >= 2, 20.0)
+        assert drv.poll() is None
+        assert diag.get(f'{NS}/encoder_driver: serial', 'connected') == 'False'
+        mock = spawn('delta_robot.nodes.mock_delta', '-r', f'__ns:={NS}',
+                     '-p', f'serial_link:={link}')
+        try:
+            n0 = len(measured)
+            assert spin_until(node, lambda: diag.get(f'{NS}/encoder_driver: serial',
+                                                     'connected') == 'True', 20.0)
+            frames0 = int(diag.get(f'{NS}/encoder_driver: serial', 'frames') or 0)
+            assert spin_until(node, lambda: int(diag.get(f'{NS}/encoder_driver: serial',
+                                                         'frames') or 0) > frames0 + 500, 10.0)
+            assert len(measured) > n0
+        finally:
+            code, _, err = stop(mock)
+            assert code == 0, err
+        # unplugged while running: reported, retried, no crash
+        assert spin_until(node, lambda: diag.get(f'{NS}/encoder_driver: serial',
+                                                 'connected') == 'False', 10.0)
+        assert drv.poll() is None
+    finally:
+        code, _, err = stop(drv)
+    assert code == 0, err
+
+
+def test_stuck_encoder_faults_the_servo(node):
+    states = []
+    node.create_subscription(OperatingState, f'{NS}/operating_state',
+                             lambda m: states.append(m), qos.STATE)
+    launcher, t, lines = launch(['--mode', 'tracking', '--trajectories', '1d_x_alpha'],
+                                params={'mock_delta': {'stuck_channel': 0},
+                                        'trajectory': {'start_s': 1.0, 'move_s': 1.0}})
+    try:
+        assert spin_until(node, lambda: any(s.state == 'FAULT' for s in states), 60.0), \
+            'a stuck encoder did not fault the servo drive'
+        assert 'tracking error' in [s for s in states if s.state == 'FAULT'][-1].reason
+    finally:
+        launcher.request_stop()
+        t.join(timeout=60)
+
+
+def test_invalid_gain_stops_the_servo_naming_it():
+    proc = spawn('delta_robot.nodes.servo_drive', '-p', 'kp:=-1.0')
+    code, _, err = stop(proc, timeout=30)
+    assert code == 2 and "'kp'" in err
+
+
+def test_tracking_experiment_short_run(tmp_path):
+    code = experiment.main(['tracking', '--trajectories', '1d_z_gamma', '--periods', '1',
+                            '--loads', '0', '--bags', str(tmp_path / 'bags'),
+                            '--out', str(tmp_path / 'results')])
+    assert code == 0
+    data = json.loads((tmp_path / 'results' / 'delta_tracking.json').read_text())
+    (row,) = data['trajectories']
+    assert row['name'] == '1d_z_gamma' and row['load_kg'] == 0.0
+    assert set(row['e_mm']) == {'x', 'y', 'z'} and set(row['e_rad']) == {'alpha', 'beta', 'gamma'}
+    assert row['l_mm'] < 1.5          # the seed's 1-D bar is 1.1 mm; a loaded CI machine
+    assert os.path.exists(tmp_path / 'results' / 'delta_tracking.png')

@@ -1,0 +1,246 @@
+"""Delta core without ROS: geometry, IK, FK, workspace, trajectories, serial frames, models."""
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from delta_robot import serial_frame, trajectories as tj
+from delta_robot.devices.muscle import MuscleParams, pressure_for_force, static_force
+from delta_robot.devices.plant import DeltaPlant, PlantParams
+from delta_robot.devices.sensors import counts_to_angle, encoder_counts, RAD_PER_COUNT
+from delta_robot.kinematics import (Q1_LIMITS, Q3_LIMITS, FKError, ForwardKinematics, elbows, ik,
+                                    platform_joints, rotation)
+from delta_robot.parameters import GEOMETRY, default_geometry
+from delta_robot.servo import ServoDrive, ServoParams
+from delta_robot.workspace import sample
+from nodekit.launcher import REPO
+
+G = default_geometry()
+MARGIN = 0.05      # rad from every limit of eq. 21
+
+
+def test_config_geometry_is_the_default():
+    cfg = yaml.safe_load((REPO / 'config' / 'delta.yaml').read_text())
+    shared = cfg['/delta/**']['ros__parameters']
+    for name, param in GEOMETRY.items():
+        assert shared[name] == param.default, name
+
+
+def test_every_seed_trajectory_and_point_is_reachable_with_margin():
+    t = np.linspace(0.0, 4 * np.pi, 2000)
+    for name, tr in tj.TRAJECTORIES.items():
+        res = ik(G, tr(t), (Q1_LIMITS[0] + MARGIN, Q1_LIMITS[1] - MARGIN),
+                 (Q3_LIMITS[0] + MARGIN, Q3_LIMITS[1] - MARGIN))
+        assert res.ok.all(), name
+    pts = np.array(list(tj.POINTS.values()))
+    assert ik(G, pts, (Q1_LIMITS[0] + MARGIN, Q1_LIMITS[1] - MARGIN),
+              (Q3_LIMITS[0] + MARGIN, Q3_LIMITS[1] - MARGIN)).ok.all()
+
+
+def random_poses(n, seed=0):
+    rng = np.random.default_rng(seed)
+    return np.column_stack([rng.uniform(-100, 100, (n, 2)), rng.uniform(440, 560, n),
+                            rng.uniform(-math.pi / 12, math.pi / 12, (n, 3))])
+
+
+def test_ik_closes_every_chain_and_keeps_the_smaller_root():
+    p = random_poses(500)
+    res = ik(G, p)
+    assert res.ok.mean() > 0.95
+    link = platform_joints(G, p) - elbows(G, res.q1)
+    np.testing.assert_allclose(np.linalg.norm(link, axis=-1)[res.ok], G.l2, atol=1e-9)
+    # the other root: q -> 2 phi - q also closes the chain; it must have the larger |q|
+    for k in np.flatnonzero(res.ok)[:50]:
+        from scipy.optimize import brentq
+        f = lambda q, i: np.linalg.norm(platform_joints(G, p[k])[i] - elbows(G, np.full(6, q))[i]) - G.l2  # noqa: E731
+        for i in range(6):
+            roots = [brentq(f, a, b, args=(i,)) for a, b in _brackets(lambda q: f(q, i))]
+            assert min(roots, key=abs) == pytest.approx(res.q1[k, i], abs=1e-9)
+
+
+def _brackets(f, lo=-math.pi, hi=math.pi, n=720):
+    xs = np.linspace(lo, hi, n)
+    ys = np.array([f(x) for x in xs])
+    return [(xs[i], xs[i + 1]) for i in range(n - 1) if ys[i] * ys[i + 1] < 0]
+
+
+def test_ik_vectorised_equals_one_by_one():
+    p = random_poses(50, seed=3)
+    batch = ik(G, p)
+    for k in range(50):
+        one = ik(G, p[k])
+        np.testing.assert_allclose(one.q1, batch.q1[k], atol=1e-12)
+        assert one.ok == batch.ok[k]
+
+
+def test_secondary_coordinates_rebuild_the_platform_joint():
+    p = random_poses(100, seed=5)
+    res = ik(G, p)
+    joints = platform_joints(G, p)
+    for k in range(100):
+        for i in range(6):
+            # R2 = Rz(zeta) T(R, a, H) Ry(q1) Tz(b) Tx(l1); R3 = R2 Ry(q2) Rz(q3) Tx(l2) (eq. 10, 13)
+            def rz(a):
+                return np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0],
+                                 [0, 0, 1]])
+
+            def ry(a):
+                return np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0],
+                                 [-math.sin(a), 0, math.cos(a)]])
+            rot = rz(G.zeta[i]) @ ry(res.q1[k, i])
+            origin = rz(G.zeta[i]) @ [G.R, G.a[i], G.H] + rot @ [G.l1, 0, G.b]
+            tip = origin + rot @ ry(res.q2[k, i]) @ rz(res.q3[k, i]) @ [G.l2, 0, 0]
+            np.testing.assert_allclose(tip, joints[k, i], atol=1e-9)
+
+
+def test_fk_round_trip_to_1e_9_mm():
+    p = random_poses(300, seed=7)
+    res = ik(G, p)
+    fk = ForwardKinematics(G, tj.NOMINAL)
+    rng = np.random.default_rng(1)
+    for k in np.flatnonzero(res.ok):
+        fk.reset(p[k] + rng.normal(0.0, [3, 3, 3, 0.03, 0.03, 0.03]))
+        np.testing.assert_allclose(fk.solve(res.q1[k]), p[k], atol=1e-9)
+
+
+def test_fk_warm_start_follows_a_trajectory():
+    tr = tj.TRAJECTORIES['3d_xyz']
+    t = np.arange(0.0, 2 * np.pi, 0.002)
+    q = ik(G, tr(t)).q1
+    fk = ForwardKinematics(G, tr(0.0))
+    iters = []
+    for k in range(0, len(t), 7):
+        np.testing.assert_allclose(fk.solve(q[k]), tr(t[k]), atol=1e-9)
+        iters.append(fk.iterations)
+    assert max(iters) <= 4
+
+
+def test_fk_fails_loudly_outside_the_workspace():
+    fk = ForwardKinematics(G, tj.NOMINAL)
+    q_far = ik(G, tj.NOMINAL).q1 + np.array([1.2, -1.2, 1.2, -1.2, 1.2, -1.2])
+    with pytest.raises(FKError):
+        fk.solve(q_far)
+    # near the boundary: either the true pose or an error, never a wrong pose
+    edge = np.array([0.0, 0.0, 500.0, 0.0, 0.0, 0.0])
+    for z in np.linspace(500.0, 900.0, 41):
+        edge[2] = z
+        res = ik(G, edge, (-7, 7), (-7, 7))
+        if not res.reachable:
+            break
+        fk.reset(tj.NOMINAL)
+        try:
+            p = fk.solve(res.q1)
+        except FKError:
+            continue
+        np.testing.assert_allclose(p, edge, atol=1e-6)
+
+
+def test_rotation_is_intrinsic_xyz():
+    from scipy.spatial.transform import Rotation
+    a = np.array([0.2, -0.3, 0.25])
+    np.testing.assert_allclose(rotation(a), Rotation.from_euler('XYZ', a).as_matrix(), atol=1e-12)
+
+
+def test_workspace_sampling():
+    poses, ok = sample(G, n=20_000, seed=2)
+    assert 0.01 < ok.mean() < 0.9
+    assert ok[(np.abs(poses[:, 0]) < 20) & (np.abs(poses[:, 1]) < 20)
+              & (np.abs(poses[:, 2] - 500) < 20)].all()
+    assert not ok[np.hypot(poses[:, 0], poses[:, 1]) > 480].any()
+
+
+def test_tracking_program_is_continuous_and_measures_each_trajectory_once():
+    prog = tj.tracking_program(['1d_x_alpha', '2d_xz_beta'], periods=1.0)
+    t = np.arange(0.0, prog.duration, 0.001)
+    p = np.array([prog.at(x)[0] for x in t])
+    assert np.abs(np.diff(p[:, :3], axis=0)).max() < 0.2        # mm per ms: no jump
+    measured = [s.name for s in prog.segments if s.measured]
+    assert measured == ['1d_x_alpha', '2d_xz_beta']
+
+
+def test_repeatability_program():
+    prog = tj.repeatability_program(2)
+    assert prog.duration == pytest.approx(2 * 5 * 10.0)
+    p, i, local = prog.at(5.0 + 4.5)
+    assert prog.segments[i].name == 'P1'
+    np.testing.assert_allclose(p, tj.POINTS['P1'])
+    with pytest.raises(KeyError):
+        tj.tracking_program(['nope'])
+
+
+def test_serial_frames():
+    counts = np.array([0, 1, 65535, 32768, 1234, 40000])
+    frame = serial_frame.encode(7, counts)
+    assert len(frame) == serial_frame.FRAME_LEN == 16
+    assert serial_frame.line_load(500, 115200) < 1.0
+    parser = serial_frame.FrameParser()
+    # split across reads, preceded by garbage
+    out = parser.feed(b'\x00\x13' + frame[:5]) + parser.feed(frame[5:] + frame)
+    assert [(s, tuple(c)) for s, c in out] == [(7, tuple(counts))] * 2
+    bad = bytearray(frame)
+    bad[6] ^= 0x10
+    truncated = frame[:9]
+    out = parser.feed(bytes(bad) + truncated + serial_frame.encode(8, counts))
+    assert [s for s, _ in out] == [8]
+    assert parser.corrupt >= 1
+
+
+def test_encoder_quantisation():
+    q = np.array([-1.0, -0.5, 0.0, 0.1, 0.5, 0.52])
+    back = counts_to_angle(encoder_counts(q))
+    assert np.abs(back - q).max() <= RAD_PER_COUNT / 2 + 1e-12
+
+
+def test_muscle_model_inverse():
+    m = MuscleParams()
+    eps = np.array([0.05, 0.12, 0.2])
+    f = static_force(m, np.array([1e5, 3e5, 5e5]), eps)
+    np.testing.assert_allclose(pressure_for_force(m, f, eps), [1e5, 3e5, 5e5])
+    assert static_force(m, np.array([6e5]), np.array([0.35]))[0] == 0.0   # beyond max contraction
+
+
+def test_servo_output_is_clamped_to_the_valve_range():
+    servo = ServoDrive(ServoParams(), MuscleParams())
+    q = np.zeros(6)
+    for target in (np.full(6, 3.0), np.full(6, -3.0)):
+        for _ in range(100):
+            u = servo.step(0.002, q, target, np.full(12, 450.0), np.zeros(6), np.zeros(6))
+            assert np.all((u >= 0.0) & (u <= 10.0))
+
+
+def closed_loop(name, load, seconds=None):
+    """IK -> servo -> plant at 500 Hz control with 4 ms of sensing delay, as in the graph."""
+    prog = tj.tracking_program([name], periods=1.0, move_s=1.0, settle_s=1.0)
+    q0 = ik(G, tj.NOMINAL).q1
+    pp = PlantParams(payload_kg=load)
+    plant = DeltaPlant(G, pp, 0.001, q0, tj.NOMINAL)
+    servo = ServoDrive(ServoParams(), pp.muscle)
+    fk = ForwardKinematics(G, tj.NOMINAL)
+    delayed = [(q0, np.zeros(6))] * 2
+    prev = q0
+    errs = []
+    dt = 0.002
+    for k in range(int((seconds or prog.duration) / dt)):
+        pd, i, _ = prog.at(k * dt)
+        qd = ik(G, pd).q1
+        qd_next = ik(G, prog.at((k + 1) * dt)[0]).q1
+        qm = counts_to_angle(encoder_counts(plant.q))
+        delayed.append((qm, (qm - prev) / dt))
+        prev = qm
+        qm_d, vm_d = delayed.pop(0)
+        u = servo.step(dt, qm_d, qd, plant.tension, (qd_next - qd) / dt, vm_d)
+        plant.step(u)
+        plant.step(u)
+        if prog.segments[i].measured:
+            errs.append(np.abs(fk.solve(qm) - pd))
+    return np.mean(errs, axis=0)
+
+
+def test_closed_loop_tracks_and_the_load_makes_it_worse():
+    free = closed_loop('1d_x_alpha', 0.0)
+    loaded = closed_loop('1d_x_alpha', 1.1)
+    l_free, l_loaded = np.linalg.norm(free[:3]), np.linalg.norm(loaded[:3])
+    print(f'l without load {l_free:.3f} mm, with 1.1 kg {l_loaded:.3f} mm')
+    assert l_free < 1.5
+    assert l_loaded > 1.5 * l_free

@@ -1,0 +1,137 @@
+"""The walking experiment (seed 001, Figs. 5.2-5.8) through the urchin node graph.
+
+``python -m urchin_robot.experiment [--walk-s 40] [--speed 0.004]`` runs the graph once per
+controller (PID with the gains of Table 5.1, then Salisbury stiffness control), each with
+the scripted console (stand, walk straight, stand), records cmd_vel, setpoint_js,
+measured_js and odom, and computes from the bags:
+- per controller and joint type, the RMS and maximum of setpoint - measured over the six
+  walking (lower) spikes while walking (setpoint_js interpolated at the measurement stamps);
+- the compliance in y: the mean |y| deflection of the stance feet (contact point of the
+  measured joints against that of the setpoint, spike frame y), where the ground pushes back;
+- the distance walked (odometry) against the commanded one (the integral of |cmd_vel|).
+Writes results/urchin_tracking.{json,md,png}.
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from nodekit.bags.report import Report, decoded, markdown_table, write
+from nodekit.launcher import Launcher
+from nodekit.stamps import stamp_to_s
+from urchin_robot.kinematics import K_PRISM, R_CONTACT, contact
+from urchin_robot.launch.urchin import NS, graph, parser as launch_parser
+from urchin_robot.parameters import JOINT_TYPES
+
+CONTROLLERS = ('pid', 'stiffness')
+SP, MEAS, ODOM, CMD = (f'{NS}/setpoint_js', f'{NS}/measured_js', f'{NS}/odom', f'{NS}/cmd_vel')
+Y_STANCE = 3 * np.sqrt(3) * 1e-2
+
+
+def run(controller: str, bag: Path, walk_s: float, speed: float) -> int:
+    if bag.exists():
+        shutil.rmtree(bag)
+    args = launch_parser().parse_args(['--controller', controller, '--until-console-done',
+                                       '--record', str(bag),
+                                       '--script', '4 0 0', f'{walk_s} {speed} 0', '4 0 0'])
+    print(f'[experiment] {controller}: recording into {bag}', flush=True)
+    return Launcher(graph(args), duration_s=40.0 + walk_s,
+                    out=lambda line: print(line, flush=True) if 'ERROR' in line else None).run()
+
+
+def analyse(bag: Path) -> dict:
+    s = decoded(bag, [SP, MEAS, ODOM, CMD])
+    for topic in (SP, MEAS, ODOM, CMD):
+        if not s[topic]:
+            raise ValueError(f'{bag}: no {topic} messages')
+    tsp = np.array([stamp_to_s(m.header.stamp) for _, m in s[SP]])
+    qsp = np.array([m.position for _, m in s[SP]])
+    tm = np.array([stamp_to_s(m.header.stamp) for _, m in s[MEAS]])
+    qm = np.array([m.position for _, m in s[MEAS]])
+    # the walk: from the first to the last command with a speed
+    tc = np.array([t * 1e-9 for t, _ in s[CMD]])
+    speed = np.array([np.hypot(m.linear.x, m.linear.y) for _, m in s[CMD]])
+    moving = speed > 0
+    if not moving.any():
+        raise ValueError(f'{bag}: the console never commanded a walk')
+    t0, t1 = tc[moving][0], tc[moving][-1]
+    commanded = float(np.sum(speed[:-1] * np.diff(tc)))
+    # measurement stamps are wall-clock stamps from the same machine as the receive times
+    sel = (tm >= max(t0, tsp[0])) & (tm <= min(t1, tsp[-1]))
+    qd = np.column_stack([np.interp(tm[sel], tsp, qsp[:, j]) for j in range(36)])
+    err = (qd - qm[sel]).reshape(-1, 12, 3)[:, :6]            # lower (walking) spikes
+    stats = {name: {'rms': float(np.sqrt(np.mean(err[..., j] ** 2))),
+                    'max': float(np.abs(err[..., j]).max())} for j, name in enumerate(JOINT_TYPES)}
+    # compliance in y: stance feet (setpoint foot at the stance height)
+    xd = contact(qd.reshape(-1, 12, 3)[:, :6], R_CONTACT, K_PRISM)
+    xm = contact(qm[sel].reshape(-1, 12, 3)[:, :6], R_CONTACT, K_PRISM)
+    stance = np.abs(xd[..., 1] - Y_STANCE) < 2e-4
+    dy = float(np.abs(xm[..., 1] - xd[..., 1])[stance].mean())
+    odom = s[ODOM][-1][1].pose.pose.position
+    return {'joints': stats, 'stance_y_deflection_mm': 1e3 * dy,
+            'walked_m': float(np.hypot(odom.x, odom.y)), 'commanded_m': commanded,
+            'series': (tm[sel] - tm[sel][0], qd.reshape(-1, 12, 3)[:, 0],
+                       qm[sel].reshape(-1, 12, 3)[:, 0])}
+
+
+def report(bags: list[Path]) -> Report:
+    """results/urchin_tracking from the PID bag and the stiffness bag (in that order)."""
+    res = {c: analyse(Path(b)) for c, b in zip(CONTROLLERS, bags)}
+    data = {'controllers': {c: r['joints'] for c, r in res.items()},
+            'stance_y_deflection_mm': {c: r['stance_y_deflection_mm'] for c, r in res.items()},
+            'walked_m': {c: r['walked_m'] for c, r in res.items()},
+            'commanded_m': {c: r['commanded_m'] for c, r in res.items()},
+            'bags': [str(b) for b in bags]}
+    rows = [[c, j, f"{r['joints'][j]['rms']:.5f}", f"{r['joints'][j]['max']:.5f}"]
+            for c, r in res.items() for j in JOINT_TYPES]
+    md = ('Walking: tracking error setpoint - measured of the six walking spikes (rad, m)\n\n'
+          + markdown_table(['controller', 'joint', 'RMS', 'max'], rows)
+          + '\n' + markdown_table(
+              ['controller', 'stance foot |y| deflection mm', 'walked m', 'commanded m'],
+              [[c, f"{r['stance_y_deflection_mm']:.3f}", f"{r['walked_m']:.4f}",
+                f"{r['commanded_m']:.4f}"] for c, r in res.items()]))
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex=True)
+    for col, (c, r) in enumerate(res.items()):
+        t, qd, qm = r['series']
+        for row, name in enumerate(JOINT_TYPES):
+            ax = axes[row, col]
+            ax.plot(t, qd[:, row], 'k-', lw=0.8, label='desired')
+            ax.plot(t, qm[:, row], lw=0.8, label='measured')
+            ax.set_ylabel(f'lower1 {name}')
+            if row == 0:
+                ax.set_title(c), ax.legend(fontsize=7)
+        axes[-1, col].set_xlabel('t [s]')
+    fig.tight_layout()
+    return Report('urchin_tracking', data, md, {'urchin_tracking': fig})
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--walk-s', type=float, default=40.0)
+    ap.add_argument('--speed', type=float, default=0.004)
+    ap.add_argument('--bags', type=Path, default=Path('bags'))
+    ap.add_argument('--out', type=Path, default=Path('results'))
+    ap.add_argument('--report-only', action='store_true')
+    args = ap.parse_args(argv)
+    import matplotlib
+    matplotlib.use('Agg')
+    bags = [args.bags / f'urchin_walk_{c}' for c in CONTROLLERS]
+    if not args.report_only:
+        for c, bag in zip(CONTROLLERS, bags):
+            if run(c, bag, args.walk_s, args.speed) != 0:
+                print(f'[experiment] the {c} run failed', file=sys.stderr)
+                return 1
+    rep = report(bags)
+    for p in write(rep, args.out):
+        print(f'wrote {p}')
+    print(rep.markdown)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

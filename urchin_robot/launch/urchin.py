@@ -1,0 +1,52 @@
+"""Launch script of the sea-urchin graph (namespace /urchin): master console, gait, ik,
+controller, encoder driver and the mock hardware, each its own process.
+
+    python -m urchin_robot.launch.urchin [--controller pid|stiffness] [--console keyboard]
+        [--script "10 0.004 0" ...] [--record BAG] [--until-console-done] [--duration S]
+"""
+from __future__ import annotations
+
+import sys
+
+from nodekit.launcher import NodeSpec, config_path, launch_argparser, launch_main
+
+NS = '/urchin'
+
+
+def graph(args) -> list[NodeSpec]:
+    params = [config_path('urchin.yaml')]
+
+    def node(name: str, **kw) -> NodeSpec:
+        return NodeSpec(name, f'urchin_robot.nodes.{name}', namespace=NS, params_files=params,
+                        **kw)
+
+    console = {'source': args.console, 'exit_when_done': args.until_console_done}
+    if args.script:
+        console['script'] = args.script
+    nodes = [node('mock_urchin'), node('encoder_driver'),
+             node('controller', params={'mode': args.controller}), node('ik'), node('gait'),
+             node('master_console', params=console, exit_ends_graph=args.until_console_done)]
+    if args.record:
+        nodes.append(NodeSpec('recorder', 'nodekit.bags.recorder', namespace=NS,
+                              params={'output': args.record, 'regex': args.record_regex},
+                              required=False))
+    return nodes
+
+
+def parser():
+    p = launch_argparser(__doc__.splitlines()[0])
+    p.add_argument('--controller', choices=('pid', 'stiffness'), default='pid')
+    p.add_argument('--console', choices=('scripted', 'keyboard'), default='scripted')
+    p.add_argument('--script', nargs='+', default=None, help='"duration speed heading_deg"')
+    p.add_argument('--record', default=None)
+    p.add_argument('--record-regex', default=f'^{NS}/(cmd_vel|setpoint_js|measured_js|odom)$')
+    p.add_argument('--until-console-done', action='store_true')
+    return p
+
+
+def main(argv=None) -> int:
+    return launch_main(graph, parser(), argv)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

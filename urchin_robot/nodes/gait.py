@@ -1,0 +1,114 @@
+"""gait: ``cmd_vel`` -> ``foot_targets`` (geometry_msgs/PoseArray, frame ``urchin_spikes``:
+pose i is spike i's contact-point target in its own spike frame, m; spikes 0-5 lower,
+6-11 upper) at ``rate_hz``.
+
+urchin_robot.gait: quintic transfer phases, constant-velocity stance, a wave gait with at
+least three lower spikes in stance at every instant. Non-finite commands are rejected; a
+silent console (``cmd_timeout_s``) stops the walk: transfers under way land, then every
+lower spike stands in stance. A roll command (angular.y > 0) extends the rear lower spike
+in a kick (``kick_s``) while standing.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from geometry_msgs.msg import Pose, PoseArray, Twist
+
+from nodekit import qos
+from nodekit.node import LabNode, run_node
+from nodekit.params import Param, ParameterError
+from urchin_robot.gait import FootCycle, GaitScheduler
+from urchin_robot.parameters import GEOMETRY
+
+
+class Gait(LabNode):
+    PARAMS = {
+        **GEOMETRY,
+        'rate_hz': Param(50.0, 'foot target rate', range=(1.0, 1000.0)),
+        'stroke_m': Param(0.026, 'R (the script: 0.03; 0.026 keeps d_3 in its stroke in every heading)',
+                          range=(0.001, 0.1)),
+        't_stance_s': Param(6.5, 'stance time at the nominal speed', range=(0.1, 100.0)),
+        't_transfer_s': Param(6.5, 'transfer time (<= t_stance: duty factor >= 0.5)',
+                              range=(0.1, 100.0)),
+        'foot_x_m': Param(0.10, 'x_e of the stroke centre (the seed: 0.09 for one spike)',
+                          range=(0.0, 0.3)),
+        'foot_y_m': Param(3 * math.sqrt(3) * 1e-2, 'y_e during stance', range=(0.0, 0.3)),
+        'lift_y_m': Param(0.042, 'y_e at the top of the transfer', range=(0.0, 0.3)),
+        'lift_velocity_m_s': Param(0.0, 'y velocity at the top (the script: 0.02, which makes '
+                                   'the foot overshoot into the ground before touchdown)',
+                                   range=(-1.0, 1.0)),
+        'max_speed': Param(0.01, 'walking speed limit, m/s', range=(0.0, 1.0)),
+        'cmd_timeout_s': Param(0.5, 'stop when cmd_vel is older', range=(0.01, 60.0)),
+        'kick_s': Param(0.5, 'duration of a rolling kick', range=(0.05, 10.0)),
+    }
+
+    def __init__(self) -> None:
+        super().__init__('gait')
+        p = self.p
+        cycle = FootCycle(stroke=p.stroke_m, t_stance=p.t_stance_s, t_transfer=p.t_transfer_s,
+                          t_lift=0.5 * p.t_transfer_s, x0=p.foot_x_m, y0=p.foot_y_m,
+                          y_lift=p.lift_y_m, y_lift_velocity=p.lift_velocity_m_s)
+        try:
+            self.gait = GaitScheduler(cycle, p.shell_radius_m)
+        except ValueError as err:
+            raise ParameterError('t_transfer_s', p.t_transfer_s, str(err)) from err
+        self.speed, self.heading = 0.0, 0.0
+        self.kick_until = 0.0
+        self.rejected = 0
+        self.pub = self.create_publisher(PoseArray, 'foot_targets', qos.STREAM)
+        self.create_subscription(Twist, 'cmd_vel', self.on_cmd, qos.STREAM)
+        self.wd = self.create_watchdog('cmd_vel', p.cmd_timeout_s, 'stop',
+                                       stale_cb=lambda _: self.stop())
+        self.msg = PoseArray()
+        self.msg.header.frame_id = 'urchin_spikes'
+        self.msg.poses = [Pose() for _ in range(12)]
+        self.last = time.monotonic()
+        self.create_loop('targets', p.rate_hz, self.tick)
+        self.add_status('gait', lambda: (0, 'walking' if self.speed > 0 else 'standing', {
+            'speed_m_s': f'{self.speed:.4f}', 'heading_deg': f'{math.degrees(self.heading):.1f}',
+            'in_stance': int(self.stance[:6].sum()) if hasattr(self, 'stance') else 6,
+            'rejected_commands': self.rejected}))
+
+    def stop(self) -> None:
+        self.speed = 0.0
+
+    def on_cmd(self, msg: Twist) -> None:
+        v = (msg.linear.x, msg.linear.y, msg.angular.y)
+        if not all(math.isfinite(x) for x in v):
+            self.rejected += 1
+            self.get_logger().warning('non-finite cmd_vel rejected', throttle_duration_sec=1.0)
+            return
+        self.wd.feed()
+        self.speed = min(math.hypot(v[0], v[1]), self.p.max_speed)
+        if self.speed > 0:
+            self.heading = math.atan2(v[1], v[0])
+        if v[2] > 0 and self.speed == 0 and time.monotonic() > self.kick_until:
+            self.kick_until = time.monotonic() + self.p.kick_s
+            self.get_logger().info('rolling kick')
+
+    def tick(self) -> None:
+        now = time.monotonic()
+        dt, self.last = now - self.last, now
+        targets, _, self.stance = self.gait.step(dt, self.speed, self.heading)
+        if now < self.kick_until:
+            # the lower spike opposite to the heading extends: its contact point moves out
+            # along the spike axis by the d_3 stroke (IK clamps to the limit)
+            rear = int(np.argmin(self.gait.frames[:6, 0, 0] * math.cos(self.heading)
+                                 + self.gait.frames[:6, 1, 0] * math.sin(self.heading)))
+            t = targets[rear]
+            targets[rear] = t * (1.0 + 0.04 / max(np.linalg.norm(t), 1e-9))
+        self.msg.header.stamp = self.get_clock().now().to_msg()
+        for pose, x in zip(self.msg.poses, targets):
+            pose.position.x, pose.position.y, pose.position.z = (float(v) for v in x)
+            pose.orientation.w = 1.0
+        self.pub.publish(self.msg)
+
+
+def main() -> None:
+    run_node(Gait)
+
+
+if __name__ == '__main__':
+    main()

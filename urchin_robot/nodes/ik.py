@@ -1,0 +1,65 @@
+"""ik: ``foot_targets`` -> ``setpoint_js`` (one JointState, 36 joints ``<spike>_theta_1``,
+``_theta_2``, ``_d_3``; rad and m; velocities by finite difference, low-passed).
+
+Eqs. 1.8-1.10 with the limits of d_3. A spike whose target is unreachable or not finite
+keeps its last setpoint (counted on /diagnostics); the others are solved.
+"""
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import PoseArray
+from sensor_msgs.msg import JointState
+
+from nodekit import qos
+from nodekit.conversions import joint_state
+from nodekit.node import WARN, LabNode, run_node
+from nodekit.params import Param
+from nodekit.stamps import stamp_to_s
+from urchin_robot.kinematics import ik
+from urchin_robot.parameters import GEOMETRY, JOINTS
+
+
+class Ik(LabNode):
+    PARAMS = {**GEOMETRY,
+              'velocity_filter': Param(0.5, 'velocity low-pass weight', range=(0.001, 1.0))}
+
+    def __init__(self) -> None:
+        super().__init__('ik')
+        self.q: np.ndarray | None = None
+        self.vel = np.zeros((12, 3))
+        self.t_last = None
+        self.refused = 0
+        self.pub = self.create_publisher(JointState, 'setpoint_js', qos.STREAM)
+        self.create_subscription(PoseArray, 'foot_targets', self.on_targets, qos.STREAM)
+        self.add_status('ik', lambda: (WARN if self.refused else 0, 'solving',
+                                       {'refused_targets': self.refused}))
+
+    def on_targets(self, msg: PoseArray) -> None:
+        if len(msg.poses) != 12:
+            self.refused += 12
+            return
+        x = np.array([[p.position.x, p.position.y, p.position.z] for p in msg.poses])
+        q, ok = ik(x, self.p.contact_offset_m, self.p.prism_length_m)
+        ok &= np.all(np.isfinite(x), axis=1)
+        if not ok.all():
+            self.refused += int((~ok).sum())
+            self.get_logger().warning(f'unreachable foot targets for spikes '
+                                      f'{np.flatnonzero(~ok).tolist()}: holding them',
+                                      throttle_duration_sec=1.0)
+            if self.q is None:
+                return
+            q = np.where(ok[:, None], q, self.q)
+        t = stamp_to_s(msg.header.stamp)
+        if self.q is not None and self.t_last is not None and t > self.t_last:
+            a = self.p.velocity_filter
+            self.vel = (1 - a) * self.vel + a * (q - self.q) / (t - self.t_last)
+        self.q, self.t_last = q, t
+        self.pub.publish(joint_state(JOINTS, q.ravel(), msg.header.stamp, self.vel.ravel()))
+
+
+def main() -> None:
+    run_node(Ik)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,124 @@
+"""master_console: the operator's walk command ``cmd_vel`` (geometry_msgs/Twist, body frame:
+linear.x/y = walking velocity, i.e. speed and heading; all zero = stop; angular.y > 0 =
+a rolling kick) at ``rate_hz``.
+
+``source: scripted`` plays ``script``: a list of "duration speed heading_deg" segments
+(speed in m/s; the word ``roll`` for a kick), then stops (and exits with
+``exit_when_done``). ``source: keyboard`` reads a terminal: w/s faster/slower, a/d turn the
+heading by 15 deg, space stop, r roll, q quit.
+"""
+from __future__ import annotations
+
+import math
+import select
+import sys
+import termios
+import time
+import tty
+
+from geometry_msgs.msg import Twist
+
+from nodekit import qos
+from nodekit.node import LabNode, run_node
+from nodekit.params import Param, ParameterError
+
+
+def parse_script(lines: list[str]) -> list[tuple[float, float, float, bool]]:
+    out = []
+    for line in lines:
+        parts = line.split()
+        try:
+            if len(parts) == 2 and parts[1] == 'roll':
+                out.append((float(parts[0]), 0.0, 0.0, True))
+            else:
+                d, v, h = (float(x) for x in parts)
+                out.append((d, v, math.radians(h), False))
+        except ValueError as err:
+            raise ParameterError('script', line, '"duration speed heading_deg" or '
+                                 '"duration roll"') from err
+        if out[-1][0] < 0 or not all(math.isfinite(x) for x in out[-1][:3]):
+            raise ParameterError('script', line, 'finite values, duration >= 0')
+    return out
+
+
+class MasterConsole(LabNode):
+    PARAMS = {
+        'source': Param('scripted', 'scripted or keyboard', choices=('scripted', 'keyboard')),
+        'script': Param(['3 0 0', '40 0.004 0', '5 0 0'], 'segments "duration speed heading"'),
+        'rate_hz': Param(20.0, 'publication rate', range=(1.0, 1000.0)),
+        'max_speed': Param(0.01, 'speed limit, m/s', range=(0.0, 1.0)),
+        'exit_when_done': Param(False, 'exit at the end of the script'),
+    }
+
+    def __init__(self) -> None:
+        super().__init__('master_console')
+        self.script = parse_script(self.p.script)
+        self.pub = self.create_publisher(Twist, 'cmd_vel', qos.STREAM)
+        self.t0 = time.monotonic()
+        self.speed, self.heading, self.roll = 0.0, 0.0, False
+        self.tty = None
+        if self.p.source == 'keyboard':
+            if not sys.stdin.isatty():
+                raise ParameterError('source', 'keyboard', 'a terminal on stdin')
+            self.tty = termios.tcgetattr(sys.stdin)
+            tty.setcbreak(sys.stdin)
+        self.create_loop('cmd_vel', self.p.rate_hz, self.tick)
+
+    def scripted(self) -> bool:
+        t = time.monotonic() - self.t0
+        for d, v, h, roll in self.script:
+            if t < d:
+                self.speed, self.heading, self.roll = v, h, roll
+                return True
+            t -= d
+        self.speed, self.roll = 0.0, False
+        return False
+
+    def keyboard(self) -> None:
+        self.roll = False
+        while select.select([sys.stdin], [], [], 0)[0]:
+            c = sys.stdin.read(1)
+            step = 0.1 * self.p.max_speed
+            if c == 'w':
+                self.speed += step
+            elif c == 's':
+                self.speed -= step
+            elif c == 'a':
+                self.heading += math.radians(15)
+            elif c == 'd':
+                self.heading -= math.radians(15)
+            elif c == ' ':
+                self.speed = 0.0
+            elif c == 'r':
+                self.roll = True
+            elif c == 'q':
+                raise SystemExit(0)
+
+    def tick(self) -> None:
+        if self.p.source == 'scripted':
+            running = self.scripted()
+            if not running and self.p.exit_when_done:
+                self.publish()
+                raise SystemExit(0)
+        else:
+            self.keyboard()
+        self.publish()
+
+    def publish(self) -> None:
+        v = min(max(self.speed, 0.0), self.p.max_speed)
+        msg = Twist()
+        msg.linear.x, msg.linear.y = v * math.cos(self.heading), v * math.sin(self.heading)
+        msg.angular.y = 1.0 if self.roll else 0.0
+        self.pub.publish(msg)
+
+    def on_shutdown(self) -> None:
+        if self.tty is not None:
+            termios.tcsetattr(sys.stdin, termios.TCSADRAIN, self.tty)
+
+
+def main() -> None:
+    run_node(MasterConsole)
+
+
+if __name__ == '__main__':
+    main()

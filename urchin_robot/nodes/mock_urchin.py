@@ -1,0 +1,139 @@
+"""mock_urchin: the twelve spikes' dynamics (urchin_robot.plant) driven by ``servo_jf``, on
+a ground plane, with the joint sensors and the body odometry.
+
+In: ``servo_jf`` (JointState, 36 efforts). Out: ``joint_sensors/raw`` (JointState, position =
+raw sensor readings: revolute encoders in counts of ``counts_per_rev`` with ``zero_counts``
+offset, the d_3 potentiometers in counts of ``linear_resolution_m``, noise added before
+quantisation) every tick; ``odom`` (nav_msgs/Odometry, the body's planar pose from the
+stance feet) at ``odom_rate_hz``. Physics at ``rate_hz * substeps``. Non-finite commands are
+rejected (the last valid one holds); commands beyond the actuator limits are clipped (and
+counted); the joints' brakes hold them until the first command and whenever the command
+stream goes silent (watchdog).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from nodekit import qos
+from nodekit.conversions import joint_state
+from nodekit.node import LabNode, run_node
+from nodekit.params import Param
+from urchin_robot.kinematics import ik
+from urchin_robot.parameters import GEOMETRY, JOINTS
+from urchin_robot.plant import PlantParams, SpikePlant
+
+POS = (0.0, 1e6)
+
+
+class MockUrchin(LabNode):
+    PARAMS = {
+        **GEOMETRY,
+        'rate_hz': Param(250.0, 'sensor tick', range=(10.0, 5000.0)),
+        'substeps': Param(4, 'physics steps per tick', range=(1, 100)),
+        'odom_rate_hz': Param(20.0, 'odometry rate', range=(0.1, 1000.0)),
+        'actuator_inertia': Param([0.05, 0.05, 1.0], 'reflected inertia (kg m^2, kg)',
+                                  range=(1e-6, 1e3), length=3),
+        'damping': Param([0.2, 0.2, 200.0], 'viscous damping', range=POS, length=3),
+        'effort_limit': Param([5.0, 5.0, 200.0], 'actuator limits', range=POS, length=3),
+        'stand_x_m': Param(0.10, 'x_e of the feet at start (the gait\'s stroke centre)',
+                           range=(0.0, 0.3)),
+        'body_weight_n': Param(5.0, 'carried by the stance feet', range=(0.0, 1000.0)),
+        'ground_press_m': Param(0.0002, 'how far the stance feet are commanded into the ground',
+                                range=(-0.05, 0.05)),
+        'ground_stiffness': Param(5000.0, 'N/m', range=(1.0, 1e7)),
+        'ground_damping': Param(20.0, 'N s/m', range=POS),
+        'friction_coefficient': Param(0.8, 'foot-ground', range=(0.0, 10.0)),
+        'counts_per_rev': Param(4096, 'revolute encoder resolution', range=(16, 1 << 24)),
+        'zero_counts': Param(2048, 'encoder count at 0 rad', range=(0, 1 << 24)),
+        'linear_resolution_m': Param(1e-5, 'd_3 potentiometer resolution', range=(1e-9, 0.01)),
+        'angle_noise_rad': Param(2e-4, 'encoder noise before quantisation', range=(0.0, 0.1)),
+        'linear_noise_m': Param(5e-6, 'potentiometer noise', range=(0.0, 0.01)),
+        'command_timeout_s': Param(0.1, 'servo_jf watchdog', range=(0.001, 10.0)),
+        'seed': Param(0, 'random seed', range=(0, 1 << 30)),
+    }
+
+    def __init__(self) -> None:
+        super().__init__('mock_urchin')
+        p = self.p
+        y0 = 3 * np.sqrt(3) * 1e-2
+        pp = PlantParams(np.array(p.actuator_inertia), np.array(p.damping),
+                         np.array(p.effort_limit), y0 - p.ground_press_m, p.ground_stiffness,
+                         p.ground_damping, p.friction_coefficient, p.body_weight_n, 50.0,
+                         p.shell_radius_m, p.contact_offset_m, p.prism_length_m)
+        stand = np.tile([p.stand_x_m, y0, 0.0], (12, 1))      # switched on standing
+        q0, _ = ik(stand, p.contact_offset_m, p.prism_length_m)
+        self.dt = 1.0 / (p.rate_hz * p.substeps)
+        self.plant = SpikePlant(pp, q0, self.dt)
+        self.rng = np.random.default_rng(p.seed)
+        self.tau = np.zeros((12, 3))
+        self.braked = True               # the actuators' brakes hold until commands arrive
+        self.rejected = 0
+        self.raw_pub = self.create_publisher(JointState, 'joint_sensors/raw', qos.STREAM)
+        self.odom_pub = self.create_publisher(Odometry, 'odom', qos.STREAM)
+        self.create_subscription(JointState, 'servo_jf', self.on_command, qos.STREAM)
+        self.create_watchdog('servo_jf', p.command_timeout_s, 'hold',
+                             stale_cb=lambda _: self.brake())
+        self.setup_operating_state('ENABLED')
+        self.t_last = time.monotonic()
+        self.create_loop('physics', p.rate_hz, self.tick)
+        self.create_timer(1.0 / p.odom_rate_hz, self.publish_odom)
+        self.add_status('hardware', lambda: (0, 'simulating', {
+            'braked': self.braked,
+            'rejected_commands': self.rejected, 'clipped_commands': self.plant.clipped,
+            'odometry_m': np.array2string(self.plant.odometry, precision=4),
+            'feet_on_ground': int((~np.isnan(self.plant.anchor[:6, 0])).sum())}))
+
+    def brake(self) -> None:
+        self.braked = True
+        self.plant.qd[:] = 0.0
+
+    def on_command(self, msg: JointState) -> None:
+        if list(msg.name) != JOINTS or len(msg.effort) != 36:
+            self.rejected += 1
+            return
+        tau = np.array(msg.effort)
+        if not np.all(np.isfinite(tau)):
+            self.rejected += 1
+            self.get_logger().warning('non-finite servo_jf rejected', throttle_duration_sec=1.0)
+            return
+        self.tau = tau.reshape(12, 3)
+        self.braked = False
+
+    def tick(self) -> None:
+        now = time.monotonic()
+        steps = min(int(round((now - self.t_last) / self.dt)), 20 * self.p.substeps)
+        self.t_last += steps * self.dt if steps < 20 * self.p.substeps else now - self.t_last
+        if not self.braked:
+            for _ in range(steps):
+                self.plant.step(self.tau)
+        q = self.plant.q
+        p = self.p
+        ang = q[:, :2] + self.rng.normal(0.0, p.angle_noise_rad, (12, 2))
+        lin = q[:, 2] + self.rng.normal(0.0, p.linear_noise_m, 12)
+        raw = np.empty((12, 3))
+        raw[:, :2] = np.round(ang / (2 * np.pi) * p.counts_per_rev) + p.zero_counts
+        raw[:, 2] = np.round(lin / p.linear_resolution_m)
+        self.raw_pub.publish(joint_state(JOINTS, raw.ravel(), self.get_clock().now().to_msg()))
+
+    def publish_odom(self) -> None:
+        msg = Odometry()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id, msg.child_frame_id = 'odom', 'urchin_body'
+        msg.pose.pose.position.x, msg.pose.pose.position.y = (float(v) for v in
+                                                              self.plant.odometry)
+        msg.pose.pose.orientation.w = 1.0
+        msg.twist.twist.linear.x, msg.twist.twist.linear.y = (float(v) for v in
+                                                              self.plant.body_velocity)
+        self.odom_pub.publish(msg)
+
+
+def main() -> None:
+    run_node(MockUrchin)
+
+
+if __name__ == '__main__':
+    main()

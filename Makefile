@@ -20,7 +20,8 @@ PKG_STAMP := $(VENV)/.stamp-package
 MSG_SOURCES := $(wildcard msgs/msg/*.msg msgs/srv/*.srv) msgs/CMakeLists.txt msgs/package.xml
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
 
-.PHONY: all env demo demo-graph test bench experiment-esd clean distclean
+.PHONY: all env demo demo-graph test bench experiment-esd experiment-delta-tracking \
+        experiment-delta-repeatability experiment-urchin clean distclean
 all: env
 env: $(PKG_STAMP)
 
@@ -62,9 +63,24 @@ test: env
 bench: env
 	$(PY) bench/bench_replay.py
 	$(PY) bench/bench_esd_graph.py
+	$(PY) bench/bench_delta.py
+	$(PY) bench/bench_urchin.py
 
 experiment-esd: env
 	$(PY) -m esd_robot.experiment --cycles 2
+
+# Tables 2-4: the 18 trajectories, without load and with 1.1 kg (about 12 min)
+experiment-delta-tracking: env
+	$(PY) -m delta_robot.experiment tracking
+
+# Tables 5-6: CYCLES cycles through P1..P5, 50 s each (the seed: 117, about 98 min)
+CYCLES ?= 117
+experiment-delta-repeatability: env
+	$(PY) -m delta_robot.experiment repeatability --loads 0 --cycles $(CYCLES)
+
+# Figs. 5.2-5.8: a walk with each controller (about 2.5 min)
+experiment-urchin: env
+	$(PY) -m urchin_robot.experiment
 
 clean:
 	rm -rf $(BUILD) $(MSGS_STAMP) $(PKG_STAMP)

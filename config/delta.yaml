@@ -38,12 +38,12 @@
   ros__parameters:
     kp: 40.0
     ki: 100.0
-    kd: 0.5
+    kd: 0.4
     cocontraction_n: 900.0
     force_gain_pa_per_n: 300.0
     friction_ff: 0.6
-    lead_s: 0.02
-    inertia_ff: 0.06
+    lead_s: 0.01
+    inertia_ff: 0.02
     fault_error_rad: 0.15
 /delta/fk:
   ros__parameters:

@@ -22,21 +22,22 @@ from delta_robot.devices.muscle import MuscleParams, pressure_for_force
 class ServoParams:
     kp: float = 40.0                  # N m / rad
     ki: float = 100.0                 # N m / (rad s)
-    kd: float = 0.5                   # N m s / rad
+    kd: float = 0.4                   # N m s / rad
     derivative_filter_s: float = 0.004
     cocontraction_n: float = 900.0    # T_1 + T_2: the stiffness term
     min_tension_n: float = 40.0
     force_gain_pa_per_n: float = 300.0   # tension feedback
     integral_limit: float = 0.05      # rad s
     # feed-forward from the prescribed motion (q_d_dot, and q_d_ddot by filtered difference)
-    inertia_ff: float = 0.06          # N m s^2 / rad
+    inertia_ff: float = 0.02          # N m s^2 / rad
     viscous_ff: float = 0.05          # N m s / rad
     friction_ff: float = 0.6          # N m, times tanh(q_d_dot / friction_ff_speed)
     friction_ff_speed: float = 0.02   # rad / s
     accel_filter_s: float = 0.02
+    accel_limit: float = 5.0          # rad/s^2: the estimated q_d_ddot is clipped to this
     max_speed_rad_s: float = 0.5      # the prescribed angle is rate limited: no jumps
     jump_rad: float = 0.05            # a measured step this large restarts the rate limiter
-    lead_s: float = 0.02              # valve + muscle lag the prescribed angle is advanced by
+    lead_s: float = 0.01              # valve + muscle lag the prescribed angle is advanced by
     u_max_v: float = 10.0
     pulley_diameter_m: float = 0.06366
     eps0: float = 0.12
@@ -106,6 +107,7 @@ class ServoDrive:
             if self._last_qd_dot is not None and dt > 0:
                 a = dt / (p.accel_filter_s + dt)
                 self.qd_ddot += a * ((qd_dot - self._last_qd_dot) / dt - self.qd_ddot)
+                np.clip(self.qd_ddot, -p.accel_limit, p.accel_limit, out=self.qd_ddot)
             self._last_qd_dot = qd_dot.copy()
             tau = tau + p.inertia_ff * self.qd_ddot + p.viscous_ff * qd_dot + \
                 p.friction_ff * np.tanh(qd_dot / p.friction_ff_speed)

@@ -138,6 +138,7 @@ class EncoderDriver(LabNode):
             vel = (q1 - frames[0][1]) / (t1 - frames[0][0])
         ahead = min(now - t1, self.p.max_extrapolation_s)
         self.pub.publish(joint_state(ACTUATORS, q1 + vel * ahead, stamp, vel))
+        self.count('actuators/measured_js')
 
     def status(self):
         vals = {'port': self.port, 'connected': self.connected, 'frames': self.parser.frames,

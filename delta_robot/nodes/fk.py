@@ -67,6 +67,7 @@ class Fk(LabNode):
         self.solve_time.add(time.perf_counter() - t0)
         self.good = p
         self.pub.publish(pose_msg(p, msg.header.stamp))
+        self.count('measured_cp')
 
 
 def main() -> None:

@@ -118,6 +118,7 @@ class MockDelta(LabNode):
                                f'{os.path.realpath(self.converter.link)}')
 
     def on_command(self, msg: JointState) -> None:
+        self.count('valves/command')
         if list(msg.name) != MUSCLES or len(msg.effort) != 12:
             self.rejected += 1
             return

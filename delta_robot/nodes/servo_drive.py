@@ -130,6 +130,7 @@ class ServoDrive(LabNode):
         self.core.p.force_gain_pa_per_n = self.p.force_gain_pa_per_n
 
     def on_measured(self, msg: JointState) -> None:
+        self.count('actuators/measured_js')
         q = finite_joint_values(msg, ACTUATORS)
         if q is None:
             return

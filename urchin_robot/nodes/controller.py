@@ -89,6 +89,7 @@ class Controller(LabNode):
                                      effort=np.zeros(36)))
 
     def on_measured(self, msg: JointState) -> None:
+        self.count('measured_js')
         q = finite_joint_values(msg, JOINTS)
         if q is None:
             return
@@ -104,6 +105,7 @@ class Controller(LabNode):
         ahead = min(time.monotonic() - t_sp, 0.1)
         tau = self.law(dt, q_sp + v_sp * ahead, v_sp, q.reshape(12, 3), qd)
         self.pub.publish(joint_state(JOINTS, [], msg.header.stamp, effort=tau.ravel()))
+        self.count('servo_jf')
 
 
 def main() -> None:

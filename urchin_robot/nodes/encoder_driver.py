@@ -68,6 +68,7 @@ class EncoderDriver(LabNode):
             return
         self.q, self.t_last = q, t
         self.pub.publish(joint_state(JOINTS, q, msg.header.stamp, self.vel))
+        self.count('measured_js')
 
 
 def main() -> None:

@@ -92,6 +92,7 @@ class MockUrchin(LabNode):
         self.plant.qd[:] = 0.0
 
     def on_command(self, msg: JointState) -> None:
+        self.count('servo_jf')
         if list(msg.name) != JOINTS or len(msg.effort) != 36:
             self.rejected += 1
             return

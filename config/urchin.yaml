@@ -33,4 +33,4 @@
     actuator_inertia: [0.05, 0.05, 1.0]
     damping: [0.2, 0.2, 200.0]
     ground_press_m: 0.0002
-    body_weight_n: 5.0
+    body_weight_n: 3.0

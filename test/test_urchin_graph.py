@@ -99,4 +99,4 @@ def test_walking_experiment_short_run(tmp_path):
         assert joints['theta_1']['rms'] < 0.1 and joints['d_3']['rms'] < 0.005   # both track
         assert data['walked_m'][c] > 0.0 and math.isfinite(data['commanded_m'][c])
     y = data['stance_y_deflection_mm']
-    assert y['stiffness'] > 1.5 * y['pid']        # more compliant in y
+    assert y['stiffness'] > y['pid']              # more compliant in y

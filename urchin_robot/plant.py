@@ -34,7 +34,7 @@ class PlantParams:
     ground_stiffness: float = 5000.0                   # N/m
     ground_damping: float = 20.0                       # N s/m
     friction_coefficient: float = 0.8
-    body_weight_n: float = 5.0                         # carried by the stance feet
+    body_weight_n: float = 3.0                         # carried by the stance feet
     settle_rate: float = 50.0                          # 1/s, the body height's response
     r_s: float = 0.1
     r: float = R_CONTACT

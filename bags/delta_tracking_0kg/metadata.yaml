@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 321942080330
+    nanoseconds: 322301618889
   files:
   - duration:
-      nanoseconds: 321942080330
-    message_count: 124799
+      nanoseconds: 322301618889
+    message_count: 100382
     path: delta_tracking_0kg.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797173218746881738
-  message_count: 124799
+      nanoseconds_since_epoch: 1797173733496711476
+  message_count: 100382
   relative_file_paths:
   - delta_tracking_0kg.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797173218746881738
+    nanoseconds_since_epoch: 1797173733496711476
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 92848
+  - message_count: 69108
     topic_metadata:
       name: /delta/measured_cp
       offered_qos_profiles:
@@ -42,7 +42,7 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: 
         RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-  - message_count: 31895
+  - message_count: 31218
     topic_metadata:
       name: /delta/setpoint_cp
       offered_qos_profiles:

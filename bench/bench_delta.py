@@ -56,21 +56,15 @@ def kinematics() -> dict:
 
 def graph(seconds: float) -> dict:
     from delta_robot.launch.delta import graph as delta_graph, parser
-    from graph_probe import GraphProbe, counter, loop_rate
+    from graph_probe import counter, hop_table, loop_rate, measure_graph
     names = list(tj.TRAJECTORIES)
     nodes = delta_graph(parser().parse_args(['--mode', 'tracking', '--trajectories', *names]))
-    probe = GraphProbe(nodes)
-    probe.start(8.0)
-    before, after, cpu = probe.measure(seconds)
-    probe.stop()
-
-    def delta(node: str, key: str) -> int:
-        return counter(after, f'{NS}/{node}', key) - counter(before, f'{NS}/{node}', key)
-
-    hops = {'encoder_driver->servo_drive': (delta('encoder_driver', 'actuators/measured_js'),
-                                            delta('servo_drive', 'actuators/measured_js')),
-            'servo_drive->mock_delta': (delta('servo_drive', 'valves/command'),
-                                        delta('mock_delta', 'valves/command'))}
+    before, after, cpu, lines = measure_graph(nodes, seconds)
+    hops = hop_table(before, after, NS, {
+        'encoder_driver->servo_drive': ('encoder_driver', 'actuators/measured_js',
+                                        'servo_drive', 'actuators/measured_js'),
+        'servo_drive->mock_delta': ('servo_drive', 'valves/command',
+                                    'mock_delta', 'valves/command')}, seconds)
     traffic = after.get(f'{NS}/servo_drive: traffic', {})
     return {
         'seconds': seconds,
@@ -78,14 +72,13 @@ def graph(seconds: float) -> dict:
                          'encoder_driver (control)': loop_rate(after, f'{NS}/encoder_driver',
                                                                'publish'),
                          'trajectory': loop_rate(after, f'{NS}/trajectory', 'setpoint')},
-        'fk_rate_hz': delta('fk', 'measured_cp') / seconds,
-        'hops': {k: {'sent': s, 'received': r, 'rate_hz': s / seconds,
-                     'loss_pct': 100.0 * (1 - r / s) if s else float('nan')}
-                 for k, (s, r) in hops.items()},
+        'fk_rate_hz': (counter(after, f'{NS}/fk', 'measured_cp')
+                       - counter(before, f'{NS}/fk', 'measured_cp')) / seconds,
+        'hops': hops,
         'latency_setpoint_to_valve_ms': {'p50': float(traffic.get('latency_p50_ms', 'nan')),
                                          'p99': float(traffic.get('latency_p99_ms', 'nan'))},
         'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
-        'died': [line for line in probe.lines if 'died' in line],
+        'died': [line for line in lines if 'died' in line],
     }
 
 

@@ -48,30 +48,22 @@ def dynamics(n: int = 20000) -> dict:
 
 def graph(seconds: float) -> dict:
     from urchin_robot.launch.urchin import graph as urchin_graph, parser
-    from graph_probe import GraphProbe, counter, loop_rate
+    from graph_probe import hop_table, loop_rate, measure_graph
     nodes = urchin_graph(parser().parse_args(['--script', '1000 0.004 0']))
-    probe = GraphProbe(nodes)
-    probe.start(8.0)
-    before, after, cpu = probe.measure(seconds)
-    probe.stop()
-
-    def delta(node: str, key: str) -> int:
-        return counter(after, f'{NS}/{node}', key) - counter(before, f'{NS}/{node}', key)
-
-    hops = {'encoder_driver->controller': (delta('encoder_driver', 'measured_js'),
-                                           delta('controller', 'measured_js')),
-            'controller->mock_urchin': (delta('controller', 'servo_jf'),
-                                        delta('mock_urchin', 'servo_jf'))}
+    before, after, cpu, lines = measure_graph(nodes, seconds)
+    hops = hop_table(before, after, NS, {
+        'encoder_driver->controller': ('encoder_driver', 'measured_js',
+                                       'controller', 'measured_js'),
+        'controller->mock_urchin': ('controller', 'servo_jf', 'mock_urchin', 'servo_jf')},
+        seconds)
     return {
         'seconds': seconds,
         'loop_rate_hz': {'mock_urchin': loop_rate(after, f'{NS}/mock_urchin', 'physics'),
                          'gait': loop_rate(after, f'{NS}/gait', 'targets'),
                          'master_console': loop_rate(after, f'{NS}/master_console', 'cmd_vel')},
-        'hops': {k: {'sent': s, 'received': r, 'rate_hz': s / seconds,
-                     'loss_pct': 100.0 * (1 - r / s) if s else float('nan')}
-                 for k, (s, r) in hops.items()},
+        'hops': hops,
         'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
-        'died': [line for line in probe.lines if 'died' in line],
+        'died': [line for line in lines if 'died' in line],
     }
 
 

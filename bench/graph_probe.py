@@ -77,3 +77,27 @@ def counter(snap: dict, node_fqn: str, key: str) -> int:
 
 def loop_rate(snap: dict, node_fqn: str, loop: str) -> float:
     return float(snap.get(f'{node_fqn}: loop {loop}', {}).get('rate_hz', 'nan'))
+
+
+def measure_graph(nodes, seconds: float, warmup_s: float = 8.0
+                  ) -> tuple[dict, dict, dict[str, float], list[str]]:
+    """Run ``nodes``, wait ``warmup_s``, measure for ``seconds``: (diagnostics before,
+    after, CPU % per node, the nodes' output lines)."""
+    probe = GraphProbe(nodes)
+    probe.start(warmup_s)
+    before, after, cpu = probe.measure(seconds)
+    probe.stop()
+    return before, after, cpu, probe.lines
+
+
+def hop_table(before: dict, after: dict, ns: str, hops: dict[str, tuple[str, str, str, str]],
+              seconds: float) -> dict[str, dict[str, float]]:
+    """Per hop (sender node, its counter, receiver node, its counter): sent, received, rate,
+    loss % over the window, from the nodes' traffic counters."""
+    out = {}
+    for name, (src, src_key, dst, dst_key) in hops.items():
+        s = counter(after, f'{ns}/{src}', src_key) - counter(before, f'{ns}/{src}', src_key)
+        r = counter(after, f'{ns}/{dst}', dst_key) - counter(before, f'{ns}/{dst}', dst_key)
+        out[name] = {'sent': s, 'received': r, 'rate_hz': s / seconds,
+                     'loss_pct': 100.0 * (1 - r / s) if s else float('nan')}
+    return out

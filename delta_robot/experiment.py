@@ -16,7 +16,6 @@ Writes results/delta_tracking.{json,md,png} or results/delta_repeatability.{json
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 from pathlib import Path
 
@@ -26,29 +25,25 @@ from delta_robot import trajectories as tj
 from delta_robot.launch.delta import NS, graph, parser as launch_parser
 from delta_robot.parameters import POSE_NAMES
 from delta_robot.pose import pose_from_msg
-from nodekit.bags.report import Report, decoded, markdown_table, write
-from nodekit.launcher import Launcher, NodeSpec
+from nodekit.bags.report import Report, decoded, markdown_table
+from nodekit.experiment import emit, record_run
 from nodekit.stamps import stamp_to_s
 
 SETPOINT, MEASURED, SEGMENT = f'{NS}/setpoint_cp', f'{NS}/measured_cp', f'{NS}/trajectory/segment'
-RECORD_REGEX = rf'^{NS}/(setpoint_cp|measured_cp|trajectory/segment)$'
+STATE = f'{NS}/operating_state'
+RECORD_REGEX = rf'^{NS}/(setpoint_cp|measured_cp|trajectory/segment|operating_state)$'
 COORDS = POSE_NAMES
 
 
 def run(bag: Path, launch_args: list[str], timeout_s: float) -> int:
-    if bag.exists():
-        shutil.rmtree(bag)
     nodes = graph(launch_parser().parse_args(launch_args + ['--until-done']))
-    nodes.append(NodeSpec('recorder', 'nodekit.bags.recorder', namespace=NS, required=False,
-                          params={'output': str(bag), 'regex': RECORD_REGEX}))
-    print(f'[experiment] {" ".join(launch_args)}: recording into {bag}', flush=True)
-    return Launcher(nodes, duration_s=timeout_s,
-                    out=lambda line: print(line, flush=True) if 'ERROR' in line else None).run()
+    return record_run(nodes, bag, NS, RECORD_REGEX, timeout_s, ' '.join(launch_args))
 
 
 def series(bag: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[float, str]]]:
-    """(t, measured p, prescribed p at t, segments [(start stamp, name)]) of a bag."""
-    s = decoded(bag, [SETPOINT, MEASURED, SEGMENT])
+    """(t, measured p, prescribed p at t, segments [(start stamp, name)]) of a bag, up to the
+    servo drive's first FAULT if there was one."""
+    s = decoded(bag, [SETPOINT, MEASURED, SEGMENT, STATE])
     for topic in (SETPOINT, MEASURED, SEGMENT):
         if not s[topic]:
             raise ValueError(f'{bag}: no {topic} messages')
@@ -58,7 +53,10 @@ def series(bag: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[fl
     meas = sorted((stamp_to_s(m.header.stamp), pose_from_msg(m)) for _, m in s[MEASURED])
     tm = np.array([t for t, _ in meas])
     pm = np.array([p for _, p in meas])
-    inside = (tm >= ts[0]) & (tm <= ts[-1])
+    # nothing after the servo drive's first FAULT counts (its drives are relaxed then)
+    faults = [stamp_to_s(m.header.stamp) for _, m in s[STATE] if m.state == 'FAULT']
+    t_end = min([ts[-1]] + faults)
+    inside = (tm >= ts[0]) & (tm <= t_end)
     tm, pm = tm[inside], pm[inside]
     pd = np.column_stack([np.interp(tm, ts, ps[:, k]) for k in range(6)])
     segs = sorted((stamp_to_s(m.header.stamp), m.string) for _, m in s[SEGMENT])
@@ -198,9 +196,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f'[experiment] the run with {load:g} kg failed', file=sys.stderr)
             return 1
     rep = (tracking_report if args.experiment == 'tracking' else repeatability_report)(bags)
-    for p in write(rep, args.out):
-        print(f'wrote {p}')
-    print(rep.markdown)
+    emit(rep, args.out)
     return 0
 
 

@@ -11,7 +11,6 @@ setpoint). Writes results/esd_circle.{json,md,png}.
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 from pathlib import Path
 
@@ -20,8 +19,8 @@ from scipy.spatial.transform import Rotation
 
 from esd_robot import kinematics as kin
 from esd_robot.launch.esd import graph, parser as launch_parser
-from nodekit.bags.report import Report, decoded, error_stats, markdown_table, write
-from nodekit.launcher import Launcher, NodeSpec
+from nodekit.bags.report import Report, decoded, error_stats, markdown_table
+from nodekit.experiment import emit, record_run
 from nodekit.stamps import stamp_to_s
 
 NS = '/esd'
@@ -31,16 +30,9 @@ SEED_TABLE = {'open_loop': (0.0785, 0.482, 0.0204), 'closed_loop': (0.0181, 0.15
 
 
 def run_mode(mode: str, bag: Path, cycles: float) -> int:
-    if bag.exists():
-        shutil.rmtree(bag)
     args = launch_parser().parse_args(['--mode', mode, '--until-console-done',
                                        '--cycles', str(cycles)])
-    nodes = graph(args)
-    nodes.append(NodeSpec('recorder', 'nodekit.bags.recorder', namespace=NS, required=False,
-                          params={'output': str(bag), 'regex': RECORD_REGEX}))
-    print(f'[experiment] {mode}: recording into {bag}', flush=True)
-    return Launcher(nodes, duration_s=60.0 + 10.0 * cycles,
-                    out=lambda line: print(line, flush=True) if 'ERROR' in line else None).run()
+    return record_run(graph(args), bag, NS, RECORD_REGEX, 60.0 + 10.0 * cycles, mode)
 
 
 def errors(bag: Path, amplitude: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -132,10 +124,7 @@ def main(argv: list[str] | None = None) -> int:
             if run_mode(mode, bag, args.cycles) != 0:
                 print(f'[experiment] the {mode} run failed', file=sys.stderr)
                 return 1
-    rep = report(bags)
-    for p in write(rep, args.out):
-        print(f'wrote {p}')
-    print(rep.markdown)
+    emit(report(bags), args.out)
     return 0
 
 

@@ -201,3 +201,19 @@ def launch_main(graph: Callable[[argparse.Namespace], Sequence[NodeSpec]],
     """Parse the launch script's arguments, build its graph, run it; returns the exit code."""
     args = parser.parse_args(argv)
     return Launcher(graph(args), duration_s=args.duration).run()
+
+
+def node_factory(package: str, namespace: str, params_files: Sequence[str]
+                 ) -> Callable[..., NodeSpec]:
+    """``node(name, **kw)`` -> the NodeSpec of ``<package>.nodes.<name>`` in ``namespace``
+    with the graph's parameter files: what every robot's launch script lists."""
+    def node(name: str, **kw: object) -> NodeSpec:
+        return NodeSpec(name, f'{package}.nodes.{name}', namespace=namespace,
+                        params_files=params_files, **kw)
+    return node
+
+
+def recorder(namespace: str, output: str, regex: str) -> NodeSpec:
+    """bag_recorder on the topics matching ``regex``; not required (a graph outlives it)."""
+    return NodeSpec('recorder', 'nodekit.bags.recorder', namespace=namespace, required=False,
+                    params={'output': output, 'regex': regex})

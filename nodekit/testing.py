@@ -1,17 +1,22 @@
 """Helpers for tests and benchmarks that run real node processes over DDS."""
 from __future__ import annotations
 
+import contextlib
 import os
 import random
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import TYPE_CHECKING, Callable, Iterator, Sequence
 
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+
+if TYPE_CHECKING:
+    from .launcher import Launcher, NodeSpec
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -71,3 +76,19 @@ def spin_until(node: Node, predicate: Callable[[], bool], timeout: float = 10.0)
         return predicate()
     finally:
         executor.remove_node(node)
+
+
+@contextlib.contextmanager
+def graph_running(nodes: Sequence['NodeSpec']) -> Iterator[tuple['Launcher', list[str]]]:
+    """A launcher running ``nodes`` in a thread for the duration of the block:
+    yields (launcher, the nodes' output lines); stops the graph on exit."""
+    from .launcher import Launcher
+    lines: list[str] = []
+    launcher = Launcher(nodes, out=lines.append)
+    thread = threading.Thread(target=launcher.run)
+    thread.start()
+    try:
+        yield launcher, lines
+    finally:
+        launcher.request_stop()
+        thread.join(timeout=60)

@@ -6,7 +6,6 @@ is retried without a crash; a stuck encoder drives the servo to FAULT.
 """
 import json
 import os
-import threading
 import time
 
 import numpy as np
@@ -22,21 +21,16 @@ from delta_robot.launch.delta import graph, parser
 from delta_robot.pose import pose_msg
 from delta_robot.trajectories import NOMINAL
 from nodekit import qos
-from nodekit.launcher import Launcher
-from nodekit.testing import spawn, spin_until, stop
+from nodekit.testing import graph_running, spawn, spin_until, stop
 
 NS = '/delta'
 
 
-def launch(args, drop=(), params=None):
-    nodes = [n for n in graph(parser().parse_args(args)) if n.name not in drop]
-    for n in nodes:
+def nodes(args, drop=(), params=None):
+    out = [n for n in graph(parser().parse_args(args)) if n.name not in drop]
+    for n in out:
         n.params.update((params or {}).get(n.name, {}))
-    lines = []
-    launcher = Launcher(nodes, out=lines.append)
-    t = threading.Thread(target=launcher.run)
-    t.start()
-    return launcher, t, lines
+    return out
 
 
 class Diagnostics:
@@ -54,12 +48,10 @@ class Diagnostics:
 
 @pytest.fixture(scope='module')
 def delta_graph():
-    launcher, t, lines = launch(['--mode', 'hold'], drop=('trajectory',),
-                                params={'mock_delta': {'frame_corrupt_prob': 0.02,
-                                                       'frame_truncate_prob': 0.01}})
-    yield launcher, lines
-    launcher.request_stop()
-    t.join(timeout=60)
+    with graph_running(nodes(['--mode', 'hold'], drop=('trajectory',),
+                             params={'mock_delta': {'frame_corrupt_prob': 0.02,
+                                                    'frame_truncate_prob': 0.01}})) as g:
+        yield g
 
 
 def test_bad_poses_and_frames_never_reach_the_valves(delta_graph, node):
@@ -149,16 +141,12 @@ def test_stuck_encoder_faults_the_servo(node):
     states = []
     node.create_subscription(OperatingState, f'{NS}/operating_state',
                              lambda m: states.append(m), qos.STATE)
-    launcher, t, lines = launch(['--mode', 'tracking', '--trajectories', '1d_x_alpha'],
-                                params={'mock_delta': {'stuck_channel': 0},
-                                        'trajectory': {'start_s': 1.0, 'move_s': 1.0}})
-    try:
+    with graph_running(nodes(['--mode', 'tracking', '--trajectories', '1d_x_alpha'],
+                             params={'mock_delta': {'stuck_channel': 0},
+                                     'trajectory': {'start_s': 1.0, 'move_s': 1.0}})):
         assert spin_until(node, lambda: any(s.state == 'FAULT' for s in states), 60.0), \
             'a stuck encoder did not fault the servo drive'
         assert 'tracking error' in [s for s in states if s.state == 'FAULT'][-1].reason
-    finally:
-        launcher.request_stop()
-        t.join(timeout=60)
 
 
 def test_invalid_gain_stops_the_servo_naming_it():

@@ -2,7 +2,6 @@
 console, invalid gains, and a short walking experiment."""
 import json
 import math
-import threading
 import time
 
 import numpy as np
@@ -12,8 +11,7 @@ from geometry_msgs.msg import Pose, PoseArray, Twist
 from sensor_msgs.msg import JointState
 
 from nodekit import qos
-from nodekit.launcher import Launcher
-from nodekit.testing import spawn, spin_until, stop
+from nodekit.testing import graph_running, spawn, spin_until, stop
 from urchin_robot import experiment
 from urchin_robot.launch.urchin import graph, parser
 
@@ -23,14 +21,9 @@ LIMIT = np.tile([5.0, 5.0, 200.0], 12)
 
 @pytest.fixture(scope='module')
 def urchin_graph():
-    nodes = [n for n in graph(parser().parse_args([])) if n.name != 'master_console']
-    lines = []
-    launcher = Launcher(nodes, out=lines.append)
-    t = threading.Thread(target=launcher.run)
-    t.start()
-    yield launcher, lines
-    launcher.request_stop()
-    t.join(timeout=60)
+    with graph_running([n for n in graph(parser().parse_args([]))
+                        if n.name != 'master_console']) as g:
+        yield g
 
 
 def test_bad_commands_and_the_silent_console(urchin_graph, node):

@@ -14,14 +14,13 @@ Writes results/urchin_tracking.{json,md,png}.
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from nodekit.bags.report import Report, decoded, markdown_table, write
-from nodekit.launcher import Launcher
+from nodekit.bags.report import Report, decoded, markdown_table
+from nodekit.experiment import emit, record_run
 from nodekit.stamps import stamp_to_s
 from urchin_robot.kinematics import K_PRISM, R_CONTACT, contact
 from urchin_robot.launch.urchin import NS, graph, parser as launch_parser
@@ -29,18 +28,14 @@ from urchin_robot.parameters import JOINT_TYPES
 
 CONTROLLERS = ('pid', 'stiffness')
 SP, MEAS, ODOM, CMD = (f'{NS}/setpoint_js', f'{NS}/measured_js', f'{NS}/odom', f'{NS}/cmd_vel')
+RECORD_REGEX = rf'^{NS}/(cmd_vel|setpoint_js|measured_js|odom)$'
 Y_STANCE = 3 * np.sqrt(3) * 1e-2
 
 
 def run(controller: str, bag: Path, walk_s: float, speed: float) -> int:
-    if bag.exists():
-        shutil.rmtree(bag)
     args = launch_parser().parse_args(['--controller', controller, '--until-console-done',
-                                       '--record', str(bag),
                                        '--script', '4 0 0', f'{walk_s} {speed} 0', '4 0 0'])
-    print(f'[experiment] {controller}: recording into {bag}', flush=True)
-    return Launcher(graph(args), duration_s=40.0 + walk_s,
-                    out=lambda line: print(line, flush=True) if 'ERROR' in line else None).run()
+    return record_run(graph(args), bag, NS, RECORD_REGEX, 40.0 + walk_s, controller)
 
 
 def analyse(bag: Path) -> dict:
@@ -127,9 +122,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f'[experiment] the {c} run failed', file=sys.stderr)
                 return 1
     rep = report(bags)
-    for p in write(rep, args.out):
-        print(f'wrote {p}')
-    print(rep.markdown)
+    emit(rep, args.out)
     return 0
 
 

@@ -12,17 +12,14 @@ from __future__ import annotations
 
 import sys
 
-from nodekit.launcher import NodeSpec, config_path, launch_argparser, launch_main
+from nodekit.launcher import (NodeSpec, config_path, launch_argparser, launch_main,
+                              node_factory, recorder)
 
 NS = '/delta'
 
 
 def graph(args) -> list[NodeSpec]:
-    params = [config_path('delta.yaml')]
-
-    def node(name: str, **kw) -> NodeSpec:
-        return NodeSpec(name, f'delta_robot.nodes.{name}', namespace=NS, params_files=params,
-                        **kw)
+    node = node_factory('delta_robot', NS, [config_path('delta.yaml')])
 
     traj = {'mode': args.mode, 'exit_when_done': args.until_done}
     if args.trajectories:
@@ -43,9 +40,7 @@ def graph(args) -> list[NodeSpec]:
     if not args.port:
         nodes.insert(0, node('mock_delta', params={'payload_kg': args.payload}))
     if args.record:
-        nodes.append(NodeSpec('recorder', 'nodekit.bags.recorder', namespace=NS,
-                              params={'output': args.record, 'regex': args.record_regex},
-                              required=False))
+        nodes.append(recorder(NS, args.record, args.record_regex))
     return nodes
 
 

@@ -14,7 +14,6 @@ at the home pose with the voltages that hold it there. Every non-ideality is a p
 from __future__ import annotations
 
 import os
-import time
 
 import numpy as np
 from sensor_msgs.msg import JointState
@@ -31,6 +30,7 @@ from delta_robot.trajectories import NOMINAL
 from nodekit import qos
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
+from nodekit.sim_clock import SimClock
 
 
 def default_serial_link() -> str:
@@ -104,7 +104,7 @@ class MockDelta(LabNode):
         # like the real valves, the last analog voltage stays when the controller is silent
         self.create_watchdog('valves/command', p.command_timeout_s, 'hold')
         self.setup_operating_state('ENABLED')
-        self.t_last = time.monotonic()
+        self.sim_clock = SimClock(self.dt, 20 * p.substeps)
         self.create_loop('physics', p.rate_hz, self.tick)
         self.add_status('hardware', lambda: (0, 'simulating', {
             'q_rad': np.array2string(self.plant.q, precision=4),
@@ -133,9 +133,7 @@ class MockDelta(LabNode):
     def tick(self) -> None:
         # the frame carries the angles sampled at the start of the tick: the board's latency
         self.converter.send(encoder_counts(self.plant.q))
-        now = time.monotonic()
-        steps = min(int(round((now - self.t_last) / self.dt)), 20 * self.p.substeps)
-        self.t_last += steps * self.dt if steps < 20 * self.p.substeps else now - self.t_last
+        steps = self.sim_clock.steps()
         for _ in range(steps):
             self.plant.step(self.u)
         n, k = self.p.force_samples, self._ticks % self.p.force_every

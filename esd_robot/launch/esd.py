@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import sys
 
-from nodekit.launcher import NodeSpec, config_path, launch_argparser, launch_main
+from nodekit.launcher import (NodeSpec, config_path, launch_argparser, launch_main,
+                              node_factory, recorder)
 
 NS = '/esd'
 # what the master console publishes: a console session in a bag is these topics
@@ -21,10 +22,7 @@ CONSOLE_TOPICS = [f'{NS}/console/{h}/{t}' for h in ('left', 'right')
 
 
 def graph(args) -> list[NodeSpec]:
-    params = [config_path('esd.yaml')]
-
-    def node(name: str, **kw) -> NodeSpec:
-        return NodeSpec(name, f'esd_robot.nodes.{name}', namespace=NS, params_files=params, **kw)
+    node = node_factory('esd_robot', NS, [config_path('esd.yaml')])
 
     nodes = [
         node('mock_arm'),
@@ -49,9 +47,7 @@ def graph(args) -> list[NodeSpec]:
         nodes.append(node('master_console', params=console_params,
                           exit_ends_graph=args.until_console_done))
     if args.record:
-        nodes.append(NodeSpec('recorder', 'nodekit.bags.recorder', namespace=NS,
-                              params={'output': args.record, 'regex': f'^{NS}/'},
-                              required=False))
+        nodes.append(recorder(NS, args.record, f'^{NS}/'))
     return nodes
 
 

@@ -94,9 +94,8 @@ def main(argv: list[str] | None = None) -> int:
     except (KeyError, FileNotFoundError, ValueError) as err:
         print(f'bag_report: {err}', file=sys.stderr)
         return 1
-    for p in write(report, args.out):
-        print(f'wrote {p}')
-    print(report.markdown)
+    from ..experiment import emit
+    emit(report, args.out)
     return 0
 
 

@@ -8,17 +8,14 @@ from __future__ import annotations
 
 import sys
 
-from nodekit.launcher import NodeSpec, config_path, launch_argparser, launch_main
+from nodekit.launcher import (NodeSpec, config_path, launch_argparser, launch_main,
+                              node_factory, recorder)
 
 NS = '/urchin'
 
 
 def graph(args) -> list[NodeSpec]:
-    params = [config_path('urchin.yaml')]
-
-    def node(name: str, **kw) -> NodeSpec:
-        return NodeSpec(name, f'urchin_robot.nodes.{name}', namespace=NS, params_files=params,
-                        **kw)
+    node = node_factory('urchin_robot', NS, [config_path('urchin.yaml')])
 
     console = {'source': args.console, 'exit_when_done': args.until_console_done}
     if args.script:
@@ -27,9 +24,7 @@ def graph(args) -> list[NodeSpec]:
              node('controller', params={'mode': args.controller}), node('ik'), node('gait'),
              node('master_console', params=console, exit_ends_graph=args.until_console_done)]
     if args.record:
-        nodes.append(NodeSpec('recorder', 'nodekit.bags.recorder', namespace=NS,
-                              params={'output': args.record, 'regex': args.record_regex},
-                              required=False))
+        nodes.append(recorder(NS, args.record, args.record_regex))
     return nodes
 
 

@@ -12,7 +12,6 @@ stream goes silent (watchdog).
 """
 from __future__ import annotations
 
-import time
 
 import numpy as np
 from nav_msgs.msg import Odometry
@@ -22,6 +21,7 @@ from nodekit import qos
 from nodekit.conversions import joint_state
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
+from nodekit.sim_clock import SimClock
 from urchin_robot.kinematics import ik
 from urchin_robot.parameters import GEOMETRY, JOINTS
 from urchin_robot.plant import PlantParams, SpikePlant
@@ -79,7 +79,7 @@ class MockUrchin(LabNode):
         self.create_watchdog('servo_jf', p.command_timeout_s, 'hold',
                              stale_cb=lambda _: self.brake())
         self.setup_operating_state('ENABLED')
-        self.t_last = time.monotonic()
+        self.sim_clock = SimClock(self.dt, 20 * p.substeps)
         self.create_loop('physics', p.rate_hz, self.tick)
         self.create_timer(1.0 / p.odom_rate_hz, self.publish_odom)
         self.add_status('hardware', lambda: (0, 'simulating', {
@@ -106,9 +106,7 @@ class MockUrchin(LabNode):
         self.braked = False
 
     def tick(self) -> None:
-        now = time.monotonic()
-        steps = min(int(round((now - self.t_last) / self.dt)), 20 * self.p.substeps)
-        self.t_last += steps * self.dt if steps < 20 * self.p.substeps else now - self.t_last
+        steps = self.sim_clock.steps()
         if not self.braked:
             for _ in range(steps):
                 self.plant.step(self.tau)

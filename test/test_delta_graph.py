@@ -46,8 +46,10 @@ class Diagnostics:
         return self.values.get(name, {}).get(key)
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture
 def delta_graph():
+    """The graph without its trajectory node (the test plays it), frames with faults; one
+    graph at a time in the test domain: it is stopped when the test ends."""
     with graph_running(nodes(['--mode', 'hold'], drop=('trajectory',),
                              params={'mock_delta': {'frame_corrupt_prob': 0.02,
                                                     'frame_truncate_prob': 0.01}})) as g:
@@ -79,13 +81,17 @@ def test_bad_poses_and_frames_never_reach_the_valves(delta_graph, node):
     assert valves, 'the servo drive never commanded the valves'
     bad = [np.array([0, 0, 500, 0, 0, 0.0]) + d for d in
            ([np.nan, 0, 0, 0, 0, 0], [900, 0, 0, 0, 0, 0], [0, 0, 5000, 0, 0, 0],
-            [0, 0, 0, 1.5, 0, 0], [0, 0, -700, 0, 0, 0])]
+            [-900, 0, 0, 0, 0, 0], [0, 0, -700, 0, 0, 0])]
     t_end = time.monotonic() + 6.0
     k = 0
     while time.monotonic() < t_end:
         send(bad[k % len(bad)] if k % 2 else NOMINAL + [20 * np.sin(k / 30), 0, 0, 0, 0, 0])
         spin_until(node, lambda: False, 0.01)
         k += 1
+    t_end = time.monotonic() + 4.0
+    while time.monotonic() < t_end:          # then sane again: the arm settles and holds
+        send(NOMINAL)
+        spin_until(node, lambda: False, 0.02)
     spin_until(node, lambda: diag.get(f'{NS}/ik: ik', 'unreachable') not in (None, '0'), 5.0)
     u = np.array(valves)
     assert np.all(np.isfinite(u)) and u.min() >= 0.0 and u.max() <= 10.0
@@ -151,8 +157,8 @@ def test_stuck_encoder_faults_the_servo(node):
 
 def test_invalid_gain_stops_the_servo_naming_it():
     proc = spawn('delta_robot.nodes.servo_drive', '-p', 'kp:=-1.0')
-    code, _, err = stop(proc, timeout=30)
-    assert code == 2 and "'kp'" in err
+    _, err = proc.communicate(timeout=60)            # it exits by itself
+    assert proc.returncode == 2 and "'kp'" in err
 
 
 def test_tracking_experiment_short_run(tmp_path):

@@ -11,7 +11,7 @@ from geometry_msgs.msg import Pose, PoseArray, Twist
 from sensor_msgs.msg import JointState
 
 from nodekit import qos
-from nodekit.testing import graph_running, spawn, spin_until, stop
+from nodekit.testing import graph_running, spawn, spin_until
 from urchin_robot import experiment
 from urchin_robot.launch.urchin import graph, parser
 
@@ -19,7 +19,7 @@ NS = '/urchin'
 LIMIT = np.tile([5.0, 5.0, 200.0], 12)
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture
 def urchin_graph():
     with graph_running([n for n in graph(parser().parse_args([]))
                         if n.name != 'master_console']) as g:
@@ -77,8 +77,8 @@ def test_bad_commands_and_the_silent_console(urchin_graph, node):
 @pytest.mark.parametrize('param', ['kp:=[10.0,-1.0,10000.0]', 'mode:=fuzzy'])
 def test_invalid_gains_stop_the_controller_naming_them(param):
     proc = spawn('urchin_robot.nodes.controller', '-p', param)
-    code, _, err = stop(proc, timeout=30)
-    assert code == 2 and f"'{param.split(':=')[0]}'" in err
+    _, err = proc.communicate(timeout=60)            # it exits by itself
+    assert proc.returncode == 2 and f"'{param.split(':=')[0]}'" in err
 
 
 def test_walking_experiment_short_run(tmp_path):

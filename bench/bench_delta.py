@@ -54,11 +54,15 @@ def kinematics() -> dict:
             'workspace_reachable_fraction': float(ok.mean())}
 
 
-def graph(seconds: float) -> dict:
+def graph(seconds: float, control_rate: float | None = None) -> dict:
     from delta_robot.launch.delta import graph as delta_graph, parser
     from graph_probe import counter, hop_table, loop_rate, measure_graph
     names = list(tj.TRAJECTORIES)
     nodes = delta_graph(parser().parse_args(['--mode', 'tracking', '--trajectories', *names]))
+    if control_rate:
+        for n in nodes:
+            if n.name == 'encoder_driver':
+                n.params['control_rate_hz'] = control_rate
     before, after, cpu, lines = measure_graph(nodes, seconds)
     hops = hop_table(before, after, NS, {
         'encoder_driver->servo_drive': ('encoder_driver', 'actuators/measured_js',
@@ -67,7 +71,7 @@ def graph(seconds: float) -> dict:
                                     'mock_delta', 'valves/command')}, seconds)
     traffic = after.get(f'{NS}/servo_drive: traffic', {})
     return {
-        'seconds': seconds,
+        'seconds': seconds, 'control_rate_hz': control_rate or 'config',
         'loop_rate_hz': {'mock_delta (frames)': loop_rate(after, f'{NS}/mock_delta', 'physics'),
                          'encoder_driver (control)': loop_rate(after, f'{NS}/encoder_driver',
                                                                'publish'),
@@ -86,6 +90,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seconds', type=float, default=20.0)
     ap.add_argument('--skip-graph', action='store_true')
+    ap.add_argument('--control-rate', type=float, default=None,
+                    help='encoder_driver control_rate_hz (default: config/delta.yaml); the '
+                         'result goes to delta_graph_<rate>hz.json')
     args = ap.parse_args()
     res = ROOT / 'bench' / 'results'
     (ROOT / 'results').mkdir(exist_ok=True)
@@ -93,8 +100,9 @@ def main() -> None:
     (res / 'delta_kinematics.json').write_text(json.dumps(k, indent=2) + '\n')
     print(json.dumps(k, indent=2))
     if not args.skip_graph:
-        gr = graph(args.seconds)
-        (res / 'delta_graph.json').write_text(json.dumps(gr, indent=2) + '\n')
+        gr = graph(args.seconds, args.control_rate)
+        name = f'delta_graph_{args.control_rate:g}hz.json' if args.control_rate else 'delta_graph.json'
+        (res / name).write_text(json.dumps(gr, indent=2) + '\n')
         print(json.dumps(gr, indent=2))
 
 

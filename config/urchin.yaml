@@ -30,7 +30,7 @@
   ros__parameters:
     rate_hz: 250.0
     substeps: 4                 # physics at 1 kHz
-    actuator_inertia: [0.05, 0.05, 1.0]
+    actuator_inertia: [0.2, 0.2, 1.0]
     damping: [0.2, 0.2, 200.0]
     ground_press_m: 0.0002
     body_weight_n: 3.0

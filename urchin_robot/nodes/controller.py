@@ -4,8 +4,8 @@ torques N m / cylinder forces N), one control step per measurement.
 ``mode: pid`` (Table 5.1 gains, anti-windup) or ``stiffness`` (Salisbury, eq. 5.2, low
 stiffness along y), urchin_robot.controllers. The setpoint is extrapolated with its
 velocity between setpoints. Non-finite setpoints are rejected (the last holds); a silent
-setpoint stream holds the last one at zero velocity; silent sensors command zero effort
-(the controller does not act on stale data; the hardware's brakes hold); outputs are clamped to the
+setpoint stream holds the last one at zero velocity; silent sensors stop the commands
+(the controller does not act on stale data; the hardware's watchdog brakes the joints); outputs are clamped to the
 actuator limits.
 """
 from __future__ import annotations
@@ -63,7 +63,7 @@ class Controller(LabNode):
         self.create_subscription(JointState, 'measured_js', self.on_measured, qos.STREAM)
         self.wd_sp = self.create_watchdog('setpoint_js', p.setpoint_timeout_s, 'hold',
                                           stale_cb=lambda _: self.hold())
-        self.wd_meas = self.create_watchdog('measured_js', 0.1, 'stop',
+        self.wd_meas = self.create_watchdog('measured_js', 0.25, 'stop',
                                             stale_cb=lambda _: self.limp())
         self.add_status('controller', lambda: (0, p.mode, {'rejected_setpoints': self.rejected}))
 
@@ -83,10 +83,11 @@ class Controller(LabNode):
             self.setpoint = (self.setpoint[0], self.setpoint[1], np.zeros((12, 3)))
 
     def limp(self) -> None:
+        """Sensors silent: stop commanding (no effort is computed from stale data); the
+        hardware's command watchdog engages its brakes. Zero efforts would release them
+        and let the spikes fall."""
         self.law.reset()
         self.t_last = None
-        self.pub.publish(joint_state(JOINTS, [], self.get_clock().now().to_msg(),
-                                     effort=np.zeros(36)))
 
     def on_measured(self, msg: JointState) -> None:
         self.count('measured_js')
@@ -94,7 +95,7 @@ class Controller(LabNode):
         if q is None:
             return
         self.wd_meas.feed()
-        if self.setpoint is None:
+        if self.setpoint is None or self.wd_meas.stale:
             return
         qd = np.array(msg.velocity).reshape(12, 3) if len(msg.velocity) == 36 else \
             np.zeros((12, 3))

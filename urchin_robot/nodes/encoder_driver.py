@@ -24,7 +24,8 @@ class EncoderDriver(LabNode):
         'counts_per_rev': Param(65536, 'revolute encoder resolution', range=(16, 1 << 24)),
         'zero_counts': Param(32768, 'count at 0 rad', range=(0, 1 << 24)),
         'linear_resolution_m': Param(1e-5, 'd_3 potentiometer resolution', range=(1e-9, 0.01)),
-        'velocity_filter': Param(0.2, 'velocity low-pass weight', range=(0.001, 1.0)),
+        'velocity_filter': Param(0.8, 'velocity low-pass weight (its lag is in the '
+                                 'controller\'s D loop: keep it near 1)', range=(0.001, 1.0)),
         'max_step': Param([0.2, 0.2, 0.01], 'largest plausible change per sample',
                           range=(1e-6, 10.0), length=3),
     }

@@ -35,7 +35,7 @@ class MockUrchin(LabNode):
         'rate_hz': Param(250.0, 'sensor tick', range=(10.0, 5000.0)),
         'substeps': Param(4, 'physics steps per tick', range=(1, 100)),
         'odom_rate_hz': Param(20.0, 'odometry rate', range=(0.1, 1000.0)),
-        'actuator_inertia': Param([0.05, 0.05, 1.0], 'reflected inertia (kg m^2, kg)',
+        'actuator_inertia': Param([0.2, 0.2, 1.0], 'reflected inertia (kg m^2, kg)',
                                   range=(1e-6, 1e3), length=3),
         'damping': Param([0.2, 0.2, 200.0], 'viscous damping', range=POS, length=3),
         'effort_limit': Param([5.0, 5.0, 200.0], 'actuator limits', range=POS, length=3),

@@ -41,8 +41,14 @@
     kd: 0.4
     cocontraction_n: 900.0
     force_gain_pa_per_n: 300.0
-    friction_ff: 0.6
-    lead_s: 0.01
+    # braid friction compensated with the Dahl model of the muscles (the values identified for
+    # them; the mock's own are under mock_delta) instead of a constant friction torque
+    friction_ff: 0.0
+    friction_model: 1.0
+    model_friction_n: 3.0
+    model_friction_per_bar: 3.0
+    model_dahl_stiffness: 300000.0
+    lead_s: 0.025
     inertia_ff: 0.02
     fault_error_rad: 0.15
 /delta/fk:

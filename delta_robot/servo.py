@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from delta_robot.devices.muscle import MuscleParams, pressure_for_force
+from delta_robot.devices.muscle import DahlFriction, MuscleParams, pressure_for_force
 
 
 @dataclass
@@ -31,13 +31,18 @@ class ServoParams:
     # feed-forward from the prescribed motion (q_d_dot, and q_d_ddot by filtered difference)
     inertia_ff: float = 0.02          # N m s^2 / rad
     viscous_ff: float = 0.05          # N m s / rad
-    friction_ff: float = 0.6          # N m, times tanh(q_d_dot / friction_ff_speed)
+    friction_ff: float = 0.0          # N m, times tanh(q_d_dot / friction_ff_speed)
     friction_ff_speed: float = 0.02   # rad / s
+    # model-based friction compensation: the braid friction of each muscle predicted with the
+    # Dahl model (delta_robot.devices.muscle) from the prescribed motion and the commanded
+    # pressure, and subtracted from the tension the static model is asked for; the scale is
+    # 0 (off) .. 1 (the identified friction)
+    friction_model: float = 1.0
     accel_filter_s: float = 0.02
     accel_limit: float = 5.0          # rad/s^2: the estimated q_d_ddot is clipped to this
     max_speed_rad_s: float = 0.5      # the prescribed angle is rate limited: no jumps
     jump_rad: float = 0.05            # a measured step this large restarts the rate limiter
-    lead_s: float = 0.01              # valve + muscle lag the prescribed angle is advanced by
+    lead_s: float = 0.025             # loop + valve lag the prescribed angle is advanced by
     u_max_v: float = 10.0
     pulley_diameter_m: float = 0.06366
     eps0: float = 0.12
@@ -56,6 +61,9 @@ class ServoDrive:
         self.qd_ddot = np.zeros(n)
         self.u = np.zeros(2 * n)
         self.saturated = np.zeros(n, dtype=bool)
+        self.friction = DahlFriction(2 * n, muscle)
+        self._pressure = np.full(2 * n, 0.5 * muscle.p_max_pa)
+        self._side_rp = np.tile([-1.0, 1.0], n) * 0.5 * p.pulley_diameter_m
 
     def reset(self) -> None:
         self.integral[:] = 0.0
@@ -117,8 +125,14 @@ class ServoDrive:
         t_d = np.column_stack((t1, t2)).ravel()
         d = r_p * (q - p.q_mid) / self.muscle.rest_length_m
         eps = np.column_stack((p.eps0 + d, p.eps0 - d)).ravel()
-        pressure = pressure_for_force(self.muscle, t_d, eps) + \
-            p.force_gain_pa_per_n * (t_d - tension)
+        t_static = t_d
+        if p.friction_model > 0.0 and qd_dot is not None:
+            # muscle 1 lengthens as q falls: its lengthening velocity is -r_p q_dot
+            f = self.friction.step(dt, self._side_rp * np.repeat(qd_dot, 2), self._pressure)
+            t_static = np.maximum(t_d - p.friction_model * f, 0.0)
+        pressure = pressure_for_force(self.muscle, t_static, eps)
+        self._pressure = pressure
+        pressure = pressure + p.force_gain_pa_per_n * (t_d - tension)
         u = pressure / self.muscle.p_max_pa * p.u_max_v
         self.u = np.clip(u, 0.0, p.u_max_v)
         sat = (self.u != u).reshape(-1, 2)

@@ -33,6 +33,7 @@ from nodekit.params import Param
 from nodekit.stamps import stamp_to_s
 
 _SP = ServoParams()
+_MP = MuscleParams()
 
 
 class ServoDrive(LabNode):
@@ -49,9 +50,20 @@ class ServoDrive(LabNode):
                                      range=(0.0, 1e5)),
         'friction_ff': Param(_SP.friction_ff, 'friction feed-forward, N m', range=(0.0, 100.0)),
         'inertia_ff': Param(_SP.inertia_ff, 'acceleration feed-forward', range=(0.0, 10.0)),
+        'friction_model': Param(_SP.friction_model, 'Dahl friction compensation, 0 (off) .. 1',
+                                range=(0.0, 2.0)),
+        'model_friction_n': Param(_MP.friction_n, 'identified muscle friction at 0 bar, N',
+                                  range=(0.0, 1e3)),
+        'model_friction_per_bar': Param(_MP.friction_per_bar, 'identified friction per bar, N',
+                                        range=(0.0, 1e3)),
+        'model_dahl_stiffness': Param(_MP.dahl_stiffness_n_per_m,
+                                      'identified Dahl pre-sliding stiffness, N/m',
+                                      range=(1.0, 1e9)),
         'lead_s': Param(_SP.lead_s, 'setpoint prediction over the pneumatic lag',
                         range=(0.0, 0.2)),
         'setpoint_timeout_s': Param(0.25, 'hold the last setpoint after', range=(0.001, 10.0)),
+        'max_extrapolation_s': Param(0.05, 'extrapolate a setpoint at most this far past its stamp',
+                                     range=(0.0, 1.0)),
         'encoder_timeout_s': Param(0.1, 'safe voltages after', range=(0.001, 10.0)),
         'force_timeout_s': Param(0.1, 'tension feedback off after', range=(0.001, 10.0)),
         'fault_error_rad': Param(0.15, 'tracking-error fault threshold', range=(0.001, 3.0)),
@@ -66,12 +78,17 @@ class ServoDrive(LabNode):
         self.params = ServoParams(kp=p.kp, ki=p.ki, kd=p.kd, cocontraction_n=p.cocontraction_n,
                                   force_gain_pa_per_n=p.force_gain_pa_per_n,
                                   friction_ff=p.friction_ff, inertia_ff=p.inertia_ff,
+                                  friction_model=p.friction_model,
                                   max_speed_rad_s=p.max_speed_rad_s,
                                   lead_s=p.lead_s, pulley_diameter_m=p.pulley_diameter_mm * 1e-3)
         muscle = MuscleParams(p.muscle_rest_length_m, p.muscle_radius_m,
-                              p.muscle_braid_angle_deg, p_max_pa=p.supply_bar * 1e5)
+                              p.muscle_braid_angle_deg, p_max_pa=p.supply_bar * 1e5,
+                              friction_n=p.model_friction_n,
+                              friction_per_bar=p.model_friction_per_bar,
+                              dahl_stiffness_n_per_m=p.model_dahl_stiffness)
         self.core = ServoCore(self.params, muscle)
-        self.setpoint: tuple[float, np.ndarray, np.ndarray] | None = None   # (t, q, v)
+        # (stamp of the prescribed pose, q, v): the trajectory's time, which ik passes on
+        self.setpoint: tuple[float, np.ndarray, np.ndarray] | None = None
         self.sp_stamp = None
         self.sp_fresh = False
         self.tension = np.full(12, 0.5 * p.cocontraction_n)
@@ -107,7 +124,7 @@ class ServoDrive(LabNode):
             self.get_logger().warning('non-finite setpoint rejected', throttle_duration_sec=1.0)
             return
         self.wd_sp.feed()
-        self.setpoint = (time.monotonic(), q, v)
+        self.setpoint = (stamp_to_s(msg.header.stamp), q, v)
         self.sp_stamp = msg.header.stamp
         self.sp_fresh = True
 
@@ -147,9 +164,11 @@ class ServoDrive(LabNode):
         q_dot = np.array(msg.velocity) if len(msg.velocity) == 6 else None
         if q_dot is not None and not np.all(np.isfinite(q_dot)):
             q_dot = None
+        # the prescribed angle at the time of this measurement: extrapolated from the
+        # setpoint's own stamp, so the delay of trajectory -> ik -> here is not a lag
         t_sp, q_sp, v_sp = self.setpoint
-        ahead = min(now - t_sp, 2.0 * self.p.setpoint_timeout_s)
-        q_d = q_sp + v_sp * min(ahead, 0.05)            # between the 100 Hz setpoints
+        ahead = min(max(stamp - t_sp, 0.0), self.p.max_extrapolation_s)
+        q_d = q_sp + v_sp * ahead
         u = self.core.step(dt, q, q_d, self.tension, v_sp, q_dot)
         err = float(np.abs(self.core.q_cmd - q).max())    # against the rate-limited command
         if err > self.p.fault_error_rad:

@@ -21,7 +21,8 @@ MSG_SOURCES := $(wildcard msgs/msg/*.msg msgs/srv/*.srv) msgs/CMakeLists.txt msg
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
 
 .PHONY: all env demo demo-graph test bench experiment-esd experiment-delta-tracking \
-        experiment-delta-repeatability experiment-urchin clean distclean
+        experiment-delta-repeatability experiment-delta-sensitivity experiment-urchin \
+        clean distclean
 all: env
 env: $(PKG_STAMP)
 
@@ -77,6 +78,21 @@ experiment-delta-tracking: env
 CYCLES ?= 117
 experiment-delta-repeatability: env
 	$(PY) -m delta_robot.experiment repeatability --loads 0 --cycles $(CYCLES)
+
+# What the servo's friction model and lead buy on the 1-D x and y trajectories without load,
+# and how a mis-identified friction degrades it: one tracking run per variant (about 5 min),
+# results/delta_sensitivity/<variant>/delta_tracking.*
+SENSITIVITY := \
+	defaults: \
+	no_friction_model:servo_drive.friction_model=0.0,servo_drive.friction_ff=0.6 \
+	friction_identified_30pct_low:servo_drive.model_friction_n=2.1,servo_drive.model_friction_per_bar=2.1 \
+	friction_identified_30pct_high:servo_drive.model_friction_n=3.9,servo_drive.model_friction_per_bar=3.9 \
+	lead_10ms:servo_drive.lead_s=0.01
+experiment-delta-sensitivity: env
+	@for v in $(SENSITIVITY); do name=$${v%%:*}; set=$$(echo $${v#*:} | tr , ' '); \
+	  $(PY) -m delta_robot.experiment tracking --trajectories 1d_x_alpha 1d_y_beta --loads 0 \
+	    --bags /tmp/lab_robots_sensitivity --out results/delta_sensitivity/$$name \
+	    $${set:+--set $$set} || exit 1; done
 
 # Figs. 5.2-5.8: a walk with each controller (about 2.5 min)
 experiment-urchin: env

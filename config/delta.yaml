@@ -48,7 +48,7 @@
     model_friction_n: 3.0
     model_friction_per_bar: 3.0
     model_dahl_stiffness: 300000.0
-    lead_s: 0.025
+    lead_s: 0.02
     inertia_ff: 0.02
     fault_error_rad: 0.15
 /delta/fk:

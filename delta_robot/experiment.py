@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from delta_robot.launch.delta import NS, graph, parser as launch_parser
 from delta_robot.parameters import POSE_NAMES
 from delta_robot.pose import pose_from_msg
 from nodekit.bags.report import Report, decoded, markdown_table
-from nodekit.experiment import emit, record_run
+from nodekit.experiment import emit, record_run, set_params
 from nodekit.stamps import stamp_to_s
 
 SETPOINT, MEASURED, SEGMENT = f'{NS}/setpoint_cp', f'{NS}/measured_cp', f'{NS}/trajectory/segment'
@@ -35,9 +36,12 @@ RECORD_REGEX = rf'^{NS}/(setpoint_cp|measured_cp|trajectory/segment|operating_st
 COORDS = POSE_NAMES
 
 
-def run(bag: Path, launch_args: list[str], timeout_s: float) -> int:
+def run(bag: Path, launch_args: list[str], timeout_s: float, overrides: Sequence[str] = ()
+        ) -> int:
     nodes = graph(launch_parser().parse_args(launch_args + ['--until-done']))
-    return record_run(nodes, bag, NS, RECORD_REGEX, timeout_s, ' '.join(launch_args))
+    set_params(nodes, overrides)
+    return record_run(nodes, bag, NS, RECORD_REGEX, timeout_s,
+                      ' '.join([*launch_args, *(f'--set {o}' for o in overrides)]))
 
 
 def series(bag: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[float, str]]]:
@@ -101,7 +105,11 @@ def tracking_report(bags: list[Path]) -> Report:
                             'e_beta rad', 'e_gamma rad', 'l mm', 'seed l mm'], rows))
     import matplotlib.pyplot as plt
     names = sorted({p[0] for p in plots}, key=list(tj.TRAJECTORIES).index)
-    fig, axes = plt.subplots(len(names), 2, figsize=(12, 2.6 * len(names)), squeeze=False)
+    # every run faulted: a figure that says so rather than none
+    fig, axes = plt.subplots(max(len(names), 1), 2, figsize=(12, 2.6 * max(len(names), 1)),
+                             squeeze=False)
+    if not names:
+        axes[0, 0].set_title('no trajectory measured (see the table)')
     for r, name in enumerate(names):
         for name_, load, tt, pm_, pd_ in plots:
             if name_ != name:
@@ -175,6 +183,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--bags', type=Path, default=Path('bags'))
     ap.add_argument('--out', type=Path, default=Path('results'))
     ap.add_argument('--report-only', action='store_true', help='use the existing bags')
+    ap.add_argument('--set', nargs='+', default=[], metavar='NODE.PARAM=VALUE',
+                    help='change node parameters for this run (e.g. servo_drive.kp=60)')
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use('Agg')
@@ -192,7 +202,7 @@ def main(argv: list[str] | None = None) -> int:
             launch = ['--mode', 'repeatability', '--payload', str(load), '--cycles',
                       str(args.cycles)]
             timeout = 30.0 + args.cycles * 50.0 + 10.0
-        if run(bag, launch, timeout) != 0:
+        if run(bag, launch, timeout, args.set) != 0:
             print(f'[experiment] the run with {load:g} kg failed', file=sys.stderr)
             return 1
     rep = (tracking_report if args.experiment == 'tracking' else repeatability_report)(bags)

@@ -42,7 +42,7 @@ class ServoParams:
     accel_limit: float = 5.0          # rad/s^2: the estimated q_d_ddot is clipped to this
     max_speed_rad_s: float = 0.5      # the prescribed angle is rate limited: no jumps
     jump_rad: float = 0.05            # a measured step this large restarts the rate limiter
-    lead_s: float = 0.025             # loop + valve lag the prescribed angle is advanced by
+    lead_s: float = 0.02              # loop + valve lag the prescribed angle is advanced by
     u_max_v: float = 10.0
     pulley_diameter_m: float = 0.06366
     eps0: float = 0.12

@@ -6,6 +6,8 @@ import shutil
 from pathlib import Path
 from typing import Sequence
 
+import yaml
+
 from .bags.report import Report, write
 from .launcher import Launcher, NodeSpec, recorder
 
@@ -19,6 +21,19 @@ def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
     print(f'[experiment] {label}: recording into {bag}', flush=True)
     return Launcher([*nodes, recorder(namespace, str(bag), regex)], duration_s=timeout_s,
                     out=lambda line: print(line, flush=True) if 'ERROR' in line else None).run()
+
+
+def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:
+    """Apply ``NODE.PARAM=VALUE`` overrides (VALUE parsed as YAML) to the graph's NodeSpecs:
+    how an experiment is rerun with one parameter changed (a sensitivity study)."""
+    by_name = {n.name: n for n in nodes}
+    for item in overrides:
+        key, sep, value = item.partition('=')
+        node, dot, param = key.partition('.')
+        if not (sep and dot and param) or node not in by_name:
+            raise ValueError(f'--set {item!r}: expected NODE.PARAM=VALUE with NODE one of '
+                             f'{", ".join(by_name)}')
+        by_name[node].params[param] = yaml.safe_load(value)
 
 
 def emit(report: Report, out: Path) -> None:

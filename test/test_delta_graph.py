@@ -172,3 +172,34 @@ def test_tracking_experiment_short_run(tmp_path):
     assert set(row['e_mm']) == {'x', 'y', 'z'} and set(row['e_rad']) == {'alpha', 'beta', 'gamma'}
     assert row['l_mm'] < 1.5          # the seed's 1-D bar is 1.1 mm; a loaded CI machine
     assert os.path.exists(tmp_path / 'results' / 'delta_tracking.png')
+
+
+def test_teleop_from_the_esd_console_moves_the_platform(node):
+    """--mode teleop: the ESD master console's scripted left hand drives the platform; the
+    measured pose follows it, and a NaN hand sample is rejected without moving anything."""
+    from delta_robot.pose import pose_from_msg
+    setpoints, measured = [], []
+    node.create_subscription(PoseStamped, f'{NS}/setpoint_cp',
+                             lambda m: setpoints.append(pose_from_msg(m)), qos.STREAM)
+    node.create_subscription(PoseStamped, f'{NS}/measured_cp',
+                             lambda m: measured.append(pose_from_msg(m)), qos.STREAM)
+    diag = Diagnostics(node)
+    hand = node.create_publisher(PoseStamped, f'{NS}/console/left/measured_cp', qos.STREAM)
+    with graph_running(nodes(['--mode', 'teleop'])):
+        moved = lambda: setpoints and np.abs(setpoints[-1][:3] - NOMINAL[:3]).max() > 5.0  # noqa
+        assert spin_until(node, moved, 60.0), 'the console never moved the platform'
+        bad = PoseStamped()
+        bad.pose.position.x = float('nan')
+        bad.pose.orientation.w = 1.0
+
+
+        def rejected():      # keep-last-1 best effort: the console's next sample may replace it
+            hand.publish(bad)
+            return int(diag.get(f'{NS}/trajectory: teleop', 'rejected_samples') or 0) > 0
+        assert spin_until(node, rejected, 10.0), 'a NaN hand sample was not rejected'
+        assert diag.get(f'{NS}/ik: ik', 'unreachable') in (None, '0')
+    sp = np.array([s for s in setpoints if s is not None])
+    pm = np.array([m for m in measured if m is not None])
+    assert np.all(np.isfinite(sp)) and len(pm) > 100
+    # the platform followed: its last measured pose is near the last setpoint
+    assert np.abs(pm[-1][:3] - sp[-1][:3]).max() < 5.0

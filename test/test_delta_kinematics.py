@@ -209,6 +209,26 @@ def test_servo_output_is_clamped_to_the_valve_range():
             assert np.all((u >= 0.0) & (u <= 10.0))
 
 
+def test_friction_model_asks_the_static_model_for_less_on_the_lengthening_muscle():
+    """Moving at constant prescribed speed, the Dahl friction of each muscle settles at its
+    Coulomb level against that muscle's lengthening: the compensated servo asks the static
+    muscle model for that much less tension on the lengthening muscle and that much more on
+    the shortening one (muscle 1 lengthens as q falls), so the measured tensions match."""
+    m = MuscleParams()
+    plain = ServoDrive(ServoParams(friction_model=0.0, force_gain_pa_per_n=0.0), m)
+    comp = ServoDrive(ServoParams(friction_model=1.0, force_gain_pa_per_n=0.0), m)
+    q, v = np.full(6, -0.5), np.full(6, -0.2)             # q falling: muscle 1 lengthens
+    for k in range(200):
+        qd = q + v * 0.002
+        u0 = plain.step(0.002, q, qd, np.full(12, 450.0), v, v)
+        u1 = comp.step(0.002, q, qd, np.full(12, 450.0), v, v)
+        q = qd
+    du = (u1 - u0).reshape(6, 2)
+    assert np.all(du[:, 0] < 0) and np.all(du[:, 1] > 0)
+    fc = m.friction_n + m.friction_per_bar * comp._pressure * 1e-5
+    np.testing.assert_allclose(np.abs(comp.friction.force), fc, rtol=2e-3)   # last pressure
+
+
 def closed_loop(name, load, seconds=None):
     """IK -> servo -> plant at 500 Hz control with 4 ms of sensing delay, as in the graph."""
     prog = tj.tracking_program([name], periods=1.0, move_s=1.0, settle_s=1.0)
@@ -242,5 +262,38 @@ def test_closed_loop_tracks_and_the_load_makes_it_worse():
     loaded = closed_loop('1d_x_alpha', 1.1)
     l_free, l_loaded = np.linalg.norm(free[:3]), np.linalg.norm(loaded[:3])
     print(f'l without load {l_free:.3f} mm, with 1.1 kg {l_loaded:.3f} mm')
-    assert l_free < 1.5
+    assert l_free < 1.1                # the seed's 1-D bar (no middleware here: deterministic)
     assert l_loaded > 1.5 * l_free
+
+
+def test_platform_teleop_relative_clutched_and_held_at_the_boundary():
+    from scipy.spatial.transform import Rotation
+    from delta_robot.teleop import PlatformTeleop, PlatformTeleopConfig
+    tele = PlatformTeleop(PlatformTeleopConfig(scale=1.0, rotation_scale=0.5), G, tj.NOMINAL)
+    ident = Rotation.identity()
+    m0 = np.array([30.0, -20.0, 100.0])                    # wherever the hand happens to be
+
+    def run(m, rot=ident, present=True, clutch=False, n=100):
+        for _ in range(n):
+            out = tele.update(m, rot, present, clutch)
+        return out
+    out = tele.update(m0, ident, True, False)
+    np.testing.assert_allclose(out.pose, tj.NOMINAL, atol=1e-9)   # engaging: no jump
+    out = run(m0 + [10.0, 0.0, 5.0])                       # master z up = platform up (z down)
+    np.testing.assert_allclose(out.pose[:3] - tj.NOMINAL[:3], [10.0, 0.0, -5.0], atol=1e-3)
+    held = out.pose.copy()
+    out = run(m0 + [60.0, 0.0, 5.0], clutch=True)          # clutched: the hand moves alone
+    assert not out.engaged
+    np.testing.assert_allclose(out.pose, held)
+    out = tele.update(m0 + [60.0, 0.0, 5.0], ident, True, False)    # re-engaged: no jump
+    np.testing.assert_allclose(out.pose, held, atol=1e-9)
+    out = run(m0 + [60.0, 0.0, 5.0], Rotation.from_euler('z', 0.2))  # a turn, halved
+    assert abs(out.pose[5] - (held[5] - 0.1)) < 1e-6        # z flipped: gamma turns back
+    out = run(m0 + [5000.0, 0.0, 5.0], n=20)               # far out of reach: held, said so
+    assert out.at_boundary and bool(ik(G, out.pose).ok) and tele.refused > 0
+    out = tele.update(np.array([np.nan, 0.0, 0.0]), ident, True, False)
+    assert tele.rejected == 1 and np.all(np.isfinite(out.pose))
+    before = out.pose.copy()
+    out = run(m0 + [20.0, 0.0, 0.0], present=False)         # the operator left: nothing moves
+    assert not out.engaged
+    np.testing.assert_allclose(out.pose, before)

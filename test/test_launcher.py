@@ -4,6 +4,8 @@ import signal
 import threading
 import time
 
+import pytest
+
 from nodekit.launcher import Launcher, NodeSpec
 
 
@@ -62,3 +64,14 @@ def test_optional_node_death_leaves_graph_running_and_prefixes_output():
 def test_launch_script_demo_runs_and_exits_zero():
     from nodekit.demo.launch import main
     assert main(['--run-s', '3', '--duration', '40']) == 0
+
+
+def test_experiment_parameter_overrides():
+    from nodekit.experiment import set_params
+    nodes = [NodeSpec('servo_drive', 'x.nodes.servo_drive', params={'kp': 40.0}),
+             NodeSpec('ik', 'x.nodes.ik')]
+    set_params(nodes, ['servo_drive.kp=60', 'servo_drive.mode=pid', 'ik.limits=[1, 2.5]'])
+    assert nodes[0].params == {'kp': 60, 'mode': 'pid'} and nodes[1].params == {'limits': [1, 2.5]}
+    for bad in ('servo_drive.kp', 'nobody.kp=1', 'kp=1'):
+        with pytest.raises(ValueError, match='NODE.PARAM=VALUE'):
+            set_params(nodes, [bad])

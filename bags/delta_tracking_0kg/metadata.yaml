@@ -3,23 +3,69 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 320326898755
+    nanoseconds: 324990224862
   files:
   - duration:
-      nanoseconds: 320326898755
-    message_count: 100260
+      nanoseconds: 324990224862
+    message_count: 131820
     path: delta_tracking_0kg.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797175277241196975
-  message_count: 100260
+      nanoseconds_since_epoch: 1797183843008351936
+  message_count: 131820
   relative_file_paths:
   - delta_tracking_0kg.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797175277241196975
+    nanoseconds_since_epoch: 1797183843008351936
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 31687
+  - message_count: 651
+    topic_metadata:
+      name: /delta/operating_state
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: transient_local
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: lab_robots_msgs/msg/OperatingState
+      type_description_hash: 
+        RIHS01_b4605862cfd9858e9d87209503b8cd1a86f717ddfa6ebb3eb07ad08426b35fa1
+  - message_count: 99188
+    topic_metadata:
+      name: /delta/measured_cp
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 0
+        durability: volatile
+        history: unknown
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: best_effort
+      serialization_format: cdr
+      type: geometry_msgs/msg/PoseStamped
+      type_description_hash: 
+        RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
+  - message_count: 31925
     topic_metadata:
       name: /delta/setpoint_cp
       offered_qos_profiles:
@@ -65,27 +111,4 @@ rosbag2_bagfile_information:
       type: lab_robots_msgs/msg/StringStamped
       type_description_hash: 
         RIHS01_aea6b4393d4844cfa80609d410e86afc23a4b8f414d92736eceb04c5a561d9b8
-  - message_count: 68517
-    topic_metadata:
-      name: /delta/measured_cp
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 854775807
-          sec: 9223372036
-        depth: 0
-        durability: volatile
-        history: unknown
-        lifespan:
-          nsec: 854775807
-          sec: 9223372036
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 854775807
-          sec: 9223372036
-        reliability: best_effort
-      serialization_format: cdr
-      type: geometry_msgs/msg/PoseStamped
-      type_description_hash: 
-        RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
   version: 9

@@ -1,9 +1,12 @@
 """Launch script of the Delta graph (namespace /delta): trajectory, ik, servo drive, encoder
 driver, force driver, fk and the mock hardware, each its own process.
 
-    python -m delta_robot.launch.delta [--mode tracking|repeatability|hold]
+    python -m delta_robot.launch.delta [--mode tracking|repeatability|hold|teleop]
         [--trajectories NAME ...] [--cycles N] [--payload KG] [--record BAG]
-        [--until-done] [--duration S] [--port DEV]
+        [--until-done] [--duration S] [--port DEV] [--console scripted|keyboard]
+
+``--mode teleop`` adds the ESD master console (esd_robot master_console, in /delta) and the
+platform follows its left Omega.7 (``--console keyboard`` for a person at the terminal).
 
 ``--port DEV`` drives a real converter board: no mock hardware is started and the encoder
 driver reads DEV.
@@ -16,6 +19,11 @@ from nodekit.launcher import (NodeSpec, config_path, launch_argparser, launch_ma
                               node_factory, recorder)
 
 NS = '/delta'
+# the drive loop (converter -> encoder_driver -> servo_drive -> valves) runs above the other
+# nodes, as a real-time loop would: on two cores the fk, ik and trajectory processes otherwise
+# delay it by tens of milliseconds at times (README). Needs root or CAP_SYS_NICE; without,
+# the launcher says so and the graph runs at the default priority.
+HOT_LOOP_NICE = -10
 
 
 def graph(args) -> list[NodeSpec]:
@@ -30,15 +38,22 @@ def graph(args) -> list[NodeSpec]:
         traj['periods'] = args.periods
     enc = {'port': args.port} if args.port else {}
     nodes = [
-        node('encoder_driver', params=enc),
+        node('encoder_driver', params=enc, nice=HOT_LOOP_NICE),
         node('force_driver'),
-        node('servo_drive'),
+        node('servo_drive', nice=HOT_LOOP_NICE),
         node('fk'),
         node('ik'),
         node('trajectory', params=traj, exit_ends_graph=args.until_done),
     ]
     if not args.port:
-        nodes.insert(0, node('mock_delta', params={'payload_kg': args.payload}))
+        nodes.insert(0, node('mock_delta', params={'payload_kg': args.payload},
+                             nice=HOT_LOOP_NICE))
+    if args.mode == 'teleop':
+        # the console's devices sampled at the trajectory's 100 Hz: a 500 Hz console would
+        # take the CPU the drives' loop needs on a two-core machine (README)
+        nodes.append(NodeSpec('master_console', 'esd_robot.nodes.master_console', namespace=NS,
+                              params={'source': args.console, 'rate_hz': 100.0,
+                                      'motion': args.motion, 'cycles': 1000.0}))
     if args.record:
         nodes.append(recorder(NS, args.record, args.record_regex))
     return nodes
@@ -46,7 +61,12 @@ def graph(args) -> list[NodeSpec]:
 
 def parser():
     p = launch_argparser(__doc__.splitlines()[0])
-    p.add_argument('--mode', choices=('tracking', 'repeatability', 'hold'), default='tracking')
+    p.add_argument('--mode', choices=('tracking', 'repeatability', 'hold', 'teleop'),
+                   default='tracking')
+    p.add_argument('--console', choices=('scripted', 'keyboard'), default='scripted',
+                   help='teleop: where the Omega.7 hands come from')
+    p.add_argument('--motion', choices=('circle', 'figure8', 'hold'), default='circle',
+                   help='teleop: the scripted hand motion')
     p.add_argument('--trajectories', nargs='+', default=None)
     p.add_argument('--periods', type=float, default=None)
     p.add_argument('--cycles', type=int, default=None)

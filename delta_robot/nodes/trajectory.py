@@ -3,7 +3,11 @@ from the XYZ Euler angles) at ``rate_hz``.
 
 Sources (``mode``): ``tracking`` plays the named trajectories of Tables 2-4 in turn (a move
 to each start pose, a settle, ``periods`` periods); ``repeatability`` the five points of
-eq. 24 (5 s linear moves, 5 s holds, ``cycles`` times); ``hold`` the nominal pose. The
+eq. 24 (5 s linear moves, 5 s holds, ``cycles`` times); ``hold`` the nominal pose;
+``teleop`` follows one Omega.7 of the ESD master console (``console/<hand>/measured_cp``,
+``console/clutch``, ``console/operator_present``; delta_robot.teleop: clutch, relative
+motion with scaling, tremor filter, unreachable poses not commanded); a silent console
+holds the platform where it is. The
 current segment is published on ``trajectory/segment`` (StringStamped, latched: the
 trajectory's name, or ``move``/``settle``) so that a bag can be cut into the experiment's
 parts. With ``exit_when_done`` the node exits when the program ends.
@@ -14,17 +18,25 @@ import time
 
 from geometry_msgs.msg import PoseStamped
 from lab_robots_msgs.msg import StringStamped
+from sensor_msgs.msg import Joy
 
 from delta_robot import trajectories as tj
+from delta_robot.parameters import GEOMETRY, geometry
 from delta_robot.pose import pose_msg
+from delta_robot.teleop import PlatformTeleop, PlatformTeleopConfig
 from nodekit import qos
+from nodekit.conversions import pose_to_np
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param, ParameterError
+
+_TC = PlatformTeleopConfig()
 
 
 class Trajectory(LabNode):
     PARAMS = {
-        'mode': Param('tracking', 'program', choices=('tracking', 'repeatability', 'hold')),
+        **GEOMETRY,
+        'mode': Param('tracking', 'program',
+                      choices=('tracking', 'repeatability', 'hold', 'teleop')),
         'trajectories': Param(list(tj.TRAJECTORIES), 'tracking: names, in order'),
         'periods': Param(2.0, 'tracking: periods of each trajectory', range=(0.1, 100.0)),
         'move_s': Param(3.0, 'tracking: move to each start pose', range=(0.1, 60.0)),
@@ -33,6 +45,14 @@ class Trajectory(LabNode):
         'rate_hz': Param(100.0, 'setpoint rate', range=(1.0, 2000.0)),
         'start_s': Param(3.0, 'hold the nominal pose this long first', range=(0.0, 600.0)),
         'exit_when_done': Param(False, 'exit when the program has been played'),
+        'hand': Param('left', 'teleop: the Omega.7 that drives the platform',
+                      choices=('left', 'right')),
+        'teleop_scale': Param(_TC.scale, 'teleop: platform mm per master mm', range=(0.01, 10.0)),
+        'rotation_scale': Param(_TC.rotation_scale, 'teleop: platform per master rotation',
+                                range=(0.0, 2.0)),
+        'tremor_cutoff_hz': Param(_TC.tremor_cutoff_hz, 'teleop: master low-pass',
+                                  range=(0.5, 40.0)),
+        'console_timeout_s': Param(0.1, 'teleop: hold the platform after', range=(0.001, 10.0)),
     }
 
     def __init__(self) -> None:
@@ -46,8 +66,11 @@ class Trajectory(LabNode):
         elif p.mode == 'repeatability':
             self.program = tj.repeatability_program(p.cycles)
         else:
-            self.program = tj.Program([tj.Segment('hold', 1e9, tj.linear(tj.NOMINAL,
+            self.program = tj.Program([tj.Segment(p.mode, 1e9, tj.linear(tj.NOMINAL,
                                                                           tj.NOMINAL, 0), False)])
+        self.teleop = None
+        if p.mode == 'teleop':
+            self.setup_teleop()
         self.pub = self.create_publisher(PoseStamped, 'setpoint_cp', qos.STREAM)
         self.seg_pub = self.create_publisher(StringStamped, 'trajectory/segment', qos.STATE)
         self.segment = -1
@@ -56,6 +79,46 @@ class Trajectory(LabNode):
         self.create_loop('setpoint', p.rate_hz, self.tick)
         self.add_status('program', lambda: (0, self._segment_name(), {
             'duration_s': f'{self.program.duration:.1f}', 'segment': self.segment}))
+
+    def setup_teleop(self) -> None:
+        p = self.p
+        cfg = PlatformTeleopConfig(p.teleop_scale, p.rotation_scale, p.tremor_cutoff_hz, p.rate_hz)
+        self.teleop = PlatformTeleop(cfg, geometry(p), tj.NOMINAL)
+        self.master = None
+        self.clutch = False
+        self.present = False
+        self.create_subscription(PoseStamped, f'console/{p.hand}/measured_cp', self.on_master,
+                                 qos.STREAM)
+        self.create_subscription(Joy, 'console/clutch', self.on_clutch, qos.STATE)
+        self.create_subscription(Joy, 'console/operator_present', self.on_present, qos.STATE)
+        self.wd_master = self.create_watchdog(f'console/{p.hand}/measured_cp',
+                                              p.console_timeout_s, 'hold')
+        self.add_status('teleop', lambda: (0, 'engaged' if self.teleop.engaged else 'idle', {
+            'rejected_samples': self.teleop.rejected,
+            'unreachable_poses': self.teleop.refused}))
+
+    def on_master(self, msg: PoseStamped) -> None:
+        parsed = pose_to_np(msg.pose)
+        if parsed is None:
+            self.teleop.rejected += 1
+            return
+        self.wd_master.feed()
+        self.master = (parsed[0] * 1e3, parsed[1])
+
+    def on_clutch(self, msg: Joy) -> None:
+        self.clutch = bool(msg.buttons and msg.buttons[0])
+
+    def on_present(self, msg: Joy) -> None:
+        self.present = bool(msg.buttons and msg.buttons[0])
+
+    def teleop_tick(self, stamp) -> None:
+        if self.master is not None:
+            fresh = self.wd_master.age() <= self.p.console_timeout_s
+            out = self.teleop.update(*self.master, self.present and fresh, self.clutch)
+            if out.at_boundary:
+                self.get_logger().warning('teleop: pose unreachable, platform held',
+                                          throttle_duration_sec=1.0)
+        self.pub.publish(pose_msg(self.teleop.pose, stamp))
 
     def _segment_name(self) -> str:
         if self.segment < 0:
@@ -75,6 +138,11 @@ class Trajectory(LabNode):
                 self.get_logger().info('program done')
                 if self.p.exit_when_done:
                     raise SystemExit(0)
+        if self.teleop is not None:
+            if self.segment < 0:
+                self.segment = 0
+                self._publish_segment('teleop', stamp)
+            return self.teleop_tick(stamp)
         p, i, _ = self.program.at(min(t, self.program.duration))
         if i != self.segment and not self.done:
             self.segment = i

@@ -52,7 +52,6 @@ class NodeSpec:
     exit_ends_graph: bool = False                # its clean exit ends the graph (exit 0)
     env: dict[str, str] = field(default_factory=dict)
     args: Sequence[str] = ()                     # extra arguments before --ros-args
-    nice: int = 0                                # scheduling priority (negative: more CPU)
 
     def command(self) -> list[str]:
         cmd = [sys.executable, '-m', self.module, *self.args, '--ros-args',
@@ -87,20 +86,10 @@ class _Proc:
         env.setdefault('RCUTILS_CONSOLE_OUTPUT_FORMAT', '[{severity}] {message}')
         self.popen = subprocess.Popen(self.spec.command(), stdout=subprocess.PIPE,
                                       stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                      env=env, cwd=str(REPO), start_new_session=True,
-                                      preexec_fn=self._priority if self.spec.nice else None)
+                                      env=env, cwd=str(REPO), start_new_session=True)
         t = threading.Thread(target=self._pump, daemon=True)
         t.start()
         self.threads = [t]
-
-    def _priority(self) -> None:
-        """In the child before exec: its nice value (a hot loop raised above the rest; a
-        user who may not raise priorities keeps the default, said on stderr)."""
-        try:
-            os.nice(self.spec.nice)
-        except PermissionError:
-            os.write(2, f'[launch] {self.spec.name}: no permission for nice '
-                        f'{self.spec.nice}; default priority\n'.encode())
 
     def _pump(self) -> None:
         assert self.popen and self.popen.stdout

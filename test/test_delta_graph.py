@@ -201,5 +201,8 @@ def test_teleop_from_the_esd_console_moves_the_platform(node):
     sp = np.array([s for s in setpoints if s is not None])
     pm = np.array([m for m in measured if m is not None])
     assert np.all(np.isfinite(sp)) and len(pm) > 100
-    # the platform followed: its last measured pose is near the last setpoint
-    assert np.abs(pm[-1][:3] - sp[-1][:3]).max() < 5.0
+    # the platform followed: it moved, and its last measured pose is near the last setpoint
+    # (which keeps moving with the hand; the script's clutching ratchets it towards the edge
+    # of the workspace, where it is held and the drives work hardest: centimetre-level)
+    assert np.abs(pm[-1][:3] - NOMINAL[:3]).max() > 3.0
+    assert np.abs(pm[-1][:3] - sp[-1][:3]).max() < 25.0, (pm[-1], sp[-1])

@@ -229,13 +229,13 @@ def test_friction_model_asks_the_static_model_for_less_on_the_lengthening_muscle
     np.testing.assert_allclose(np.abs(comp.friction.force), fc, rtol=2e-3)   # last pressure
 
 
-def closed_loop(name, load, seconds=None):
+def closed_loop(name, load, seconds=None, servo_params=None):
     """IK -> servo -> plant at 500 Hz control with 4 ms of sensing delay, as in the graph."""
     prog = tj.tracking_program([name], periods=1.0, move_s=1.0, settle_s=1.0)
     q0 = ik(G, tj.NOMINAL).q1
     pp = PlantParams(payload_kg=load)
     plant = DeltaPlant(G, pp, 0.001, q0, tj.NOMINAL)
-    servo = ServoDrive(ServoParams(), pp.muscle)
+    servo = ServoDrive(servo_params or ServoParams(), pp.muscle)
     fk = ForwardKinematics(G, tj.NOMINAL)
     delayed = [(q0, np.zeros(6))] * 2
     prev = q0
@@ -297,3 +297,13 @@ def test_platform_teleop_relative_clutched_and_held_at_the_boundary():
     out = run(m0 + [20.0, 0.0, 0.0], present=False)         # the operator left: nothing moves
     assert not out.engaged
     np.testing.assert_allclose(out.pose, before)
+
+
+def test_friction_model_beats_a_constant_friction_torque():
+    """Without middleware timing in the way: the Dahl-model compensation tracks 1d_y_beta
+    better than the constant friction feed-forward it replaced (config until this change)."""
+    model = np.linalg.norm(closed_loop('1d_y_beta', 0.0)[:3])
+    constant = np.linalg.norm(closed_loop('1d_y_beta', 0.0, servo_params=ServoParams(
+        friction_model=0.0, friction_ff=0.6))[:3])
+    print(f'l with the friction model {model:.3f} mm, with a constant torque {constant:.3f} mm')
+    assert model < 0.8 * constant

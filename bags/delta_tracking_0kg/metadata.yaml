@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 324990224862
+    nanoseconds: 325721840604
   files:
   - duration:
-      nanoseconds: 324990224862
-    message_count: 131820
+      nanoseconds: 325721840604
+    message_count: 118782
     path: delta_tracking_0kg.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797183843008351936
-  message_count: 131820
+      nanoseconds_since_epoch: 1797187235726137907
+  message_count: 118782
   relative_file_paths:
   - delta_tracking_0kg.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797183843008351936
+    nanoseconds_since_epoch: 1797187235726137907
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 651
+  - message_count: 654
     topic_metadata:
       name: /delta/operating_state
       offered_qos_profiles:
@@ -42,7 +42,7 @@ rosbag2_bagfile_information:
       type: lab_robots_msgs/msg/OperatingState
       type_description_hash: 
         RIHS01_b4605862cfd9858e9d87209503b8cd1a86f717ddfa6ebb3eb07ad08426b35fa1
-  - message_count: 99188
+  - message_count: 86218
     topic_metadata:
       name: /delta/measured_cp
       offered_qos_profiles:
@@ -65,7 +65,7 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: 
         RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-  - message_count: 31925
+  - message_count: 31854
     topic_metadata:
       name: /delta/setpoint_cp
       offered_qos_profiles:

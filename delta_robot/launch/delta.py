@@ -19,11 +19,6 @@ from nodekit.launcher import (NodeSpec, config_path, launch_argparser, launch_ma
                               node_factory, recorder)
 
 NS = '/delta'
-# the drive loop (converter -> encoder_driver -> servo_drive -> valves) runs above the other
-# nodes, as a real-time loop would: on two cores the fk, ik and trajectory processes otherwise
-# delay it by tens of milliseconds at times (README). Needs root or CAP_SYS_NICE; without,
-# the launcher says so and the graph runs at the default priority.
-HOT_LOOP_NICE = -10
 
 
 def graph(args) -> list[NodeSpec]:
@@ -38,16 +33,15 @@ def graph(args) -> list[NodeSpec]:
         traj['periods'] = args.periods
     enc = {'port': args.port} if args.port else {}
     nodes = [
-        node('encoder_driver', params=enc, nice=HOT_LOOP_NICE),
+        node('encoder_driver', params=enc),
         node('force_driver'),
-        node('servo_drive', nice=HOT_LOOP_NICE),
+        node('servo_drive'),
         node('fk'),
         node('ik'),
         node('trajectory', params=traj, exit_ends_graph=args.until_done),
     ]
     if not args.port:
-        nodes.insert(0, node('mock_delta', params={'payload_kg': args.payload},
-                             nice=HOT_LOOP_NICE))
+        nodes.insert(0, node('mock_delta', params={'payload_kg': args.payload}))
     if args.mode == 'teleop':
         # the console's devices sampled at the trajectory's 100 Hz: a 500 Hz console would
         # take the CPU the drives' loop needs on a two-core machine (README)

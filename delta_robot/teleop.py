@@ -26,7 +26,7 @@ MASTER_TO_BASE = Rotation.from_euler('x', np.pi)
 
 @dataclass
 class PlatformTeleopConfig:
-    scale: float = 0.25                # platform mm per master mm (the ESD arms use 0.25 too)
+    scale: float = 1.0                 # platform mm per master mm
     rotation_scale: float = 0.5        # platform rotation per master rotation
     tremor_cutoff_hz: float = 8.0
     rate_hz: float = 100.0

@@ -8,7 +8,13 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Pose, PoseStamped
 from scipy.spatial.transform import Rotation
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, Joy
+
+
+def pressed(msg: Joy) -> bool:
+    """The first button of a Joy message: how the master console sends its clutch and
+    operator-presence pedals."""
+    return bool(msg.buttons and msg.buttons[0])
 
 
 def pose_to_np(pose: Pose) -> tuple[np.ndarray, Rotation] | None:

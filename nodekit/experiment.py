@@ -8,8 +8,10 @@ from typing import Sequence
 
 import yaml
 
-from .bags.report import Report, write
+from .bags.report import emit
 from .launcher import Launcher, NodeSpec, recorder
+
+__all__ = ['emit', 'record_run', 'set_params']      # emit: the report's output, re-exported
 
 
 def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
@@ -34,9 +36,3 @@ def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:
             raise ValueError(f'--set {item!r}: expected NODE.PARAM=VALUE with NODE one of '
                              f'{", ".join(by_name)}')
         by_name[node].params[param] = yaml.safe_load(value)
-
-
-def emit(report: Report, out: Path) -> None:
-    for p in write(report, out):
-        print(f'wrote {p}')
-    print(report.markdown)

@@ -192,7 +192,6 @@ def test_teleop_from_the_esd_console_moves_the_platform(node):
         bad.pose.position.x = float('nan')
         bad.pose.orientation.w = 1.0
 
-
         def rejected():      # keep-last-1 best effort: the console's next sample may replace it
             hand.publish(bad)
             return int(diag.get(f'{NS}/trajectory: teleop', 'rejected_samples') or 0) > 0

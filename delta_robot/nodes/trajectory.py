@@ -25,7 +25,7 @@ from delta_robot.parameters import GEOMETRY, geometry
 from delta_robot.pose import pose_msg
 from delta_robot.teleop import PlatformTeleop, PlatformTeleopConfig
 from nodekit import qos
-from nodekit.conversions import pose_to_np
+from nodekit.conversions import pose_to_np, pressed
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param, ParameterError
 
@@ -106,10 +106,10 @@ class Trajectory(LabNode):
         self.master = (parsed[0], parsed[1])     # the ESD console publishes mm (its docstring)
 
     def on_clutch(self, msg: Joy) -> None:
-        self.clutch = bool(msg.buttons and msg.buttons[0])
+        self.clutch = pressed(msg)
 
     def on_present(self, msg: Joy) -> None:
-        self.present = bool(msg.buttons and msg.buttons[0])
+        self.present = pressed(msg)
 
     def teleop_tick(self, stamp) -> None:
         if self.master is not None:

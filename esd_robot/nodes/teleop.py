@@ -19,7 +19,7 @@ from esd_robot.arm_model import TOOLS
 from esd_robot.teleop_core import ArmTeleop, TeleopConfig
 from esd_robot.parameters import ARM_LENGTH, HOME_INSERTION
 from nodekit import qos
-from nodekit.conversions import joint_state, np_to_pose_stamped, pose_to_np
+from nodekit.conversions import joint_state, np_to_pose_stamped, pose_to_np, pressed
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
 
@@ -80,10 +80,10 @@ class Teleop(LabNode):
             m.engaged = False
 
     def on_clutch(self, msg: Joy) -> None:
-        self.clutch = bool(msg.buttons and msg.buttons[0])
+        self.clutch = pressed(msg)
 
     def on_present(self, msg: Joy) -> None:
-        self.present = bool(msg.buttons and msg.buttons[0])
+        self.present = pressed(msg)
 
     def on_gripper(self, hand: str, msg: JointState) -> None:
         if msg.position:

@@ -74,6 +74,13 @@ def write(report: Report, out: str | Path) -> list[Path]:
     return paths
 
 
+def emit(report: Report, out: str | Path) -> None:
+    """Write the report's files into ``out``, name them and print its Markdown table."""
+    for p in write(report, out):
+        print(f'wrote {p}')
+    print(report.markdown)
+
+
 def experiment(name: str) -> Callable[..., Report]:
     if name not in EXPERIMENTS:
         raise KeyError(f'unknown experiment {name!r}; known: {", ".join(sorted(EXPERIMENTS))}')
@@ -94,7 +101,6 @@ def main(argv: list[str] | None = None) -> int:
     except (KeyError, FileNotFoundError, ValueError) as err:
         print(f'bag_report: {err}', file=sys.stderr)
         return 1
-    from ..experiment import emit
     emit(report, args.out)
     return 0
 

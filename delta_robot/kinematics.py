@@ -17,10 +17,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lapack
 
 Q1_LIMITS = (-math.pi / 2, math.pi / 6)        # eq. 21
 Q3_LIMITS = (-math.pi / 9, math.pi / 9)        # eq. 21
-_ROLL1, _ROLL2 = [1, 2, 0], [2, 0, 1]           # index rolls of a cross product
 
 
 @dataclass(frozen=True)
@@ -191,6 +191,7 @@ class ForwardKinematics:
                  ) -> None:
         self.g = g
         self.p = np.array(p0, dtype=float)
+        self._dp = np.zeros(6)                 # the last solve's change: the predictor
         self.tol, self.max_iter, self.max_step = tol_mm, max_iter, max_step
         self.check_jump_mm = check_jump_mm
         self.iterations = 0
@@ -200,17 +201,24 @@ class ForwardKinematics:
         self._dir = np.stack([np.cos(g.zeta), np.sin(g.zeta)], axis=1)
         self._l2sq = g.l2 * g.l2
         self._jac = np.empty((6, 6))
+        self._elbow = np.empty((6, 3))
+        self._cross = np.empty((6, 3))
+        self._v = np.empty((6, 3))
 
     def reset(self, p0: np.ndarray) -> None:
         self.p[:] = p0
+        self._dp[:] = 0.0
         self._cold = True
 
     def _elbows(self, q1: np.ndarray) -> np.ndarray:
-        g = self.g
+        g, e = self.g, self._elbow
         cq, sq = np.cos(q1), np.sin(q1)
         radial = g.l1 * cq + g.b * sq
-        return self._base + np.column_stack((radial * self._dir[:, 0],
-                                             radial * self._dir[:, 1], g.b * cq - g.l1 * sq))
+        np.multiply(radial[:, None], self._dir, out=e[:, :2])
+        np.multiply(g.b, cq, out=e[:, 2])
+        e[:, 2] -= g.l1 * sq
+        e += self._base
+        return e
 
     @staticmethod
     def _rot(a: float, b: float, c: float) -> np.ndarray:
@@ -220,44 +228,52 @@ class ForwardKinematics:
                          [sa * sb * cg + ca * sg, ca * cg - sa * sb * sg, -sa * cb],
                          [sa * sg - ca * sb * cg, ca * sb * sg + sa * cg, ca * cb]])
 
-    def _jacobian_inverse(self, p: np.ndarray, rot: np.ndarray, rs: np.ndarray,
-                          v: np.ndarray) -> np.ndarray:
+    def _jacobian_lu(self, p: np.ndarray, rot: np.ndarray, rs: np.ndarray,
+                     v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """LU factors (LAPACK getrf) of the closure Jacobian (rows v_i, w_k . (rs_i x v_i))."""
         ca, sa = math.cos(p[3]), math.sin(p[3])
         w = np.array([[1.0, 0.0, 0.0], [0.0, ca, sa], rot[:, 2]])
         jac = self._jac
         jac[:, :3] = v                                  # half of df/dp: the 2 is in the step
-        # v . (w_k x rs) = w_k . (rs x v)
-        cross = rs[:, _ROLL1] * v[:, _ROLL2] - rs[:, _ROLL2] * v[:, _ROLL1]
-        jac[:, 3:] = cross @ w.T
-        try:
-            inv = np.linalg.inv(jac)
-        except np.linalg.LinAlgError as err:
-            raise FKError(f'singular closure Jacobian at p = {p}') from err
-        return inv
+        # v . (w_k x rs) = w_k . (rs x v), the cross product column by column
+        c = self._cross
+        c[:, 0] = rs[:, 1] * v[:, 2] - rs[:, 2] * v[:, 1]
+        c[:, 1] = rs[:, 2] * v[:, 0] - rs[:, 0] * v[:, 2]
+        c[:, 2] = rs[:, 0] * v[:, 1] - rs[:, 1] * v[:, 0]
+        jac[:, 3:] = c @ w.T
+        lu, piv, info = lapack.dgetrf(jac)
+        if info != 0:
+            raise FKError(f'singular closure Jacobian at p = {p}')
+        return lu, piv
 
     def solve(self, q1: np.ndarray) -> np.ndarray:
         q1 = np.asarray(q1, dtype=float)
         elbow = self._elbows(q1)
-        p = self.p.copy()
+        # warm start: the last pose moved on by its last change (samples at a steady rate
+        # differ by a second-order term, so one Newton step fewer than from the last pose)
+        p = self.p + self._dp
         tol_res = 2.0 * self.g.l2 * self.tol            # |f| ~ 2 l2 |dp|
-        inv = None
+        lu = None
         last = math.inf
+        v = self._v
         for it in range(self.max_iter + 1):
-            rot = self._rot(p[3], p[4], p[5])
+            rot = self._rot(*p[3:].tolist())
             rs = self._s @ rot.T                        # R s_i, (6, 3)
-            v = rs + p[:3] - elbow                      # link vectors
-            res = (v * v).sum(axis=1) - self._l2sq
-            worst = float(np.abs(res).max())
+            np.add(rs, p[:3], out=v)                    # link vectors
+            v -= elbow
+            res = np.einsum('ij,ij->i', v, v)
+            res -= self._l2sq
+            worst = max(res.max(), -res.min())
             if worst < tol_res:
                 break
             if not math.isfinite(worst):
                 raise FKError('closure residual not finite')
             # Newton with the Jacobian of the first iterate, refreshed when the simplified
             # (chord) iteration stops contracting fast
-            if inv is None or worst > 0.01 * last:
-                inv = self._jacobian_inverse(p, rot, rs, v)
+            if lu is None or worst > 0.01 * last:
+                lu = self._jacobian_lu(p, rot, rs, v)
             last = worst
-            step = inv @ (0.5 * res)
+            step = lapack.dgetrs(lu[0], lu[1], 0.5 * res)[0]
             n = float(np.abs(step).max())
             if n > self.max_step:
                 step *= self.max_step / n
@@ -274,6 +290,7 @@ class ForwardKinematics:
             if not back.reachable or float(np.abs(back.q1 - q1).max()) > 1e-6:
                 raise FKError('converged to a pose of another assembly mode')
         self._cold = False
+        np.subtract(p, self.p, out=self._dp)
         self.p[:] = p
         return p.copy()
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -26,6 +25,7 @@ isolate_dds()
 
 from esd_robot.launch.esd import graph, parser  # noqa: E402
 from graph_probe import GraphProbe, counter, loop_rate  # noqa: E402
+from nodekit.node import executor_kind  # noqa: E402
 
 NS = '/esd'
 
@@ -68,7 +68,7 @@ def main() -> None:
     traffic = after.get(f'{NS}/mock_arm: traffic', {})
     result = {
         'seconds': args.seconds, 'rate_hz': args.rate or 'config',
-        'executor': os.environ.get('LAB_EXECUTOR', 'single'),
+        'executor': executor_kind(),
         'loop_rate_hz': {
             'master_console': loop_rate(after, f'{NS}/master_console', 'device'),
             'servo_drive': loop_rate(after, f'{NS}/servo_drive', 'servo'),

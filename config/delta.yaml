@@ -39,6 +39,7 @@
     kp: 40.0
     ki: 100.0
     kd: 0.4
+    ki_hold: 250.0              # while the prescribed angle stands still (holds): README
     cocontraction_n: 900.0
     force_gain_pa_per_n: 300.0
     # braid friction compensated with the Dahl model of the muscles (the values identified for

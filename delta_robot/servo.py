@@ -27,7 +27,12 @@ class ServoParams:
     cocontraction_n: float = 900.0    # T_1 + T_2: the stiffness term
     min_tension_n: float = 40.0
     force_gain_pa_per_n: float = 300.0   # tension feedback
-    integral_limit: float = 0.05      # rad s
+    integral_limit: float = 0.05      # rad s: the integral torque is at most ki * this
+    # while an arm's prescribed angle stands still (|q_d_dot| < hold_speed) the integral
+    # gain is ki_hold: a hold integrates the braid friction's static error out in about a
+    # second, while moving arms keep ki (more integral there hunts against the friction)
+    ki_hold: float = 250.0            # N m / (rad s)
+    hold_speed_rad_s: float = 1e-3
     # feed-forward from the prescribed motion (q_d_dot, and q_d_ddot by filtered difference)
     inertia_ff: float = 0.02          # N m s^2 / rad
     viscous_ff: float = 0.05          # N m s / rad
@@ -52,7 +57,7 @@ class ServoParams:
 class ServoDrive:
     def __init__(self, p: ServoParams, muscle: MuscleParams, n: int = 6) -> None:
         self.p, self.muscle = p, muscle
-        self.integral = np.zeros(n)
+        self.integral = np.zeros(n)               # N m
         self.derivative = np.zeros(n)
         self._last_error: np.ndarray | None = None
         self._last_qd_dot: np.ndarray | None = None
@@ -106,11 +111,15 @@ class ServoDrive:
             a = dt / (p.derivative_filter_s + dt)
             self.derivative += a * ((e - self._last_error) / dt - self.derivative)
         self._last_error = e.copy()
-        # conditional integration: not while that arm's valves are saturated
+        # conditional integration: not while that arm's valves are saturated. The integral
+        # is kept as a torque, so a change of gain (hold <-> moving) never bumps it
         grow = ~self.saturated | (np.sign(e) != np.sign(self.integral))
-        self.integral = np.where(grow, np.clip(self.integral + e * dt, -p.integral_limit,
-                                               p.integral_limit), self.integral)
-        tau = p.kp * e + p.ki * self.integral + p.kd * self.derivative
+        ki = p.ki if qd_dot is None else np.where(np.abs(qd_dot) < p.hold_speed_rad_s,
+                                                  p.ki_hold, p.ki)
+        limit = p.ki * p.integral_limit
+        self.integral = np.where(grow, np.clip(self.integral + ki * e * dt, -limit, limit),
+                                 self.integral)
+        tau = p.kp * e + self.integral + p.kd * self.derivative
         if qd_dot is not None:
             if self._last_qd_dot is not None and dt > 0:
                 a = dt / (p.accel_filter_s + dt)

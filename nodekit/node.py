@@ -208,11 +208,16 @@ class LabNode(Node):
         self._state_pub.publish(msg)
 
 
+def executor_kind() -> str:
+    """``LAB_EXECUTOR``, or ``lean`` when it is not set."""
+    return os.environ.get('LAB_EXECUTOR', 'lean')
+
+
 def make_executor() -> Any:
     """The executor every node spins on, chosen by ``LAB_EXECUTOR``: ``lean`` (default,
     nodekit.lean_executor), ``single`` (rclpy's SingleThreadedExecutor) or ``events``
     (rclpy's experimental EventsExecutor, which busy-spins in rclpy 7.1.6: see README)."""
-    kind = os.environ.get('LAB_EXECUTOR', 'lean')
+    kind = executor_kind()
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
         return EventsExecutor()

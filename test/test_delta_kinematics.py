@@ -229,9 +229,9 @@ def test_friction_model_asks_the_static_model_for_less_on_the_lengthening_muscle
     np.testing.assert_allclose(np.abs(comp.friction.force), fc, rtol=2e-3)   # last pressure
 
 
-def closed_loop(name, load, seconds=None, servo_params=None):
-    """IK -> servo -> plant at 500 Hz control with 4 ms of sensing delay, as in the graph."""
-    prog = tj.tracking_program([name], periods=1.0, move_s=1.0, settle_s=1.0)
+def run_loop(prog, load, servo_params=None, seconds=None):
+    """IK -> servo -> plant at 500 Hz control with 4 ms of sensing delay, as in the graph;
+    yields (segment index, time in the segment, FK of the measured angles - prescribed)."""
     q0 = ik(G, tj.NOMINAL).q1
     pp = PlantParams(payload_kg=load)
     plant = DeltaPlant(G, pp, 0.001, q0, tj.NOMINAL)
@@ -239,10 +239,9 @@ def closed_loop(name, load, seconds=None, servo_params=None):
     fk = ForwardKinematics(G, tj.NOMINAL)
     delayed = [(q0, np.zeros(6))] * 2
     prev = q0
-    errs = []
     dt = 0.002
     for k in range(int((seconds or prog.duration) / dt)):
-        pd, i, _ = prog.at(k * dt)
+        pd, i, t_in = prog.at(k * dt)
         qd = ik(G, pd).q1
         qd_next = ik(G, prog.at((k + 1) * dt)[0]).q1
         qm = counts_to_angle(encoder_counts(plant.q))
@@ -253,8 +252,23 @@ def closed_loop(name, load, seconds=None, servo_params=None):
         plant.step(u)
         plant.step(u)
         if prog.segments[i].measured:
-            errs.append(np.abs(fk.solve(qm) - pd))
-    return np.mean(errs, axis=0)
+            yield i, t_in, fk.solve(qm) - pd
+
+
+def closed_loop(name, load, seconds=None, servo_params=None):
+    """Mean absolute pose error over the measured part of one tracking trajectory."""
+    prog = tj.tracking_program([name], periods=1.0, move_s=1.0, settle_s=1.0)
+    return np.mean([np.abs(e) for _, _, e in run_loop(prog, load, servo_params, seconds)],
+                   axis=0)
+
+
+def hold_errors(points, servo_params=None):
+    """|mean position error| over seconds 4-5 of each hold of one repeatability cycle (mm)."""
+    holds = {}
+    for i, t_in, e in run_loop(tj.repeatability_program(1, points=points), 0.0, servo_params):
+        if 4.0 <= t_in < 5.0:
+            holds.setdefault(i, []).append(e[:3])
+    return np.array([np.abs(np.mean(v, axis=0)) for v in holds.values()])
 
 
 def test_closed_loop_tracks_and_the_load_makes_it_worse():
@@ -264,6 +278,22 @@ def test_closed_loop_tracks_and_the_load_makes_it_worse():
     print(f'l without load {l_free:.3f} mm, with 1.1 kg {l_loaded:.3f} mm')
     assert l_free < 1.1                # the seed's 1-D bar (no middleware here: deterministic)
     assert l_loaded > 1.5 * l_free
+
+
+def test_hold_integral_gain_removes_the_friction_offset_at_holds():
+    """The braid friction leaves a static error at a hold that ki integrates out slowly
+    (0.25 mm in z at P3/P4 after 4 s); ki_hold while the prescribed angle stands still
+    removes it, without a bump when the gain changes."""
+    boosted = hold_errors(('P3', 'P4'))
+    plain = hold_errors(('P3', 'P4'), ServoParams(ki_hold=ServoParams().ki))
+    print('hold errors (mm), ki_hold:', boosted.round(3).tolist(), 'ki:', plain.round(3).tolist())
+    assert boosted.max() < 0.1 and plain.max() > 2 * boosted.max()
+    servo = ServoDrive(ServoParams(), MuscleParams())
+    q, qd = np.full(6, -0.5), np.full(6, -0.495)
+    for _ in range(500):                                    # a hold with a standing error
+        u_hold = servo.step(0.002, q, qd, np.full(12, 450.0), np.zeros(6), np.zeros(6)).copy()
+    u_move = servo.step(0.002, q, qd, np.full(12, 450.0), np.full(6, 0.01), np.zeros(6))
+    assert np.abs(u_move - u_hold).max() < 0.05            # volts: no bump at the switch
 
 
 def test_platform_teleop_relative_clutched_and_held_at_the_boundary():

@@ -42,6 +42,10 @@ class ServoDrive(LabNode):
         'kp': Param(_SP.kp, 'position gain, N m/rad', range=(0.0, 1e4)),
         'ki': Param(_SP.ki, 'integral gain, N m/(rad s)', range=(0.0, 1e5)),
         'kd': Param(_SP.kd, 'derivative gain, N m s/rad', range=(0.0, 1e3)),
+        'ki_hold': Param(_SP.ki_hold, 'integral gain while the prescribed angle stands still',
+                         range=(0.0, 1e5)),
+        'hold_speed_rad_s': Param(_SP.hold_speed_rad_s, 'prescribed speed below which ki_hold '
+                                  'applies', range=(0.0, 10.0)),
         'max_speed_rad_s': Param(_SP.max_speed_rad_s, 'rate limit of the prescribed angle',
                                  range=(0.01, 100.0)),
         'cocontraction_n': Param(_SP.cocontraction_n, 'T1 + T2: the stiffness term',
@@ -75,7 +79,9 @@ class ServoDrive(LabNode):
     def __init__(self) -> None:
         super().__init__('servo_drive')
         p = self.p
-        self.params = ServoParams(kp=p.kp, ki=p.ki, kd=p.kd, cocontraction_n=p.cocontraction_n,
+        self.params = ServoParams(kp=p.kp, ki=p.ki, kd=p.kd, ki_hold=p.ki_hold,
+                                  hold_speed_rad_s=p.hold_speed_rad_s,
+                                  cocontraction_n=p.cocontraction_n,
                                   force_gain_pa_per_n=p.force_gain_pa_per_n,
                                   friction_ff=p.friction_ff, inertia_ff=p.inertia_ff,
                                   friction_model=p.friction_model,

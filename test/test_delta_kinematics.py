@@ -288,6 +288,12 @@ def test_hold_integral_gain_removes_the_friction_offset_at_holds():
     plain = hold_errors(('P3', 'P4'), ServoParams(ki_hold=ServoParams().ki))
     print('hold errors (mm), ki_hold:', boosted.round(3).tolist(), 'ki:', plain.round(3).tolist())
     assert boosted.max() < 0.1 and plain.max() > 2 * boosted.max()
+    # its price: the integral built in the settle hold carries into the motion (README)
+    l_boost = np.linalg.norm(closed_loop('1d_x_alpha', 0.0)[:3])
+    l_plain = np.linalg.norm(closed_loop('1d_x_alpha', 0.0, None,
+                                         ServoParams(ki_hold=ServoParams().ki))[:3])
+    print(f'1d_x_alpha l {l_boost:.3f} mm with ki_hold, {l_plain:.3f} mm without')
+    assert l_boost < 1.25 * l_plain
     servo = ServoDrive(ServoParams(), MuscleParams())
     q, qd = np.full(6, -0.5), np.full(6, -0.495)
     for _ in range(500):                                    # a hold with a standing error

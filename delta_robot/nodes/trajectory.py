@@ -103,7 +103,7 @@ class Trajectory(LabNode):
             self.teleop.rejected += 1
             return
         self.wd_master.feed()
-        self.master = (parsed[0], parsed[1])     # the ESD console publishes mm (its docstring)
+        self.master = parsed          # (position mm, rotation): the ESD console publishes mm
 
     def on_clutch(self, msg: Joy) -> None:
         self.clutch = pressed(msg)

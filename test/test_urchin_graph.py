@@ -11,9 +11,10 @@ from geometry_msgs.msg import Pose, PoseArray, Twist
 from sensor_msgs.msg import JointState
 
 from nodekit import qos
-from nodekit.testing import graph_running, spawn, spin_until
+from nodekit.testing import graph_running, spawn, spin_until, stop
 from urchin_robot import experiment
 from urchin_robot.launch.urchin import graph, parser
+from urchin_robot.parameters import JOINTS
 
 NS = '/urchin'
 LIMIT = np.tile([5.0, 5.0, 200.0], 12)
@@ -72,6 +73,37 @@ def test_bad_commands_and_the_silent_console(urchin_graph, node):
     assert np.all(np.isfinite(u)) and np.all(np.abs(u) <= LIMIT + 1e-9)
     assert np.all(np.isfinite(np.array(setpoints)))
     assert not [line for line in lines if 'died' in line or 'Traceback' in line]
+
+
+def test_the_mock_drives_apply_a_command_only_for_its_timeout(node):
+    """One torque command, then silence: the upper spikes (off the ground) turn for the
+    drives' command timeout (0.02 s of simulated time) and the brakes hold them after, even
+    if the mock's next tick comes late. Driven for the old 0.1 s, theta_1 would turn about
+    0.5 * (1 N m / 0.2 kg m^2) * 0.1^2 = 0.025 rad."""
+    proc = spawn('urchin_robot.nodes.mock_urchin', '-p', 'angle_noise_rad:=0.0',
+                 '-p', 'linear_noise_m:=0.0')
+    try:
+        raw = []
+        node.create_subscription(JointState, 'joint_sensors/raw',
+                                 lambda m: raw.append(np.array(m.position)), qos.STREAM)
+        cmd = node.create_publisher(JointState, 'servo_jf', qos.STREAM)
+        assert spin_until(node, lambda: len(raw) > 10 and cmd.get_subscription_count() > 0,
+                          30.0)
+        before = raw[-1].copy()
+        tau = np.zeros((12, 3))
+        tau[6:, 0] = 1.0                                   # theta_1 of the upper spikes
+        msg = JointState(name=JOINTS, effort=tau.ravel().tolist())
+        msg.header.stamp = node.get_clock().now().to_msg()
+        cmd.publish(msg)
+        spin_until(node, lambda: False, 0.3)
+        held = raw[-1].copy()
+        spin_until(node, lambda: False, 0.5)
+        turned = (held - before).reshape(12, 3)[6:, 0] * 2 * np.pi / 65536
+        assert np.all(turned > 0), 'the command did not drive the joints'
+        assert np.all(turned < 0.005), f'driven too long: {turned} rad'
+        assert np.array_equal(raw[-1], held), 'the brakes did not hold'
+    finally:
+        stop(proc)
 
 
 @pytest.mark.parametrize('param', ['kp:=[10.0,-1.0,10000.0]', 'mode:=fuzzy'])

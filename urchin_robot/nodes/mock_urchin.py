@@ -8,7 +8,10 @@ quantisation) every tick; ``odom`` (nav_msgs/Odometry, the body's planar pose fr
 stance feet) at ``odom_rate_hz``. Physics at ``rate_hz * substeps``. Non-finite commands are
 rejected (the last valid one holds); commands beyond the actuator limits are clipped (and
 counted); the joints' brakes hold them until the first command and whenever the command
-stream goes silent (watchdog).
+stream goes silent. The drives apply a command for at most ``command_timeout_s`` of
+simulated time, counted physics step by physics step: a tick that runs late (the process was
+not scheduled) does not integrate a stale torque through the whole stall, it brakes after
+the timeout as a drive's command watchdog would.
 """
 from __future__ import annotations
 
@@ -53,7 +56,9 @@ class MockUrchin(LabNode):
         'linear_resolution_m': Param(1e-5, 'd_3 potentiometer resolution', range=(1e-9, 0.01)),
         'angle_noise_rad': Param(5e-5, 'encoder noise before quantisation', range=(0.0, 0.1)),
         'linear_noise_m': Param(2e-6, 'potentiometer noise', range=(0.0, 0.01)),
-        'command_timeout_s': Param(0.1, 'servo_jf watchdog', range=(0.001, 10.0)),
+        'command_timeout_s': Param(0.02, 'servo_jf watchdog: a command drives the joints '
+                                   'this long (simulated time), then the brakes engage',
+                                   range=(0.001, 10.0)),
         'seed': Param(0, 'random seed', range=(0, 1 << 30)),
     }
 
@@ -72,23 +77,26 @@ class MockUrchin(LabNode):
         self.rng = np.random.default_rng(p.seed)
         self.tau = np.zeros((12, 3))
         self.braked = True               # the actuators' brakes hold until commands arrive
+        self.command_age = 0.0           # simulated time the present command has driven
+        self.brakings = 0
         self.rejected = 0
         self.raw_pub = self.create_publisher(JointState, 'joint_sensors/raw', qos.STREAM)
         self.odom_pub = self.create_publisher(Odometry, 'odom', qos.STREAM)
         self.create_subscription(JointState, 'servo_jf', self.on_command, qos.STREAM)
-        self.create_watchdog('servo_jf', p.command_timeout_s, 'hold',
-                             stale_cb=lambda _: self.brake())
+        self.create_watchdog('servo_jf', max(p.command_timeout_s, 0.1), 'hold')   # diagnostics
         self.setup_operating_state('ENABLED')
         self.sim_clock = SimClock(self.dt, 20 * p.substeps)
         self.create_loop('physics', p.rate_hz, self.tick)
         self.create_timer(1.0 / p.odom_rate_hz, self.publish_odom)
         self.add_status('hardware', lambda: (0, 'simulating', {
-            'braked': self.braked,
+            'braked': self.braked, 'brakings': self.brakings,
             'rejected_commands': self.rejected, 'clipped_commands': self.plant.clipped,
             'odometry_m': np.array2string(self.plant.odometry, precision=4),
             'feet_on_ground': int((~np.isnan(self.plant.anchor[:6, 0])).sum())}))
 
     def brake(self) -> None:
+        if not self.braked:
+            self.brakings += 1
         self.braked = True
         self.plant.qd[:] = 0.0
 
@@ -104,12 +112,17 @@ class MockUrchin(LabNode):
             return
         self.tau = tau.reshape(12, 3)
         self.braked = False
+        self.command_age = 0.0
 
     def tick(self) -> None:
-        steps = self.sim_clock.steps()
-        if not self.braked:
-            for _ in range(steps):
-                self.plant.step(self.tau)
+        for _ in range(self.sim_clock.steps()):
+            if self.braked:
+                break
+            if self.command_age > self.p.command_timeout_s:
+                self.brake()
+                break
+            self.plant.step(self.tau)
+            self.command_age += self.dt
         q = self.plant.q
         p = self.p
         ang = q[:, :2] + self.rng.normal(0.0, p.angle_noise_rad, (12, 2))

@@ -182,18 +182,30 @@ class ForwardKinematics:
 
     ``solve(q1)`` returns p (6,) or raises :class:`FKError`. It is written for one pose at
     the control rate: six unknowns, so numpy's per-call overhead dominates and the loop
-    uses few, small array operations. A solve whose result moved more than ``check_jump_mm``
-    from the warm start (or a cold start) is also checked against the IK branch.
+    uses few, small array operations.
+
+    The closure equations have other solutions for the same angles: the platform turned by
+    about pi (about z, at z ~ 305 mm instead of 500 mm for the home angles; or flipped about
+    x or y at z ~ 400 mm), and the IK maps those back to the same angles on the same branch,
+    so the IK cannot tell them apart. The orientation can: every solution's Euler angles
+    (canonical, |beta| <= pi/2, wrapped) must stay within ``max_angle_rad`` (the platform's
+    joints allow far less; the seed's trajectories turn it by pi/12), checked at every solve.
+    A solve whose result moved more than ``check_jump_mm`` from the last pose (or a cold
+    start) is also checked against the IK branch. The warm start is predicted from the last
+    change only while that change is a steady-rate one (``predict_mm``, ``predict_rad``).
     """
 
     def __init__(self, g: Geometry, p0: np.ndarray, tol_mm: float = 1e-10,
-                 max_iter: int = 20, max_step: float = 50.0, check_jump_mm: float = 20.0
-                 ) -> None:
+                 max_iter: int = 20, max_step: float = 50.0, check_jump_mm: float = 20.0,
+                 max_angle_rad: float = math.pi / 3, predict_mm: float = 1.0,
+                 predict_rad: float = 0.01) -> None:
         self.g = g
         self.p = np.array(p0, dtype=float)
         self._dp = np.zeros(6)                 # the last solve's change: the predictor
         self.tol, self.max_iter, self.max_step = tol_mm, max_iter, max_step
         self.check_jump_mm = check_jump_mm
+        self.max_angle = max_angle_rad
+        self.predict_mm, self.predict_rad = predict_mm, predict_rad
         self.iterations = 0
         self._cold = True
         self._s = g.platform_points.copy()                 # (6, 3)
@@ -282,6 +294,13 @@ class ForwardKinematics:
             raise FKError(f'no convergence in {self.max_iter} iterations '
                           f'(closure residual {worst:.3g} mm^2)')
         self.iterations = it
+        turn = max(p[3:].max(), -p[3:].min())
+        if turn > self.max_angle:
+            p[3:] = euler_from_matrix(self._rot(*p[3:].tolist()))   # the same rotation (eq. 19)
+            turn = max(p[3:].max(), -p[3:].min())
+            if turn > self.max_angle:
+                raise FKError(f'converged to a pose of another assembly mode (turned by '
+                              f'{turn:.2f} rad, z = {p[2]:.1f} mm)')
         jump = float(np.abs(p[:3] - self.p[:3]).max())
         if self._cold or jump > self.check_jump_mm:
             # another assembly mode also closes the chains: accept p only if the IK maps it
@@ -291,6 +310,9 @@ class ForwardKinematics:
                 raise FKError('converged to a pose of another assembly mode')
         self._cold = False
         np.subtract(p, self.p, out=self._dp)
+        if (max(self._dp[:3].max(), -self._dp[:3].min()) > self.predict_mm
+                or max(self._dp[3:].max(), -self._dp[3:].min()) > self.predict_rad):
+            self._dp[:] = 0.0                  # not a steady-rate change: do not extrapolate
         self.p[:] = p
         return p.copy()
 

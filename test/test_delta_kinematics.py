@@ -136,6 +136,36 @@ def test_fk_fails_loudly_outside_the_workspace():
         np.testing.assert_allclose(p, edge, atol=1e-6)
 
 
+def test_fk_never_returns_another_assembly_mode():
+    """The closure equations have other solutions for the same angles (the platform turned
+    by about pi, at z ~ 305 or ~ 400 mm for the home angles) that the IK maps back to the
+    same angles: from far warm starts the solver returns the true pose or fails, never one of
+    them. (Before the orientation check, 400 such starts returned 36 distinct parameter vectors
+    besides the true pose, aliases of it and other modes among them; an
+    80-cycle repeatability run recorded z = 300 mm for minutes.)"""
+    rng = np.random.default_rng(1)
+    for target in (tj.NOMINAL, tj.NOMINAL + [30.0, -20.0, 10.0, 0.1, -0.1, 0.2]):
+        q1 = ik(G, target).q1
+        returned = 0
+        for _ in range(200):
+            fk = ForwardKinematics(G, target + rng.normal(0.0, [150, 150, 200, 0.6, 0.6, 0.6]),
+                                   max_iter=60)
+            try:
+                p = fk.solve(q1)
+            except FKError:
+                continue
+            returned += 1
+            np.testing.assert_allclose(p, target, atol=1e-6)
+        assert returned > 150
+    # a wrong solution the solver is started on is refused, and a reset recovers
+    q1 = ik(G, tj.NOMINAL).q1
+    fk = ForwardKinematics(G, [0.0, 0.0, 305.22, 0.0, 0.0, math.pi])
+    with pytest.raises(FKError, match='assembly mode'):
+        fk.solve(q1)
+    fk.reset(tj.NOMINAL)
+    np.testing.assert_allclose(fk.solve(q1), tj.NOMINAL, atol=1e-9)
+
+
 def test_rotation_is_intrinsic_xyz():
     from scipy.spatial.transform import Rotation
     a = np.array([0.2, -0.3, 0.25])

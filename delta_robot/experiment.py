@@ -128,20 +128,30 @@ def tracking_report(bags: list[Path]) -> Report:
     return Report('delta_tracking', {'trajectories': data}, md, {'delta_tracking': fig})
 
 
+def holds(t: np.ndarray, pm: np.ndarray, segs: list[tuple[float, str]]
+          ) -> list[tuple[str, float, np.ndarray, int]]:
+    """Every complete hold at a repeatability point: (point, start stamp, error of the mean
+    measured pose over seconds 4-5 of the hold against the point, samples in that second)."""
+    out = []
+    for name, t0, t1 in segment_windows(segs):
+        if name not in tj.POINTS or not np.isfinite(t1):
+            continue
+        sel = (t >= t0 + 4.0) & (t < t0 + 5.0)          # the mean of seconds 4-5 of the hold
+        n = int(sel.sum())
+        if n >= 10:
+            out.append((name, t0, pm[sel].mean(axis=0) - tj.POINTS[name], n))
+    return out
+
+
 def repeatability_report(bags: list[Path]) -> Report:
     points: dict[tuple[str, float], list[np.ndarray]] = {}
     cycles = 0
     for bag in bags:
         bag = Path(bag)
         load = float(bag.name.rsplit('_', 1)[-1].replace('kg', '')) if 'kg' in bag.name else 0.0
-        t, pm, pd, segs = series(bag)
-        for name, t0, t1 in segment_windows(segs):
-            if name not in tj.POINTS or not np.isfinite(t1):
-                continue
-            sel = (t >= t0 + 4.0) & (t < t0 + 5.0)      # the mean of seconds 4-5 of the hold
-            if sel.sum() < 10:
-                continue
-            points.setdefault((name, load), []).append(pm[sel].mean(axis=0) - tj.POINTS[name])
+        t, pm, _, segs = series(bag)
+        for name, _, err, _ in holds(t, pm, segs):
+            points.setdefault((name, load), []).append(err)
         cycles = max([cycles] + [len(v) for v in points.values()])
     if not points:
         raise ValueError('no complete hold in the bags')

@@ -165,6 +165,11 @@ def ik(g: Geometry, p: np.ndarray, q1_limits: tuple[float, float] = Q1_LIMITS,
     return IKResult(q1, q2, q3, reachable, reachable & np.all(inside, axis=-1))
 
 
+def _max_abs(a: np.ndarray) -> float:
+    """max |a| of a small array (two reductions: cheaper than np.abs(a).max())."""
+    return max(a.max(), -a.min())
+
+
 def _wrap(q: np.ndarray) -> np.ndarray:
     return (q + np.pi) % (2 * np.pi) - np.pi
 
@@ -275,7 +280,7 @@ class ForwardKinematics:
             v -= elbow
             res = np.einsum('ij,ij->i', v, v)
             res -= self._l2sq
-            worst = max(res.max(), -res.min())
+            worst = _max_abs(res)
             if worst < tol_res:
                 break
             if not math.isfinite(worst):
@@ -294,10 +299,10 @@ class ForwardKinematics:
             raise FKError(f'no convergence in {self.max_iter} iterations '
                           f'(closure residual {worst:.3g} mm^2)')
         self.iterations = it
-        turn = max(p[3:].max(), -p[3:].min())
+        turn = _max_abs(p[3:])
         if turn > self.max_angle:
             p[3:] = euler_from_matrix(self._rot(*p[3:].tolist()))   # the same rotation (eq. 19)
-            turn = max(p[3:].max(), -p[3:].min())
+            turn = _max_abs(p[3:])
             if turn > self.max_angle:
                 raise FKError(f'converged to a pose of another assembly mode (turned by '
                               f'{turn:.2f} rad, z = {p[2]:.1f} mm)')
@@ -310,8 +315,7 @@ class ForwardKinematics:
                 raise FKError('converged to a pose of another assembly mode')
         self._cold = False
         np.subtract(p, self.p, out=self._dp)
-        if (max(self._dp[:3].max(), -self._dp[:3].min()) > self.predict_mm
-                or max(self._dp[3:].max(), -self._dp[3:].min()) > self.predict_rad):
+        if _max_abs(self._dp[:3]) > self.predict_mm or _max_abs(self._dp[3:]) > self.predict_rad:
             self._dp[:] = 0.0                  # not a steady-rate change: do not extrapolate
         self.p[:] = p
         return p.copy()

@@ -14,8 +14,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from delta_robot import trajectories as tj  # noqa: E402
-from delta_robot.experiment import series, segment_windows  # noqa: E402
+from delta_robot.experiment import holds, series  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -25,16 +24,10 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     t, pm, _, segs = series(a.bag)
     start = t[0]
-    holds: dict[str, list[tuple[float, float, int]]] = {}
-    for name, t0, t1 in segment_windows(segs):
-        if name not in tj.POINTS or not np.isfinite(t1):
-            continue
-        sel = (t >= t0 + 4.0) & (t < t0 + 5.0)          # as the report: seconds 4-5
-        if sel.sum() < 10:
-            continue
-        err = float(np.abs(pm[sel].mean(axis=0) - tj.POINTS[name])[:3].max())
-        holds.setdefault(name, []).append((t0 - start, err, int(sel.sum())))
-    for name, rows in sorted(holds.items()):
+    by_point: dict[str, list[tuple[float, float, int]]] = {}
+    for name, t0, err, n in holds(t, pm, segs):          # the holds the report averages
+        by_point.setdefault(name, []).append((t0 - start, float(np.abs(err[:3]).max()), n))
+    for name, rows in sorted(by_point.items()):
         r = np.array(rows)
         out = r[r[:, 1] > a.over_mm]
         rest = r[r[:, 1] <= a.over_mm]

@@ -83,7 +83,9 @@ class MockUrchin(LabNode):
         self.raw_pub = self.create_publisher(JointState, 'joint_sensors/raw', qos.STREAM)
         self.odom_pub = self.create_publisher(Odometry, 'odom', qos.STREAM)
         self.create_subscription(JointState, 'servo_jf', self.on_command, qos.STREAM)
-        self.create_watchdog('servo_jf', max(p.command_timeout_s, 0.1), 'hold')   # diagnostics
+        # diagnostics only (log, trips): the drives' timeout is checked per physics step in
+        # tick(); the watchdog's 20 Hz check is too coarse for it, so at least 0.1 s here
+        self.create_watchdog('servo_jf', max(p.command_timeout_s, 0.1), 'hold')
         self.setup_operating_state('ENABLED')
         self.sim_clock = SimClock(self.dt, 20 * p.substeps)
         self.create_loop('physics', p.rate_hz, self.tick)

@@ -33,7 +33,11 @@ def test_replayed_console_session_reproduces_the_circle(tmp_path):
     lines = []
     assert Launcher(nodes, duration_s=120.0, out=lines.append).run() == 0, '\n'.join(lines[-30:])
     t, e, qd, qm = errors(rec, 0.6)
-    centre = qd.mean(axis=0)
+    # the circle's centre by a least-squares fit (|q - c|^2 = r^2 is linear in c and
+    # r^2 - |c|^2): the mean of the samples is off-centre whenever the recorded window does
+    # not hold whole circles (a CI run: 0.053 from a late start)
+    a = np.column_stack([2 * qd, np.ones(len(qd))])
+    centre = np.linalg.lstsq(a, (qd ** 2).sum(axis=1), rcond=None)[0][:2]
     radius = float(np.linalg.norm(qd - centre, axis=1).mean())
     assert np.hypot(*centre) < 0.05, f'setpoint circle off-centre: {centre}'
     assert abs(radius - 0.6) < 0.03, f'setpoint circle radius {radius}'

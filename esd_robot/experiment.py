@@ -63,6 +63,40 @@ def errors(bag: Path, amplitude: float) -> tuple[np.ndarray, np.ndarray, np.ndar
     return a[:, 0], a[:, 1], a[:, 2:4], a[:, 4:6]
 
 
+class RunRefused(ValueError):
+    """A recorded run that does not measure what the experiment claims (say why, run again)."""
+
+
+def setpoint_circle(qd: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """The circle through the setpoint samples by least squares: (centre, radius, largest
+    radial residual). |q - c|^2 = r^2 is linear in c and r^2 - |c|^2, so the fit is exact
+    for any arc, whether or not the recorded window holds whole circles (the mean of the
+    samples is not: off by 0.14 rad for 0.8 of a circle of 0.6)."""
+    a = np.column_stack([2.0 * qd, np.ones(len(qd))])
+    sol = np.linalg.lstsq(a, (qd ** 2).sum(axis=1), rcond=None)[0]
+    centre = sol[:2]
+    dist = np.linalg.norm(qd - centre, axis=1)
+    radius = float(np.sqrt(max(sol[2] + centre @ centre, 0.0)))
+    return centre, radius, float(np.abs(dist - radius).max())
+
+
+def check_setpoint_circle(mode: str, qd: np.ndarray, amplitude: float,
+                          tolerance_rad: float = 0.05) -> dict:
+    """Whether teleop stayed engaged through the motion: a re-engagement re-centres the
+    mapping, which moves the rest of the circle off the one the script drew (its centre off
+    zero, or two arcs that no single circle fits). Raises RunRefused, else returns the fit."""
+    centre, radius, residual = setpoint_circle(qd)
+    off = float(np.hypot(*centre))
+    fit = {'centre_rad': [float(c) for c in centre], 'radius_rad': radius,
+           'max_residual_rad': residual}
+    for what, value in (('off-centre by', off), ('off its radius by', abs(radius - amplitude)),
+                        ('off a single circle by', residual)):
+        if value > tolerance_rad:
+            raise RunRefused(f'the {mode} run is not a measurement: its setpoint circle is '
+                             f'{what} {value:.3f} rad (teleop re-engaged during the motion)')
+    return fit
+
+
 def report(bags: list[Path], amplitude: float = 0.6) -> Report:
     """Table 1 from the open-loop and closed-loop bags (in that order)."""
     data: dict = {}
@@ -70,18 +104,10 @@ def report(bags: list[Path], amplitude: float = 0.6) -> Report:
     for mode, bag in zip(('open_loop', 'closed_loop'), bags):
         t, e, qd, qm = errors(Path(bag), amplitude)
         st = error_stats(e)
-        centre = qd.mean(axis=0)
         data[mode] = {'mean_abs_rad': st['mean_abs'], 'max_rad': st['max'], 'sd_rad': st['sd'],
                       'samples': int(len(e)), 'bag': str(bag),
-                      'setpoint_circle': {'centre_rad': [float(c) for c in centre],
-                                          'radius_rad': float(np.linalg.norm(qd - centre,
-                                                                             axis=1).mean())}}
+                      'setpoint_circle': check_setpoint_circle(mode, qd, amplitude)}
         series[mode] = (t - t[0], e, qd, qm)
-    for mode in ('open_loop', 'closed_loop'):
-        off = float(np.hypot(*data[mode]['setpoint_circle']['centre_rad']))
-        if off > 0.05:
-            raise ValueError(f'{mode}: the setpoint circle is off-centre by {off:.3f} rad '
-                             '(teleop re-engaged during the motion); run the experiment again')
     ol, cl = data['open_loop'], data['closed_loop']
     data['reduction_pct'] = {'mean': 100.0 * (1.0 - cl['mean_abs_rad'] / ol['mean_abs_rad']),
                              'max': 100.0 * (1.0 - cl['max_rad'] / ol['max_rad'])}
@@ -122,9 +148,14 @@ def main(argv: list[str] | None = None) -> int:
     if not args.report_only:
         for mode, bag in zip(('open_loop', 'closed_loop'), bags):
             if run_mode(mode, bag, args.cycles) != 0:
-                print(f'[experiment] the {mode} run failed', file=sys.stderr)
+                print(f'[experiment] the {mode} run failed (its nodes\' errors are above): '
+                      'run the same command again', file=sys.stderr)
                 return 1
-    emit(report(bags), args.out)
+    try:
+        emit(report(bags), args.out)
+    except (RunRefused, FileNotFoundError) as err:
+        print(f'[experiment] {err}; run the same command again', file=sys.stderr)
+        return 1
     return 0
 
 

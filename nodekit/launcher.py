@@ -3,16 +3,22 @@
 A launch script lists its nodes as :class:`NodeSpec` and calls :func:`launch_main`. The
 launcher starts each node as ``python -m <module> --ros-args ...`` with its node name,
 namespace, parameter files, parameters and remaps; prefixes every line a node prints with
-``[name]``; on Ctrl-C (SIGINT) or SIGTERM stops all nodes (SIGINT, then SIGTERM, then
-SIGKILL after grace periods); and exits non-zero, naming the node, when a *required* node
-dies. A node that is not required may die without taking the others down (it is reported,
-and restarted if ``respawn`` is set).
+``[name]``; on Ctrl-C (SIGINT), SIGTERM or SIGHUP (its terminal closed) stops all nodes
+(SIGINT, then SIGTERM, then SIGKILL after grace periods); and exits non-zero, naming the
+node, when a *required* node dies. A node that is not required may die without taking the
+others down (it is reported, and restarted if ``respawn`` is set). Every node ends by
+itself when the launcher is gone, even after a SIGKILL of the launcher (nodekit.lifeline).
+
+The one node with ``terminal=True`` (a keyboard console) gets the launcher's terminal as
+its standard input, every other node /dev/null; the terminal's settings are restored when
+the graph ends, whatever became of that node (nodekit.keyboard).
 """
 from __future__ import annotations
 
 import argparse
 import os
 import signal
+import termios
 import subprocess
 import sys
 import threading
@@ -20,6 +26,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
+
+from .lifeline import ENV as LAUNCHER_PID_ENV
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -52,6 +60,7 @@ class NodeSpec:
     exit_ends_graph: bool = False                # its clean exit ends the graph (exit 0)
     env: dict[str, str] = field(default_factory=dict)
     args: Sequence[str] = ()                     # extra arguments before --ros-args
+    terminal: bool = False                       # reads the launcher's terminal (keyboard)
 
     def command(self) -> list[str]:
         cmd = [sys.executable, '-m', self.module, *self.args, '--ros-args',
@@ -81,11 +90,13 @@ class _Proc:
         self.popen: subprocess.Popen | None = None
         self.threads: list[threading.Thread] = []
 
-    def start(self) -> None:
+    def start(self, stdin: int | None = None) -> None:
         env = dict(os.environ, PYTHONUNBUFFERED='1', **self.spec.env)
+        env[LAUNCHER_PID_ENV] = str(os.getpid())
         env.setdefault('RCUTILS_CONSOLE_OUTPUT_FORMAT', '[{severity}] {message}')
         self.popen = subprocess.Popen(self.spec.command(), stdout=subprocess.PIPE,
-                                      stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                      stderr=subprocess.STDOUT,
+                                      stdin=subprocess.DEVNULL if stdin is None else stdin,
                                       env=env, cwd=str(REPO), start_new_session=True)
         t = threading.Thread(target=self._pump, daemon=True)
         t.start()
@@ -112,6 +123,9 @@ class Launcher:
         names = [n.name for n in nodes]
         if len(set(names)) != len(names):
             raise ValueError(f'duplicate node names in graph: {names}')
+        readers = [n.name for n in nodes if n.terminal]
+        if len(readers) > 1:
+            raise ValueError(f'only one node can read the terminal, not {readers}')
         self._lock = threading.Lock()
         self._out = out or self._print
         self.procs = [_Proc(n, self._out) for n in nodes]
@@ -119,23 +133,60 @@ class Launcher:
         self.grace_s = grace_s
         self._stop = threading.Event()
         self.reason = ''
+        self._tty_fd: int | None = None         # the terminal handed to a keyboard node
+        self._tty_saved: list | None = None
+        self._silent = False                    # the terminal is gone: output dropped
 
     def _print(self, line: str) -> None:
         with self._lock:
-            print(line, flush=True)
+            if self._silent:
+                return
+            try:
+                print(line, flush=True)
+            except OSError:                     # the terminal hung up (EIO) or a closed pipe
+                self._silent = True
 
-    def request_stop(self, *_: object) -> None:
-        self.reason = self.reason or 'stop requested'
+    def _terminal_for(self, spec: NodeSpec) -> int | None:
+        """The launcher's terminal for the node that reads it, its settings saved."""
+        if not spec.terminal:
+            return None
+        try:
+            if not os.isatty(0):
+                return None
+            if self._tty_saved is None:
+                self._tty_saved = termios.tcgetattr(0)
+                self._tty_fd = 0
+        except (OSError, termios.error):
+            return None
+        return 0
+
+    def _restore_terminal(self) -> None:
+        if self._tty_saved is not None:
+            try:
+                termios.tcsetattr(self._tty_fd, termios.TCSADRAIN, self._tty_saved)
+            except (OSError, termios.error):
+                pass                            # hung up: nothing to restore
+
+    def request_stop(self, signum: int | None = None, _frame: object = None) -> None:
+        if not self.reason:
+            self.reason = (f'{signal.Signals(signum).name} received' if signum
+                           else 'stop requested')
         self._stop.set()
 
     def run(self) -> int:
-        for sig in (signal.SIGINT, signal.SIGTERM):
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
             try:
                 signal.signal(sig, self.request_stop)
             except ValueError:  # not the main thread (tests): rely on request_stop()
                 pass
+        try:
+            return self._run()
+        finally:
+            self._restore_terminal()
+
+    def _run(self) -> int:
         for p in self.procs:
-            p.start()
+            p.start(self._terminal_for(p.spec))
             self._out(f'[launch] started {p.spec.name} (pid {p.popen.pid})')
         code = 0
         t_end = None if self.duration_s is None else time.monotonic() + self.duration_s
@@ -157,7 +208,7 @@ class Launcher:
                     self._stop.set()
                 elif p.spec.respawn:
                     self._out(f'[launch] {p.spec.name} died (exit code {rc}); respawning')
-                    p.start()
+                    p.start(self._terminal_for(p.spec))
                 elif not getattr(p, 'reported', False):
                     self._out(f'[launch] {p.spec.name} died (exit code {rc}); '
                               'not required, the graph goes on')

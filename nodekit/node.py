@@ -26,7 +26,9 @@ from rclpy.node import Node
 from . import qos
 from .operating_state import FAULT, OperatingState
 from .params import ParameterError, ParamSpec, declare_params
+from .lifeline import bind_to_launcher
 from .period_stats import PeriodStats, SampleWindow
+from .report_throttle import ReportThrottle
 from .stamps import stamp_to_s
 from .watchdog import OnStale, Watchdog
 
@@ -84,7 +86,26 @@ class LabNode(Node):
         self._state_pub = None
         self.traffic: dict[str, int] = {}
         self._latency = SampleWindow()
+        self.reports = ReportThrottle()          # recurring warnings: once per 10 s, counted
+        self.exit_code: int | None = None
         self.add_status('traffic', self._traffic_status)
+
+    def request_exit(self, code: int = 0, why: str = '') -> None:
+        """End the node after the current callback (run_node returns ``code``): how a node
+        finishes by itself, e.g. when its script is done or the operator pressed q."""
+        if self.exit_code is None:
+            if why:
+                self.get_logger().info(why)
+            self.exit_code = code
+
+    def report(self, key: str, text: str, level: str = 'warning') -> bool:
+        """Log a recurring event at most once per 10 s, with the count of the quiet ones.
+        Returns whether it was logged."""
+        n = self.reports.due(key)
+        if n is None:
+            return False
+        getattr(self.get_logger(), level)(text + ReportThrottle.suffix(n))
+        return True
 
     def on_shutdown(self) -> None:
         """Called once before the node is destroyed (after SIGINT/SIGTERM); override to
@@ -128,20 +149,29 @@ class LabNode(Node):
 
     def create_watchdog(self, name: str, timeout_s: float, on_stale: OnStale | str,
                         stale_cb: Callable[[Watchdog], None] | None = None,
-                        fresh_cb: Callable[[Watchdog], None] | None = None) -> Watchdog:
-        """A watchdog on one input. On a stale transition it logs a warning, calls
-        ``stale_cb`` and, for ``on_stale=fault``, moves the device to FAULT."""
+                        fresh_cb: Callable[[Watchdog], None] | None = None,
+                        action: str | None = None) -> Watchdog:
+        """A watchdog on one input. On a stale transition it logs a warning (at most once
+        per 10 s, with the count of the quiet ones: a flapping input stays readable), calls
+        ``stale_cb`` and, for ``on_stale=fault``, moves the device to FAULT. ``action`` says
+        in the log what the node does then (default: the on_stale value)."""
+
+        logged = [False]       # was the last stale transition logged (then log the recovery)
 
         def stale(wd: Watchdog) -> None:
-            self.get_logger().warning(
-                f'input {wd.name} silent for more than {wd.timeout_s:g} s: {wd.on_stale.value}')
+            logged[0] = self.report(
+                f'watchdog {wd.name}',
+                f'input {wd.name} silent for more than {wd.timeout_s:g} s: '
+                f'{action or wd.on_stale.value}')
             if wd.on_stale is OnStale.FAULT and self.device_state is not None:
                 self.fault(f'input {wd.name} timed out')
             if stale_cb:
                 stale_cb(wd)
 
         def fresh(wd: Watchdog) -> None:
-            self.get_logger().info(f'input {wd.name} is receiving')
+            if logged[0]:
+                self.get_logger().info(f'input {wd.name} is receiving again')
+                logged[0] = False
             if fresh_cb:
                 fresh_cb(wd)
 
@@ -231,8 +261,11 @@ def run_node(node_cls: Callable[..., Node], args: Sequence[str] | None = None) -
     """``main()`` of an executable: build the node, spin it, exit cleanly on SIGINT/SIGTERM.
 
     Exit codes: 0 after a signal or a normal end, 2 for an invalid parameter (the message on
-    stderr names parameter, value and allowed range), 1 for any other error.
+    stderr names parameter, value and allowed range), 1 for any other error, or the code
+    the node asked for (``LabNode.request_exit``). A node started by the launcher ends with
+    it, however the launcher ends (nodekit.lifeline).
     """
+    bind_to_launcher()
     rclpy.init(args=list(sys.argv if args is None else args))
     node = None
     code = 0
@@ -240,7 +273,9 @@ def run_node(node_cls: Callable[..., Node], args: Sequence[str] | None = None) -
         node = node_cls()
         executor = make_executor()
         executor.add_node(node)
-        executor.spin()
+        while rclpy.ok() and getattr(node, 'exit_code', None) is None:
+            executor.spin_once(timeout_sec=0.5)
+        code = getattr(node, 'exit_code', None) or 0
     except ParameterError as err:
         name = getattr(err, 'node_name', getattr(node_cls, '__name__', 'node'))
         print(f'[{name}] {err}', file=sys.stderr, flush=True)

@@ -7,9 +7,7 @@ setpoint and the tracker's measurement, from which the experiment's error is com
 """
 from pathlib import Path
 
-import numpy as np
-
-from esd_robot.experiment import errors
+from esd_robot.experiment import check_setpoint_circle, errors
 from esd_robot.launch.esd import graph, parser
 from nodekit.launcher import Launcher, NodeSpec
 
@@ -33,13 +31,6 @@ def test_replayed_console_session_reproduces_the_circle(tmp_path):
     lines = []
     assert Launcher(nodes, duration_s=120.0, out=lines.append).run() == 0, '\n'.join(lines[-30:])
     t, e, qd, qm = errors(rec, 0.6)
-    # the circle's centre by a least-squares fit (|q - c|^2 = r^2 is linear in c and
-    # r^2 - |c|^2): the mean of the samples is off-centre whenever the recorded window does
-    # not hold whole circles (a CI run: 0.053 from a late start)
-    a = np.column_stack([2 * qd, np.ones(len(qd))])
-    centre = np.linalg.lstsq(a, (qd ** 2).sum(axis=1), rcond=None)[0][:2]
-    radius = float(np.linalg.norm(qd - centre, axis=1).mean())
-    assert np.hypot(*centre) < 0.05, f'setpoint circle off-centre: {centre}'
-    assert abs(radius - 0.6) < 0.03, f'setpoint circle radius {radius}'
+    check_setpoint_circle('replayed', qd, 0.6)     # the experiment's own check
     assert t[-1] - t[0] > 10.0 and len(e) > 400          # most of the two circles measured
     assert float(e.mean()) < 0.5 * OPEN_LOOP_MEAN_LOW, f'closed-loop mean error {e.mean():.4f} rad'

@@ -137,7 +137,7 @@ class Trajectory(LabNode):
                 self._publish_segment('done', stamp)
                 self.get_logger().info('program done')
                 if self.p.exit_when_done:
-                    raise SystemExit(0)
+                    self.request_exit(0)
         if self.teleop is not None:
             if self.segment < 0:
                 self.segment = 0

@@ -44,8 +44,9 @@ def graph(args) -> list[NodeSpec]:
                                       'topics': CONSOLE_TOPICS},
                               exit_ends_graph=args.until_console_done))
     else:
-        nodes.append(node('master_console', params=console_params,
-                          exit_ends_graph=args.until_console_done))
+        keyboard = args.console == 'keyboard'        # its q ends the session
+        nodes.append(node('master_console', params=console_params, terminal=keyboard,
+                          exit_ends_graph=args.until_console_done or keyboard))
     if args.record:
         nodes.append(recorder(NS, args.record, f'^{NS}/'))
     return nodes

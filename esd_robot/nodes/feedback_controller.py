@@ -72,7 +72,8 @@ class FeedbackController(LabNode):
                                      lambda m, a=a: self.on_measured(a, m), qos.STREAM)
             self.tracker_wd[a] = self.create_watchdog(
                 f'{a}/measured_cp', p.measurement_timeout_s, 'hold',
-                stale_cb=lambda _, a=a: self.tracker_lost(a))
+                stale_cb=lambda _, a=a: self.tracker_lost(a),
+                action='tracker lost, open-loop fallback' if p.mode == CLOSED_LOOP else None)
         self.setup_operating_state('ENABLED')
         self.add_status('control', lambda: (0, self.p.mode, {
             **{f'{a}_loop': ('closed' if self.p.mode == CLOSED_LOOP and
@@ -83,8 +84,6 @@ class FeedbackController(LabNode):
 
     def tracker_lost(self, arm: str) -> None:
         self.ctl[arm].lose_measurement()
-        if self.p.mode == CLOSED_LOOP:
-            self.get_logger().warning(f'{arm}: tracker lost, open-loop fallback')
 
     def on_setpoint(self, arm: str, msg: JointState) -> None:
         q = finite_joint_values(msg, CONFIG_NAMES)

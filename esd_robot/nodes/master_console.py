@@ -9,14 +9,12 @@ force the device would render (saturated at its 12 N).
 
 ``source: scripted`` plays ``motion`` (circle | figure8 | hold) on the left hand (the right
 hand holds); ``exit_when_done`` ends the node when the script ends. ``source: keyboard``
-reads a terminal: w/s a/d r/f move the selected hand in x/y/z, 1/2 select the hand,
-g/h close/open its gripper, c toggles the clutch, p toggles operator presence, q quits.
+reads the terminal the launch script was started from (nodekit.keyboard): w/s a/d r/f move
+the selected hand in x/y/z, 1/2 select the hand, g/h close/open its gripper, c toggles the
+clutch, p toggles operator presence, q ends the session (and the graph).
 """
 from __future__ import annotations
 
-import os
-import select
-import sys
 import time
 
 import numpy as np
@@ -29,10 +27,13 @@ from esd_robot.devices.omega7 import GRIPPER_MAX_RAD, Omega7, Omega7Params
 from esd_robot.parameters import ARM_LENGTH
 from nodekit import qos
 from nodekit.conversions import joint_state, np_to_pose_stamped
+from nodekit.keyboard import KeyReader
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
 
 HANDS = ('left', 'right')
+KEY_HELP = ('w/s a/d r/f move the hand (x/y/z), 1/2 select the hand, g/h close/open the '
+            'gripper, c clutch, p operator present, q quit')
 
 
 class MasterConsole(LabNode):
@@ -81,9 +82,9 @@ class MasterConsole(LabNode):
         self.kb_grip = {h: 0.0 for h in HANDS}
         self.kb_hand = 'left'
         self.kb_clutch, self.kb_present = False, True
-        self._tty = None
+        self.keyboard: KeyReader | None = None
         if p.source == 'keyboard':
-            self._setup_tty()
+            self._setup_keyboard()
         self.setup_operating_state('ENABLED')
         self.t0: float | None = None if p.source == 'scripted' else time.monotonic()
         self._ticks = 0
@@ -107,25 +108,21 @@ class MasterConsole(LabNode):
         return {h: (self.kb_pos[h], self.kb_grip[h]) for h in HANDS} | {
             'present': self.kb_present, 'clutch': self.kb_clutch}
 
-    def _setup_tty(self) -> None:
-        if not sys.stdin.isatty():
-            self.get_logger().warning('keyboard source without a terminal: hands hold still')
+    def _setup_keyboard(self) -> None:
+        self.keyboard = KeyReader()
+        if not self.keyboard.available:
+            self.get_logger().warning('keyboard source without a terminal: the hands hold '
+                                      'still (start the launch script from a terminal)')
             return
-        import termios
-        import tty
-        self._tty = termios.tcgetattr(sys.stdin)
-        tty.setcbreak(sys.stdin.fileno())
-        self.get_logger().info('keyboard: w/s a/d r/f move, 1/2 hand, g/h gripper, '
-                               'c clutch, p presence, q quit')
+        self.get_logger().info(f'keyboard: {KEY_HELP}')
 
     def _read_keys(self) -> None:
-        if self._tty is None:
+        if self.keyboard is None:
             return
         step = self.p.keyboard_step_mm
         moves = {'w': (0, step), 's': (0, -step), 'd': (1, step), 'a': (1, -step),
                  'r': (2, step), 'f': (2, -step)}
-        while select.select([sys.stdin], [], [], 0)[0]:
-            ch = os.read(sys.stdin.fileno(), 1).decode(errors='ignore')
+        for ch in self.keyboard.keys():
             if ch in moves:
                 axis, d = moves[ch]
                 self.kb_pos[self.kb_hand][axis] += d
@@ -139,7 +136,10 @@ class MasterConsole(LabNode):
             elif ch == 'p':
                 self.kb_present = not self.kb_present
             elif ch == 'q':
-                raise SystemExit(0)
+                self.request_exit(0, 'q pressed: ending the session')
+        if self.keyboard.lost and self.kb_present:
+            self.kb_present = False                 # the operator is gone: disengage
+            self.get_logger().warning('the terminal hung up: operator absent, hands hold')
 
     # ------------------------------------------------------------------ loop
     def step(self) -> None:
@@ -163,8 +163,7 @@ class MasterConsole(LabNode):
         self._ticks += 1
         self.present, self.clutch = s['present'], s['clutch']
         if self.p.source == 'scripted' and self.p.exit_when_done and t > duration(self.script):
-            self.get_logger().info('script done')
-            raise SystemExit(0)
+            self.request_exit(0, 'script done')
 
     def publish_buttons(self) -> None:
         if self.present is None:
@@ -180,9 +179,8 @@ class MasterConsole(LabNode):
         self.rendered[hand] = self.devices[hand].render_force(f)
 
     def on_shutdown(self) -> None:
-        if self._tty is not None:
-            import termios
-            termios.tcsetattr(sys.stdin, termios.TCSADRAIN, self._tty)
+        if self.keyboard is not None:
+            self.keyboard.close()
 
 
 def main() -> None:

@@ -275,9 +275,8 @@ class Player(LabNode):
         self.thread.join(timeout=1.0)
         if self.done:
             p50, p99 = self.lateness_ms()
-            self.get_logger().info(f'done: {self.published} messages, publish lateness '
-                                   f'p50 {p50:.3f} ms, p99 {p99:.3f} ms')
-            raise SystemExit(0)
+            self.request_exit(0, f'done: {self.published} messages, publish lateness '
+                                 f'p50 {p50:.3f} ms, p99 {p99:.3f} ms')
 
     def on_shutdown(self) -> None:
         self.done = True

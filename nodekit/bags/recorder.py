@@ -147,8 +147,7 @@ class Recorder(LabNode):
         if self.writer is not None:
             self.writer.maybe_flush()
         if self.p.max_duration_s and time.monotonic() - self.t0 >= self.p.max_duration_s:
-            self.get_logger().info('max_duration_s reached')
-            raise SystemExit(0)
+            self.request_exit(0, 'max_duration_s reached')
 
     def _status(self):
         total = sum(self.counts.values())

@@ -68,8 +68,7 @@ class DemoMonitor(LabNode):
             self.errors.clear()
 
     def finish(self) -> None:
-        self.get_logger().info('done')
-        raise SystemExit(0)
+        self.request_exit(0, 'done')
 
 
 def main() -> None:

@@ -22,7 +22,8 @@ def graph(args) -> list[NodeSpec]:
         console['script'] = args.script
     nodes = [node('mock_urchin'), node('encoder_driver'),
              node('controller', params={'mode': args.controller}), node('ik'), node('gait'),
-             node('master_console', params=console, exit_ends_graph=args.until_console_done)]
+             node('master_console', params=console, terminal=args.console == 'keyboard',
+                  exit_ends_graph=args.until_console_done or args.console == 'keyboard')]
     if args.record:
         nodes.append(recorder(NS, args.record, args.record_regex))
     return nodes

@@ -10,15 +10,12 @@ heading by 15 deg, space stop, r roll, q quit.
 from __future__ import annotations
 
 import math
-import select
-import sys
-import termios
 import time
-import tty
 
 from geometry_msgs.msg import Twist
 
 from nodekit import qos
+from nodekit.keyboard import KeyReader
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param, ParameterError
 
@@ -41,6 +38,9 @@ def parse_script(lines: list[str]) -> list[tuple[float, float, float, bool]]:
     return out
 
 
+KEY_HELP = 'w/s faster/slower, a/d turn 15 deg, space stop, r rolling kick, q quit'
+
+
 class MasterConsole(LabNode):
     PARAMS = {
         'source': Param('scripted', 'scripted or keyboard', choices=('scripted', 'keyboard')),
@@ -56,12 +56,13 @@ class MasterConsole(LabNode):
         self.pub = self.create_publisher(Twist, 'cmd_vel', qos.STREAM)
         self.t0 = time.monotonic()
         self.speed, self.heading, self.roll = 0.0, 0.0, False
-        self.tty = None
+        self.keyboard: KeyReader | None = None
         if self.p.source == 'keyboard':
-            if not sys.stdin.isatty():
-                raise ParameterError('source', 'keyboard', 'a terminal on stdin')
-            self.tty = termios.tcgetattr(sys.stdin)
-            tty.setcbreak(sys.stdin)
+            self.keyboard = KeyReader()
+            if not self.keyboard.available:
+                raise ParameterError('source', 'keyboard', 'a terminal on stdin (start the '
+                                     'launch script from a terminal)')
+            self.get_logger().info(f'keyboard: {KEY_HELP}')
         self.create_loop('cmd_vel', self.p.rate_hz, self.tick)
 
     def scripted(self) -> bool:
@@ -74,10 +75,9 @@ class MasterConsole(LabNode):
         self.speed, self.roll = 0.0, False
         return False
 
-    def keyboard(self) -> None:
+    def read_keys(self) -> None:
         self.roll = False
-        while select.select([sys.stdin], [], [], 0)[0]:
-            c = sys.stdin.read(1)
+        for c in self.keyboard.keys():
             step = 0.1 * self.p.max_speed
             if c == 'w':
                 self.speed += step
@@ -92,16 +92,19 @@ class MasterConsole(LabNode):
             elif c == 'r':
                 self.roll = True
             elif c == 'q':
-                raise SystemExit(0)
+                self.request_exit(0, 'q pressed: ending the session')
+        if self.keyboard.lost:
+            self.speed = 0.0                          # the operator is gone: stop walking
 
     def tick(self) -> None:
         if self.p.source == 'scripted':
             running = self.scripted()
             if not running and self.p.exit_when_done:
                 self.publish()
-                raise SystemExit(0)
+                self.request_exit(0, 'script done')
+                return
         else:
-            self.keyboard()
+            self.read_keys()
         self.publish()
 
     def publish(self) -> None:
@@ -112,8 +115,8 @@ class MasterConsole(LabNode):
         self.pub.publish(msg)
 
     def on_shutdown(self) -> None:
-        if self.tty is not None:
-            termios.tcsetattr(sys.stdin, termios.TCSADRAIN, self.tty)
+        if self.keyboard is not None:
+            self.keyboard.close()
 
 
 def main() -> None:

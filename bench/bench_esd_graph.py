@@ -1,20 +1,30 @@
 #!/usr/bin/env python3
-"""ESD graph at its default rates: achieved rates, message loss, console->motor latency, CPU.
+"""ESD graph in real time: achieved rates, loss on every hop, latency, CPU; executors; rates.
 
-Runs the whole graph (closed loop, the scripted circle, console and servo loops at 500 Hz,
-tracker at 60 Hz) and, after a warm-up, measures over a window:
-- loop rates of the console, servo drive and mock hardware (their own period statistics);
-- loss on the first hop (console -> teleop, per hand) and the last (servo_drive -> mock_arm,
-  per arm): 1 - received / sent over the window, from the nodes' traffic counters;
-- latency from a console sample to the motor command it causes, measured by mock_arm as
-  now - the console stamp carried through teleop, ik, controller and servo drive;
-- CPU of every node process (psutil).
-Writes bench/results/esd_graph.json.   python bench/bench_esd_graph.py [--seconds 20]
+Runs the whole graph in real time (closed loop, the scripted circle; the console chain and
+the motor bus at ``--rate``, the tracker at 60 Hz) and, after a warm-up, measures over a
+window, from the nodes' own counters and statistics on /diagnostics (the probe subscribes to
+nothing else):
+- loop rates of the console, the servo drive (one loop per arm, clocked by the encoder
+  samples) and the mock's motor bus, with their late ticks and overruns;
+- loss on every hop of both arms' chains (1 - received / sent over the window);
+- latency from a console sample to the motor command it causes (servo_drive, from the
+  stamps), per hop on the way (teleop, ik, feedback_controller), and from a bus cycle's
+  encoder sample to its command (the drive's answer, at the mock);
+- CPU of every node process (psutil, all threads).
+
+``--executors events single`` runs the same graph on each executor in one invocation and
+prints the ratio; ``--rates 200 300 400`` sweeps the rate and reports the highest that meets
+the bars (loops >= 99 % of nominal, loss < 0.5 % on every hop, console -> command p99 < 5 ms).
+Writes bench/results/esd_graph.json.
+
+    python bench/bench_esd_graph.py [--seconds 20] [--rates 200] [--executors events single]
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -24,63 +34,114 @@ from nodekit.testing import isolate_dds  # noqa: E402
 isolate_dds()
 
 from esd_robot.launch.esd import graph, parser  # noqa: E402
-from graph_probe import GraphProbe, counter, loop_rate  # noqa: E402
-from nodekit.node import executor_kind  # noqa: E402
+from graph_probe import GraphProbe, hop_table, loop_stats  # noqa: E402
 
 NS = '/esd'
+ARMS, HANDS = ('lifter', 'dissector'), ('left', 'right')
+BARS = {'loop_pct': 99.0, 'loss_pct': 0.5, 'p99_ms': 5.0}
+
+
+def hops() -> dict[str, tuple[str, str, str, str]]:
+    h = {}
+    for arm, hand in zip(ARMS, HANDS):
+        h[f'master_console->teleop {hand}'] = ('master_console', f'{hand}/measured_cp',
+                                              'teleop', f'{hand}/measured_cp')
+        h[f'teleop->ik {arm}'] = ('teleop', f'{arm}/setpoint_cp', 'ik', f'{arm}/setpoint_cp')
+        h[f'ik->feedback_controller {arm}'] = ('ik', f'{arm}/configuration/setpoint_js',
+                                               'feedback_controller',
+                                               f'{arm}/configuration/setpoint_js')
+        h[f'feedback_controller->servo_drive {arm}'] = (
+            'feedback_controller', f'{arm}/actuators/setpoint_js', 'servo_drive',
+            f'{arm}/actuators/setpoint_js')
+        h[f'mock_arm->servo_drive {arm}'] = ('mock_arm', f'{arm}/measured_js', 'servo_drive',
+                                             f'{arm}/measured_js')
+        h[f'servo_drive->mock_arm {arm}'] = ('servo_drive', f'{arm}/servo_jp', 'mock_arm',
+                                             f'{arm}/servo_jp')
+    return h
+
+
+def run(rate: float, seconds: float, warmup: float, executor: str) -> dict:
+    os.environ['LAB_EXECUTOR'] = executor
+    nodes = graph(parser().parse_args(['--mode', 'closed_loop', '--cycles', '1000',
+                                       '--clock', 'realtime']))
+    for n in nodes:
+        if n.name in ('master_console', 'teleop', 'mock_arm'):
+            n.params['rate_hz'] = rate
+        if n.name == 'servo_drive':
+            n.params['bus_rate_hz'] = rate
+    probe = GraphProbe(nodes)
+    probe.start(warmup)
+    before, after, cpu = probe.measure(seconds)
+    probe.stop()
+    died = [line for line in probe.lines if 'died' in line or 'ERROR' in line]
+    loops = {name: loop_stats(after, before, f'{NS}/{node}', loop) for name, (node, loop) in {
+        'master_console': ('master_console', 'device'), 'mock_arm': ('mock_arm', 'hardware'),
+        'servo_drive lifter': ('servo_drive', 'servo lifter'),
+        'servo_drive dissector': ('servo_drive', 'servo dissector')}.items()}
+    traffic = {n: after.get(f'{NS}/{n}: traffic', {}) for n in
+               ('teleop', 'ik', 'feedback_controller', 'servo_drive', 'mock_arm')}
+
+    def lat(node: str, key: str) -> float:
+        return float(traffic[node].get(key, 'nan'))
+    latency = {'console_to_command_p50': lat('servo_drive', 'console_to_command_p50_ms'),
+               'console_to_command_p99': lat('servo_drive', 'console_to_command_p99_ms'),
+               **{f'console_to_{n}_p99': lat(n, 'from_console_p99_ms')
+                  for n in ('teleop', 'ik', 'feedback_controller')},
+               'sample_to_command_p50': lat('mock_arm', 'sample_to_command_p50_ms'),
+               'sample_to_command_p99': lat('mock_arm', 'sample_to_command_p99_ms')}
+    table = hop_table(before, after, NS, hops(), seconds)
+    result = {'rate_hz': rate, 'executor': executor, 'seconds': seconds, 'loops': loops,
+              'hops': table, 'latency_ms': latency, 'cpu_pct': cpu,
+              'cpu_total_pct': sum(cpu.values()), 'errors': died[:10]}
+    result['meets_bars'] = meets(result)
+    return result
+
+
+def meets(r: dict) -> bool:
+    ok_loops = all(l['rate_hz'] >= BARS['loop_pct'] / 100 * r['rate_hz'] for l in r['loops'].values())
+    ok_loss = all(h['loss_pct'] < BARS['loss_pct'] for h in r['hops'].values())
+    return ok_loops and ok_loss and r['latency_ms']['console_to_command_p99'] < BARS['p99_ms']
+
+
+def summary(r: dict) -> str:
+    worst = max(r['hops'].items(), key=lambda kv: kv[1]['loss_pct'])
+    lat = r['latency_ms']
+    return (f"{r['executor']:6s} {r['rate_hz']:5.0f} Hz: loops "
+            + ' / '.join(f"{l['rate_hz']:.1f}" for l in r['loops'].values())
+            + f" Hz, worst loss {worst[1]['loss_pct']:.2f} % ({worst[0]}), console->command "
+            f"p50 {lat['console_to_command_p50']:.2f} / p99 {lat['console_to_command_p99']:.2f}"
+            f" ms, CPU {r['cpu_total_pct']:.0f} %, bars {'met' if r['meets_bars'] else 'NOT met'}")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seconds', type=float, default=20.0)
     ap.add_argument('--warmup', type=float, default=8.0)
-    ap.add_argument('--rate', type=float, default=None,
-                    help='console, servo and hardware loop rate (default: config/esd.yaml)')
+    ap.add_argument('--rates', type=float, nargs='+', default=[200.0])
+    ap.add_argument('--executors', nargs='+', default=['events', 'single'],
+                    choices=('events', 'lean', 'single'))
+    ap.add_argument('--out', default=str(Path(__file__).resolve().parent / 'results' /
+                                         'esd_graph.json'))
     args = ap.parse_args()
-    launch_args = parser().parse_args(['--mode', 'closed_loop', '--cycles', '1000'])
-    nodes = graph(launch_args)
-    if args.rate:
-        for n in nodes:
-            if n.name in ('master_console', 'teleop', 'servo_drive', 'mock_arm'):
-                n.params['rate_hz'] = args.rate
-    probe = GraphProbe(nodes)
-    probe.start(args.warmup)
-    before, after, cpu = probe.measure(args.seconds)
-    probe.stop()
-    died = [line for line in probe.lines if 'died' in line or 'ERROR' in line]
-    if died:
-        print('\n'.join(died[:20]), file=sys.stderr)
-
-    def delta(node: str, key: str) -> int:
-        return counter(after, f'{NS}/{node}', key) - counter(before, f'{NS}/{node}', key)
-
-    hops = {}
-    for hand in ('left', 'right'):
-        sent, got = delta('master_console', f'{hand}/measured_cp'), delta('teleop',
-                                                                         f'{hand}/measured_cp')
-        hops[f'console->teleop {hand}'] = {'sent': sent, 'received': got}
-    for arm in ('lifter', 'dissector'):
-        sent, got = delta('servo_drive', f'{arm}/servo_jp'), delta('mock_arm', f'{arm}/servo_jp')
-        hops[f'servo_drive->mock_arm {arm}'] = {'sent': sent, 'received': got}
-    for h in hops.values():
-        h['loss_pct'] = 100.0 * (1.0 - h['received'] / h['sent']) if h['sent'] else float('nan')
-        h['rate_hz'] = h['sent'] / args.seconds
-    traffic = after.get(f'{NS}/mock_arm: traffic', {})
-    result = {
-        'seconds': args.seconds, 'rate_hz': args.rate or 'config',
-        'executor': executor_kind(),
-        'loop_rate_hz': {
-            'master_console': loop_rate(after, f'{NS}/master_console', 'device'),
-            'servo_drive': loop_rate(after, f'{NS}/servo_drive', 'servo'),
-            'mock_arm': loop_rate(after, f'{NS}/mock_arm', 'physics')},
-        'hops': hops,
-        'latency_console_to_motor_ms': {'p50': float(traffic.get('latency_p50_ms', 'nan')),
-                                        'p99': float(traffic.get('latency_p99_ms', 'nan'))},
-        'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
-    }
-    out = Path(__file__).resolve().parent / 'results' / 'esd_graph.json'
-    out.write_text(json.dumps(result, indent=2) + '\n')
-    print(json.dumps(result, indent=2))
+    runs = []
+    for rate in args.rates:
+        for ex in args.executors:
+            r = run(rate, args.seconds, args.warmup, ex)
+            runs.append(r)
+            print(summary(r), flush=True)
+    result = {'bars': BARS, 'runs': runs, 'load_before_after': os.getloadavg()}
+    base = {r['rate_hz']: r for r in runs if r['executor'] == 'single'}
+    for r in runs:
+        b = base.get(r['rate_hz'])
+        if b is not None and r is not b:
+            r['cpu_ratio_to_single'] = r['cpu_total_pct'] / b['cpu_total_pct']
+            print(f"{r['executor']} / single at {r['rate_hz']:g} Hz: CPU x"
+                  f"{r['cpu_ratio_to_single']:.2f}")
+    met = [r['rate_hz'] for r in runs if r['meets_bars'] and r['executor'] == args.executors[0]]
+    result['highest_rate_meeting_bars_hz'] = max(met) if met else None
+    Path(args.out).write_text(json.dumps(result, indent=2) + '\n')
+    print(f"highest rate meeting the bars ({args.executors[0]}): "
+          f"{result['highest_rate_meeting_bars_hz']} Hz; wrote {args.out}")
 
 
 if __name__ == '__main__':

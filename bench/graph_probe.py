@@ -79,6 +79,19 @@ def loop_rate(snap: dict, node_fqn: str, loop: str) -> float:
     return float(snap.get(f'{node_fqn}: loop {loop}', {}).get('rate_hz', 'nan'))
 
 
+def loop_stats(after: dict, before: dict, node_fqn: str, loop: str) -> dict[str, float]:
+    """A loop's achieved rate (its own period statistics, the last ~2000 periods), and its
+    ticks, late ticks and overruns over the window."""
+    a = after.get(f'{node_fqn}: loop {loop}', {})
+    b = before.get(f'{node_fqn}: loop {loop}', {})
+
+    def d(key: str) -> int:
+        return int(a.get(key, 0)) - int(b.get(key, 0))
+    return {'rate_hz': float(a.get('rate_hz', 'nan')), 'ticks': d('ticks'),
+            'late_ticks': d('late_ticks'), 'overruns': d('overruns'),
+            'period_p99_ms': float(a.get('period_p99_ms', 'nan'))}
+
+
 def measure_graph(nodes, seconds: float, warmup_s: float = 8.0
                   ) -> tuple[dict, dict, dict[str, float], list[str]]:
     """Run ``nodes``, wait ``warmup_s``, measure for ``seconds``: (diagnostics before,

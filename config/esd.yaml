@@ -3,7 +3,7 @@
 # open-loop error of the circle in the seed's range (mean absolute 0.06-0.10 rad).
 /esd/master_console:
   ros__parameters:
-    rate_hz: 100.0              # 500 Hz is not sustained on this machine: see README
+    rate_hz: 200.0              # the console chain's rate, designed to the CPU budget: README
     source: scripted
     motion: circle
     amplitude_rad: 0.6          # |theta_d| of the circle
@@ -17,7 +17,7 @@
     resolution_mm: 0.01
 /esd/teleop:
   ros__parameters:
-    rate_hz: 100.0
+    rate_hz: 200.0              # the console's
     scale: 0.25
     tremor_cutoff_hz: 8.0
     arm_length_mm: 30.0
@@ -41,13 +41,14 @@
     feedforward: true
     backlash_comp_mm: 0.1
     measurement_timeout_s: 0.1
+    measurement_delay_s: 0.025  # tracker latency (15 ms) + two bus cycles
     wire_offset_mm: 2.5
     arm_length_mm: 30.0
     tracking_error_limit_mm: 8.0
     tracking_error_time_s: 0.5
 /esd/servo_drive:
   ros__parameters:
-    rate_hz: 100.0
+    bus_rate_hz: 200.0          # answers every encoder sample of the bus
     drum_radius_mm: 4.0
     lead_mm_per_rev: 2.0
     insertion_range_mm: [0.0, 60.0]
@@ -58,6 +59,7 @@
     following_error_time_s: 0.3
     interpolate_max_s: 0.012
     setpoint_timeout_s: 0.1
+    setpoint_delay_s: 0.005     # lockstep: one console period
 /esd/tracker_driver:
   ros__parameters:
     marker_radius_mm: 8.0
@@ -66,9 +68,8 @@
     timeout_s: 0.2
 /esd/mock_arm:
   ros__parameters:
-    rate_hz: 100.0
-    substeps: 4                 # physics at 400 Hz (stable: kd/J dt = 0.75)
-    encoder_every: 1            # encoders at 100 Hz
+    rate_hz: 200.0              # the motor bus
+    substeps: 5                 # drives and physics at 1 kHz (kd/J dt = 0.3)
     arm_length_mm: 30.0
     wire_offset_mm: 2.5
     drum_radius_mm: 4.0
@@ -92,4 +93,4 @@
     tracker_dropout_prob: 0.002
     tracker_dropout_s: 0.2
     marker_radius_mm: 8.0
-    command_timeout_s: 0.05
+    command_timeout_s: 0.03     # the drives' communication watchdog: 6 bus cycles

@@ -23,14 +23,18 @@ OPEN_LOOP, CLOSED_LOOP = 'open_loop', 'closed_loop'
 
 @dataclass
 class FeedbackConfig:
-    gain: float = 8.0                  # K (1/s), isotropic
+    """The controller's settings; their defaults are the node's (feedback_controller)."""
+    gain: float = 15.0                 # K (1/s), isotropic (the graph's loop delay: ~25 ms)
     error_limit_rad: float = 0.3       # |theta_e| saturation
     rate_limit_mm_s: float = 20.0      # |u_dot| saturation per pair
     feedforward: bool = True           # tracking form (False: the seed's regulation law)
     history_s: float = 0.5             # setpoint history kept for latency compensation
-    measurement_timeout_s: float = 0.05  # an older measurement counts as lost
-    backlash_comp_mm: float = 0.0      # inverse-backlash feed-forward (closed loop only)
-    backlash_comp_v_mm_s: float = 0.2  # speed at which the compensation is fully applied
+    measurement_timeout_s: float = 0.1  # a setpoint this long after the last capture: lost
+    backlash_comp_mm: float = 0.1      # inverse-backlash feed-forward (closed loop only)
+    # the pair speed over which the compensation switches sides: small, so the slack is
+    # taken up within ~0.05 s of a reversal (0.2 left half of it to the feedback, which
+    # then overshot: max error 0.038 rad against 0.023 in the lockstep circle)
+    backlash_comp_v_mm_s: float = 0.05
 
 
 class KinematicFeedback:

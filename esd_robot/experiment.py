@@ -19,8 +19,9 @@ from scipy.spatial.transform import Rotation
 
 from esd_robot import kinematics as kin
 from esd_robot.launch.esd import graph, parser as launch_parser
-from nodekit.bags.report import Report, decoded, error_stats, markdown_table
-from nodekit.experiment import emit, record_run
+from nodekit.bags.report import (Report, RunRefused, check_health, decoded, error_stats,
+                                 markdown_table, run_health)
+from nodekit.experiment import emit, record_run, set_params
 from nodekit.stamps import stamp_to_s
 
 NS = '/esd'
@@ -29,10 +30,17 @@ RECORD_REGEX = rf'^{NS}/(console/.*|lifter/configuration/setpoint_js|lifter/meas
 SEED_TABLE = {'open_loop': (0.0785, 0.482, 0.0204), 'closed_loop': (0.0181, 0.150, 0.0067)}
 
 
-def run_mode(mode: str, bag: Path, cycles: float) -> int:
+DRIVE_LOOPS = ('/esd/servo_drive servo', '/esd/mock_arm hardware', '/esd/master_console device')
+
+
+def run_mode(mode: str, bag: Path, cycles: float, clock: str = 'lockstep',
+             real_time_factor: float = 0.0, overrides: list[str] = ()) -> int:
     args = launch_parser().parse_args(['--mode', mode, '--until-console-done',
-                                       '--cycles', str(cycles)])
-    return record_run(graph(args), bag, NS, RECORD_REGEX, 60.0 + 10.0 * cycles, mode)
+                                       '--cycles', str(cycles), '--clock', clock,
+                                       '--real-time-factor', str(real_time_factor)])
+    nodes = graph(args)
+    set_params(nodes, overrides)
+    return record_run(nodes, bag, NS, RECORD_REGEX, 90.0 + 20.0 * cycles, mode)
 
 
 def errors(bag: Path, amplitude: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -61,10 +69,6 @@ def errors(bag: Path, amplitude: float) -> tuple[np.ndarray, np.ndarray, np.ndar
         rows.append((t, np.linalg.norm(theta_d - theta_m), *theta_d, *theta_m))
     a = np.array(rows)
     return a[:, 0], a[:, 1], a[:, 2:4], a[:, 4:6]
-
-
-class RunRefused(ValueError):
-    """A recorded run that does not measure what the experiment claims (say why, run again)."""
 
 
 def setpoint_circle(qd: np.ndarray) -> tuple[np.ndarray, float, float]:
@@ -104,9 +108,13 @@ def report(bags: list[Path], amplitude: float = 0.6) -> Report:
     for mode, bag in zip(('open_loop', 'closed_loop'), bags):
         t, e, qd, qm = errors(Path(bag), amplitude)
         st = error_stats(e)
+        health = run_health(bag)
+        check_health(health, DRIVE_LOOPS)
         data[mode] = {'mean_abs_rad': st['mean_abs'], 'max_rad': st['max'], 'sd_rad': st['sd'],
                       'samples': int(len(e)), 'bag': str(bag),
-                      'setpoint_circle': check_setpoint_circle(mode, qd, amplitude)}
+                      'setpoint_circle': check_setpoint_circle(mode, qd, amplitude),
+                      'clock': 'lockstep' if health['lockstep'] else 'realtime',
+                      'run': health}
         series[mode] = (t - t[0], e, qd, qm)
     ol, cl = data['open_loop'], data['closed_loop']
     data['reduction_pct'] = {'mean': 100.0 * (1.0 - cl['mean_abs_rad'] / ol['mean_abs_rad']),
@@ -141,13 +149,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--bags', type=Path, default=Path('bags'))
     ap.add_argument('--out', type=Path, default=Path('results'))
     ap.add_argument('--report-only', action='store_true', help='use the existing bags')
+    ap.add_argument('--clock', choices=('lockstep', 'realtime'), default='lockstep',
+                    help='lockstep (default): the result does not depend on the machine\'s '
+                    'load; realtime: what this machine delivers live')
+    ap.add_argument('--real-time-factor', type=float, default=0.0,
+                    help='lockstep: 0 (default) as fast as the graph goes, 1 paced')
+    ap.add_argument('--set', nargs='+', default=[], metavar='NODE.PARAM=VALUE',
+                    help='parameter overrides (a sensitivity study)')
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use('Agg')
     bags = [args.bags / f'esd_circle_{m}' for m in ('open_loop', 'closed_loop')]
     if not args.report_only:
         for mode, bag in zip(('open_loop', 'closed_loop'), bags):
-            if run_mode(mode, bag, args.cycles) != 0:
+            if run_mode(mode, bag, args.cycles, args.clock, args.real_time_factor,
+                        args.set) != 0:
                 print(f'[experiment] the {mode} run failed (its nodes\' errors are above): '
                       'run the same command again', file=sys.stderr)
                 return 1

@@ -9,8 +9,9 @@ Equations as restated in shared/notes/esd_kinematics.md (seed Appendix A1-A22).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from scipy.optimize import brentq
 from scipy.spatial.transform import Rotation
 
 BEND_LIMIT_RAD = np.deg2rad(120.0)          # seed section 2.3
@@ -25,7 +26,7 @@ def _f(th: float) -> tuple[float, float, float, float]:
                 0.5 - t2 / 24.0 + t2 * t2 / 720.0,
                 -1.0 / 3.0 + t2 / 30.0 - t2 * t2 / 840.0,
                 -1.0 / 12.0 + t2 / 180.0 - t2 * t2 / 6720.0)
-    s, c = np.sin(th), np.cos(th)
+    s, c = math.sin(th), math.cos(th)        # scalars: math, not numpy (10x cheaper)
     return (s / th, (1.0 - c) / th**2, (th * c - s) / th**3,
             (th * s - 2.0 * (1.0 - c)) / th**4)
 
@@ -38,15 +39,15 @@ def rotation(theta: np.ndarray) -> Rotation:
 def pointing(theta: np.ndarray) -> np.ndarray:
     """t(theta) = R z = [ty sin(th)/th, -tx sin(th)/th, cos th] (A6)."""
     tx, ty = theta
-    th = float(np.hypot(tx, ty))
+    th = math.hypot(tx, ty)
     f1 = _f(th)[0]
-    return np.array([ty * f1, -tx * f1, np.cos(th)])
+    return np.array([ty * f1, -tx * f1, math.cos(th)])
 
 
 def tip_position(theta: np.ndarray, s: float, d_ins: float = 0.0) -> np.ndarray:
     """P(theta) = s (1-cos th)/th^2 [ty, -tx, 0] + s sin(th)/th z, plus d_ins z (A7-A8)."""
     tx, ty = theta
-    f1, f2, _, _ = _f(float(np.hypot(tx, ty)))
+    f1, f2, _, _ = _f(math.hypot(tx, ty))
     return np.array([s * f2 * ty, -s * f2 * tx, s * f1 + d_ins])
 
 
@@ -70,10 +71,12 @@ def jacobian_position(theta: np.ndarray, s: float) -> np.ndarray:
 
 def theta_from_pointing(t: np.ndarray) -> np.ndarray:
     """Inverse of t(theta): th = atan2(|t_xy|, t_z), theta = th/sin(th) [-t_y, t_x] (A9)."""
-    t = np.asarray(t, dtype=float) / np.linalg.norm(t)
-    th = float(np.arctan2(np.hypot(t[0], t[1]), t[2]))
+    x, y, z = (float(v) for v in t)
+    n = math.sqrt(x * x + y * y + z * z)
+    x, y, z = x / n, y / n, z / n
+    th = math.atan2(math.hypot(x, y), z)
     k = 1.0 / _f(th)[0]
-    return np.array([-t[1] * k, t[0] * k])
+    return np.array([-y * k, x * k])
 
 
 def theta_from_tip(p: np.ndarray, s: float) -> np.ndarray:
@@ -98,22 +101,42 @@ def solve_tip_target(p: np.ndarray, s: float, limit: float = BEND_LIMIT_RAD
     axis than the bending limit allows is projected onto the boundary (reachable = False).
     """
     x, y, z = (float(v) for v in p)
-    rho = float(np.hypot(x, y))
+    rho = math.hypot(x, y)
     rho_max = radial_reach(limit, s)
     reachable = rho <= rho_max
     if rho < 1e-12:
         return np.zeros(2), z - s, True
-    if not reachable:
-        th = limit
-    else:
-        th = brentq(lambda a: radial_reach(a, s) - rho, 0.0, limit, xtol=1e-14)
+    th = limit if not reachable else _bend_for_reach(rho, s, limit)
     theta = th * np.array([-y, x]) / rho
     return theta, z - s * _f(th)[0], reachable
 
 
+def _bend_for_reach(rho: float, s: float, limit: float) -> float:
+    """th in [0, limit] with radial_reach(th) = rho: Newton from th = 2 rho / s (the small
+    bend value), kept inside a bisection bracket; 1e-14 rad in 3-6 steps."""
+    lo, hi = 0.0, limit
+    th = min(2.0 * rho / s, limit)
+    for _ in range(60):
+        f1, f2, _, g2 = _f(th)
+        err = s * th * f2 - rho                      # radial_reach(th) - rho
+        if err > 0.0:
+            hi = th
+        else:
+            lo = th
+        slope = s * (f2 + th * th * g2)              # d/dth (s th f2) = s (f2 + th f2')
+        step = err / slope if slope > 0.0 else 0.0
+        nxt = th - step
+        if not lo < nxt < hi:
+            nxt = 0.5 * (lo + hi)
+        if abs(nxt - th) < 1e-14:
+            return nxt
+        th = nxt
+    return th
+
+
 def clamp_bend(theta: np.ndarray, limit: float = BEND_LIMIT_RAD) -> tuple[np.ndarray, bool]:
     """Scale theta back onto |theta| <= limit; returns (theta, was_inside)."""
-    th = float(np.hypot(*theta))
+    th = math.hypot(theta[0], theta[1])
     if th <= limit:
         return np.asarray(theta, dtype=float), True
     return np.asarray(theta, dtype=float) * (limit / th), False

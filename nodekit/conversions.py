@@ -31,6 +31,42 @@ def pose_to_np(pose: Pose) -> tuple[np.ndarray, Rotation] | None:
     return np.array(v[:3]), Rotation.from_quat(quat / n)
 
 
+def pose_parts(pose: Pose) -> tuple[np.ndarray, tuple[float, float, float, float]] | None:
+    """(position, unit quaternion x y z w) of a Pose without scipy (the per-sample path),
+    or None when any field is not finite or the quaternion is degenerate."""
+    p, q = pose.position, pose.orientation
+    x, y, z, qx, qy, qz, qw = p.x, p.y, p.z, q.x, q.y, q.z, q.w
+    n = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z) and math.isfinite(n)) \
+            or n < 1e-6:
+        return None
+    return np.array([x, y, z]), (qx / n, qy / n, qz / n, qw / n)
+
+
+def z_axis(q: tuple[float, float, float, float]) -> np.ndarray:
+    """The rotated z axis (third column of the rotation matrix) of a unit quaternion."""
+    x, y, z, w = q
+    return np.array([2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)])
+
+
+def pitch(q: tuple[float, float, float, float]) -> float:
+    """The second of the extrinsic x-y-z Euler angles (scipy's as_euler('xyz')[1])."""
+    x, y, z, w = q
+    return math.asin(max(-1.0, min(1.0, 2.0 * (w * y - x * z))))
+
+
+def fill_pose(msg: PoseStamped, p: np.ndarray,
+              q: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0),
+              stamp: Time | None = None) -> PoseStamped:
+    """Write a position and quaternion into a preallocated PoseStamped (no allocation)."""
+    if stamp is not None:
+        msg.header.stamp = stamp
+    pos, ori = msg.pose.position, msg.pose.orientation
+    pos.x, pos.y, pos.z = float(p[0]), float(p[1]), float(p[2])
+    ori.x, ori.y, ori.z, ori.w = q
+    return msg
+
+
 def np_to_pose_stamped(p: np.ndarray, rot: Rotation | None, stamp: Time,
                        frame_id: str = '') -> PoseStamped:
     msg = PoseStamped()

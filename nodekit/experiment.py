@@ -17,12 +17,21 @@ __all__ = ['emit', 'record_run', 'set_params']      # emit: the report's output,
 def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
                timeout_s: float, label: str) -> int:
     """Run ``nodes`` plus a recorder of ``regex`` into ``bag`` (replaced) until the graph
-    ends or ``timeout_s``; only ERROR lines of the nodes are shown. Returns the exit code."""
+    ends or ``timeout_s``; only ERROR lines of the nodes are shown. The recorder also keeps
+    /clock and /diagnostics (how the graph ran: nodekit.bags.report.run_health). Returns
+    the exit code."""
     if bag.exists():
         shutil.rmtree(bag)
     print(f'[experiment] {label}: recording into {bag}', flush=True)
-    return Launcher([*nodes, recorder(namespace, str(bag), regex)], duration_s=timeout_s,
-                    out=lambda line: print(line, flush=True) if 'ERROR' in line else None).run()
+    rec = recorder(namespace, str(bag), f'(?:{regex})|^/(clock|diagnostics)$')
+    masters = [n for n in nodes if n.clock_master and n.params.get('clock') == 'lockstep']
+    if masters:                  # on the simulated clock, and waited for before t = 0
+        rec.params['use_sim_time'] = True
+        rec.params['lockstep_nodes'] = [*masters[0].params['lockstep_nodes'], masters[0].fqn]
+        masters[0].params['lockstep_nodes'] = [*masters[0].params['lockstep_nodes'], rec.fqn]
+    return Launcher([*nodes, rec], duration_s=timeout_s,
+                    out=lambda line: print(line, flush=True) if 'ERROR' in line
+                    or 'invalid parameter' in line else None).run()
 
 
 def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:

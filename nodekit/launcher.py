@@ -16,6 +16,7 @@ the graph ends, whatever became of that node (nodekit.keyboard).
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import signal
 import termios
@@ -61,10 +62,20 @@ class NodeSpec:
     env: dict[str, str] = field(default_factory=dict)
     args: Sequence[str] = ()                     # extra arguments before --ros-args
     terminal: bool = False                       # reads the launcher's terminal (keyboard)
+    clock_master: bool = False                   # the mock that owns time in lockstep
+    waited_for: bool = True                      # lockstep starts only once it is up
+    members: Sequence['NodeSpec'] = ()           # a container: these nodes in one process
 
-    def command(self) -> list[str]:
-        cmd = [sys.executable, '-m', self.module, *self.args, '--ros-args',
-               '-r', f'__node:={self.name}']
+    @property
+    def fqn(self) -> str:
+        return f"{self.namespace.rstrip('/')}/{self.name}"
+
+    def leaves(self) -> list['NodeSpec']:
+        """The nodes this spec runs: itself, or a container's members."""
+        return list(self.members) or [self]
+
+    def ros_args(self) -> list[str]:
+        cmd = ['--ros-args', '-r', f'__node:={self.name}']
         if self.namespace:
             cmd += ['-r', f'__ns:={self.namespace}']
         for f in self.params_files:
@@ -74,6 +85,12 @@ class NodeSpec:
         for a, b in self.remaps.items():
             cmd += ['-r', f'{a}:={b}']
         return cmd
+
+    def command(self) -> list[str]:
+        if self.members:
+            spec = [{'module': m.module, 'args': m.ros_args()} for m in self.members]
+            return [sys.executable, '-m', 'nodekit.container', json.dumps(spec)]
+        return [sys.executable, '-m', self.module, *self.args, *self.ros_args()]
 
 
 def _param_literal(v: object) -> str:
@@ -93,7 +110,8 @@ class _Proc:
     def start(self, stdin: int | None = None) -> None:
         env = dict(os.environ, PYTHONUNBUFFERED='1', **self.spec.env)
         env[LAUNCHER_PID_ENV] = str(os.getpid())
-        env.setdefault('RCUTILS_CONSOLE_OUTPUT_FORMAT', '[{severity}] {message}')
+        env.setdefault('RCUTILS_CONSOLE_OUTPUT_FORMAT', '[{name}] [{severity}] {message}'
+                       if self.spec.members else '[{severity}] {message}')
         self.popen = subprocess.Popen(self.spec.command(), stdout=subprocess.PIPE,
                                       stderr=subprocess.STDOUT,
                                       stdin=subprocess.DEVNULL if stdin is None else stdin,
@@ -240,10 +258,49 @@ class Launcher:
                 t.join(timeout=1.0)
 
 
-def launch_argparser(description: str) -> argparse.ArgumentParser:
+def apply_clock(nodes: Sequence[NodeSpec], clock: str,
+                real_time_factor: float | None = None) -> None:
+    """Put a graph on one clock (nodekit.lockstep): ``realtime``, or ``lockstep`` with its
+    clock master (the mock) publishing /clock, told which nodes to wait for before t = 0,
+    and every other node on ``use_sim_time``."""
+    nodes = [leaf for n in nodes for leaf in n.leaves()]
+    masters = [n for n in nodes if n.clock_master]
+    if clock == 'realtime':
+        for m in masters:
+            m.params['clock'] = 'realtime'
+        return
+    if clock != 'lockstep':
+        raise ValueError(f'clock {clock!r}: expected realtime or lockstep')
+    if len(masters) != 1:
+        raise ValueError('lockstep needs the mock hardware (one clock master) in the graph; '
+                         f'this one has {len(masters)} (a real device runs in real time)')
+    master = masters[0]
+    master.params['clock'] = 'lockstep'
+    if real_time_factor is not None:
+        master.params['real_time_factor'] = float(real_time_factor)
+    waited = [n.fqn for n in nodes if n is not master and n.waited_for]
+    master.params['lockstep_nodes'] = waited
+    for n in nodes:
+        if n is not master:
+            n.params['use_sim_time'] = True
+        if n.module == 'nodekit.bags.recorder':   # it must subscribe before t = 0
+            n.params['lockstep_nodes'] = [f for f in waited if f != n.fqn] + [master.fqn]
+
+
+def launch_argparser(description: str, clock: str = 'realtime') -> argparse.ArgumentParser:
+    """The arguments every launch script has: --duration, and the clock of the graph
+    (``clock`` the default: lockstep for a scripted simulation, real time with a person or
+    a device in the loop)."""
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument('--duration', type=float, default=None,
                         help='stop the graph after this many seconds (default: run until Ctrl-C)')
+    parser.add_argument('--clock', choices=('realtime', 'lockstep'), default=None,
+                        help='realtime: the mocks on the wall clock; lockstep: the mock is the '
+                        f'clock master and the graph cannot fall behind it (default: {clock}, '
+                        'real time with a keyboard console or a real device)')
+    parser.add_argument('--real-time-factor', type=float, default=None,
+                        help='lockstep: simulated per wall time (1: paced; 0: as fast as the '
+                        'graph goes)')
     return parser
 
 
@@ -252,6 +309,13 @@ def launch_main(graph: Callable[[argparse.Namespace], Sequence[NodeSpec]],
     """Parse the launch script's arguments, build its graph, run it; returns the exit code."""
     args = parser.parse_args(argv)
     return Launcher(graph(args), duration_s=args.duration).run()
+
+
+def container(name: str, members: Sequence[NodeSpec], **kw: object) -> NodeSpec:
+    """Run ``members`` in one process (nodekit.container): what they publish to each other
+    is delivered in-process; each stays its own node, with its parameters and topics."""
+    return NodeSpec(name, 'nodekit.container', namespace=members[0].namespace,
+                    members=list(members), **kw)
 
 
 def node_factory(package: str, namespace: str, params_files: Sequence[str]
@@ -265,6 +329,8 @@ def node_factory(package: str, namespace: str, params_files: Sequence[str]
 
 
 def recorder(namespace: str, output: str, regex: str) -> NodeSpec:
-    """bag_recorder on the topics matching ``regex``; not required (a graph outlives it)."""
+    """bag_recorder on the topics matching ``regex``; not required (a graph outlives it).
+    In lockstep it records on the simulated clock, and the simulation starts only once it
+    has subscribed to every topic it records."""
     return NodeSpec('recorder', 'nodekit.bags.recorder', namespace=namespace, required=False,
                     params={'output': output, 'regex': regex})

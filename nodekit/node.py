@@ -1,35 +1,51 @@
 """The thin ROS shell every node of the project is built on.
 
 ``LabNode`` wires the pure pieces of nodekit to rclpy:
-- ``PARAMS`` (a ``{name: Param}`` table) declared and checked at construction -> ``self.p``;
-- fixed-rate loops with period statistics, reported on ``/diagnostics``;
-- input watchdogs, reported on ``/diagnostics`` and calling the node's safe behaviour;
+- ``PARAMS`` (a ``{name: Param}`` table) declared and checked at construction -> ``self.p``,
+  plus the real-time settings every node has (``rt_priority``, ``cpu_affinity``);
+- one clock: the node's ROS clock (``now_ns``), which is the simulated one when the graph
+  runs with ``use_sim_time`` (lockstep, a replayed bag's /clock);
+- loops: fixed-rate timers for the sources (``create_loop``) and loops clocked by a device's
+  samples (``create_sample_loop``: one tick per sample, the period from the sample stamps),
+  their period statistics, late ticks and overruns reported on ``/diagnostics``;
+- latency from the source sample's stamp, per named hop (``record_latency``);
+- input watchdogs on the node's clock, checked by ``run_node`` after every callback and at
+  their deadlines (no timer of their own), reported on ``/diagnostics`` and calling the
+  node's safe behaviour; a flapping input is logged once per 10 s with a count;
 - for device nodes, the CRTK ``operating_state`` / ``state_command`` pair.
-``run_node`` is the ``main()`` of every executable: it turns a ParameterError into a message
-and exit code 2, and SIGINT/SIGTERM into a clean exit 0 without traceback.
+``run_node`` is the ``main()`` of every executable: it spins the node on rclpy's
+EventsExecutor with finite waits (the cheapest executor here: bench/bench_node_cost.py),
+turns a ParameterError into a message and exit code 2, and SIGINT/SIGTERM into a clean exit
+0 without traceback.
 """
 from __future__ import annotations
 
+import gc
 import os
+import signal
 import sys
 import time
 from typing import Any, Callable, Sequence
 
 import rclpy
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from lab_robots_msgs.msg import OperatingState as OperatingStateMsg
 from lab_robots_msgs.msg import StringStamped
 from rclpy._rclpy_pybind11 import RCLError
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos import QoSCompatibility, qos_check_compatible
+from rclpy.signals import SignalHandlerOptions
 
 from . import qos
-from .operating_state import FAULT, OperatingState
-from .params import ParameterError, ParamSpec, declare_params
 from .lifeline import bind_to_launcher
+from .operating_state import FAULT, OperatingState
+from .params import Param, ParameterError, ParamSpec, declare_params
 from .period_stats import PeriodStats, SampleWindow
+from .realtime import apply_realtime
 from .report_throttle import ReportThrottle
-from .stamps import stamp_to_s
 from .watchdog import OnStale, Watchdog
 
 OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
@@ -37,31 +53,94 @@ OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, Diagnostic
 StatusFn = Callable[[], tuple[bytes, str, dict[str, Any]]]
 
 EXIT_BAD_PARAMETER = 2
+_NS = 1_000_000_000
+
+# every node has these (read-only: they act at start-up, nodekit.realtime)
+BASE_PARAMS: ParamSpec = {
+    'rt_priority': Param(0, 'SCHED_FIFO priority of all the node\'s threads, 1-99 (0: normal '
+                         'scheduling); needs CAP_SYS_NICE, else a warning and normal '
+                         'scheduling', range=(0, 99), read_only=True),
+    'cpu_affinity': Param([-1], 'CPUs the node\'s threads may run on ([-1]: any)',
+                          range=(-1, 4095), read_only=True),
+}
 
 
-class RateLoop:
-    """A timer at a fixed rate whose period statistics go to /diagnostics."""
+def stamp_from_ns(ns: int) -> Time:
+    t = Time()
+    t.sec, t.nanosec = divmod(int(ns), _NS)
+    return t
+
+
+def stamp_ns(stamp: Time) -> int:
+    return stamp.sec * _NS + stamp.nanosec
+
+
+def _level(level: Any) -> bytes:
+    """diagnostic_msgs wants a byte for the level (an int fails ROS_PYTHON_CHECK_FIELDS)."""
+    return level if isinstance(level, bytes) else bytes([int(level)])
+
+
+class _Loop:
+    """Period statistics of a loop, reported on /diagnostics as ``loop <name>``."""
+
+    def __init__(self, node: 'LabNode', name: str, rate_hz: float) -> None:
+        self.name, self.rate_hz = name, rate_hz
+        self.stats = PeriodStats(1.0 / rate_hz)
+        node.add_status(f'loop {name}', self._status)
+
+    def _status(self) -> tuple[bytes, str, dict[str, Any]]:
+        s = self.stats.summary()
+        level = OK if s.late <= 0.01 * max(s.count, 1) and s.overruns <= 0.01 * max(
+            s.count, 1) else WARN
+        return level, f'{s.rate_hz:.1f} Hz (nominal {self.rate_hz:g})', {
+            'rate_hz': f'{s.rate_hz:.2f}', 'period_p50_ms': f'{1e3 * s.p50_s:.3f}',
+            'period_p99_ms': f'{1e3 * s.p99_s:.3f}', 'period_max_ms': f'{1e3 * s.max_s:.3f}',
+            'overruns': s.overruns, 'late_ticks': s.late, 'ticks': s.count}
+
+
+class RateLoop(_Loop):
+    """A timer at a fixed rate on the node's clock (a source: a device sampled, a program
+    played). Its periods are measured on the wall clock, what the machine delivered."""
 
     def __init__(self, node: 'LabNode', name: str, rate_hz: float,
                  callback: Callable[[], None]) -> None:
-        self.name, self.rate_hz, self._cb = name, rate_hz, callback
-        self.stats = PeriodStats(1.0 / rate_hz)
+        super().__init__(node, name, rate_hz)
+        self._cb = callback
         self._clock = time.perf_counter
         self.timer = node.create_timer(1.0 / rate_hz, self._tick)
-        node.add_status(f'loop {name}', self._status)
 
     def _tick(self) -> None:
         t0 = self._clock()
         self._cb()
         self.stats.tick(t0, self._clock() - t0)
 
-    def _status(self) -> tuple[bytes, str, dict[str, Any]]:
-        s = self.stats.summary()
-        level = OK if s.late <= 0.01 * max(s.count, 1) else WARN
-        return level, f'{s.rate_hz:.1f} Hz (nominal {self.rate_hz:g})', {
-            'rate_hz': f'{s.rate_hz:.2f}', 'period_p50_ms': f'{1e3 * s.p50_s:.3f}',
-            'period_p99_ms': f'{1e3 * s.p99_s:.3f}', 'period_max_ms': f'{1e3 * s.max_s:.3f}',
-            'overruns': s.overruns, 'late_ticks': s.late, 'ticks': s.count}
+
+class SampleLoop(_Loop):
+    """A loop clocked by a device's samples (a drive answering each encoder sample, as on an
+    EtherCAT cyclic bus): one tick per sample, its period from the sample stamps (the
+    device's clock: a missing sample is a late tick), the time taken to answer it measured
+    here (an overrun when longer than the period). Use ``with loop.tick(stamp_ns):``."""
+
+    def __init__(self, node: 'LabNode', name: str, rate_hz: float) -> None:
+        super().__init__(node, name, rate_hz)
+        self._t0 = 0.0
+        self._stamp = 0
+
+    def tick(self, sample_stamp_ns: int) -> 'SampleLoop':
+        self._stamp = sample_stamp_ns
+        return self
+
+    def __enter__(self) -> 'SampleLoop':
+        self._t0 = time.perf_counter()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stats.tick(self._stamp * 1e-9, time.perf_counter() - self._t0)
+
+
+# set by nodekit.container while it constructs one of its nodes: the composition (in-process
+# routes) and that node's command-line arguments
+COMPOSE: dict[str, Any] = {}
 
 
 class LabNode(Node):
@@ -69,27 +148,82 @@ class LabNode(Node):
 
     PARAMS: ParamSpec = {}
     DIAGNOSTICS_PERIOD_S = 1.0
+    QOS_AUDIT_PERIOD_S = 5.0
+
+    # rclpy 7.1.6's EventsExecutor calls into Python without the GIL when it delivers an
+    # incompatible-QoS event (a segfault: test/test_events_executor.py), so no entity of a
+    # LabNode registers rclpy's default QoS event handlers; the node audits the QoS of its
+    # peers itself (``_audit_qos``) and reports a mismatch in the log and on /diagnostics.
+    def create_subscription(self, msg_type: Any, topic: str, callback: Callable, qos_profile: Any,
+                            *, event_callbacks: SubscriptionEventCallbacks | None = None,
+                            **kwargs: Any) -> Any:
+        kwargs['event_callbacks'] = event_callbacks or SubscriptionEventCallbacks(
+            use_default_callbacks=False)
+        comp = getattr(self, '_composition', None)
+        if comp is not None:         # composed: routed in-process or created on DDS later
+            comp.subscription(self, (msg_type, topic, callback, qos_profile), kwargs)
+            return None
+        return super().create_subscription(msg_type, topic, callback, qos_profile, **kwargs)
+
+    def create_publisher(self, msg_type: Any, topic: str, qos_profile: Any, *,
+                         event_callbacks: PublisherEventCallbacks | None = None,
+                         **kwargs: Any) -> Any:
+        pub = super().create_publisher(
+            msg_type, topic, qos_profile, event_callbacks=event_callbacks
+            or PublisherEventCallbacks(use_default_callbacks=False), **kwargs)
+        comp = getattr(self, '_composition', None)
+        return pub if comp is None else comp.publisher(self, pub)
 
     def __init__(self, name: str, **kwargs: Any) -> None:
+        composition = COMPOSE.get('composition')
+        if composition is not None:
+            kwargs.setdefault('cli_args', COMPOSE['cli_args'])
+            kwargs.setdefault('use_global_arguments', False)
         super().__init__(name, **kwargs)
+        self._composition = composition
         try:
-            self.p = declare_params(self, self.PARAMS)
+            self.p = declare_params(self, {**BASE_PARAMS, **self.PARAMS})
         except ParameterError as err:
             err.node_name = self.get_fully_qualified_name()
             self.destroy_node()
             raise
+        self._clock_handle = self.get_clock().handle
+        self.sim_time = bool(self.get_parameter('use_sim_time').value)
+        # a lockstep graph: every node on sim time but the clock master (``clock: lockstep``)
+        self.lockstep = self.sim_time or getattr(self.p, 'clock', None) == 'lockstep'
+        # in lockstep nothing may be lost on a stream: reliable, a few deep
+        self.qos_stream = qos.STREAM_LOCKSTEP if self.lockstep else qos.STREAM
         self._statuses: list[tuple[str, StatusFn]] = []
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
         self._diag_timer = self.create_timer(self.DIAGNOSTICS_PERIOD_S, self.publish_diagnostics)
         self._watchdogs: list[Watchdog] = []
+        self._watchdog_timer = None
+        self._next_deadline, self._checked = 0.0, -1
         self.device_state: OperatingState | None = None
         self._state_pub = None
         self.traffic: dict[str, int] = {}
-        self._latency = SampleWindow()
-        self.reports = ReportThrottle()          # recurring warnings: once per 10 s, counted
+        self._latency: dict[str, SampleWindow] = {}
+        self.reports = ReportThrottle(clock=self.now_s)   # recurring warnings, counted
         self.exit_code: int | None = None
+        self.qos_mismatches: list[str] = []
+        self._next_audit = 0.0
         self.add_status('traffic', self._traffic_status)
+        self.add_status('qos', lambda: (WARN, f'{len(self.qos_mismatches)} incompatible peers', {
+            f'mismatch_{i}': m for i, m in enumerate(self.qos_mismatches)}) if
+            self.qos_mismatches else (OK, 'every peer compatible', {}))
 
+    # ----------------------------------------------------------------- time
+    def now_ns(self) -> int:
+        """The node's clock (ROS time: simulated under use_sim_time), in ns."""
+        return self._clock_handle.get_now().nanoseconds
+
+    def now_s(self) -> float:
+        return self._clock_handle.get_now().nanoseconds * 1e-9
+
+    def stamp_now(self) -> Time:
+        return stamp_from_ns(self._clock_handle.get_now().nanoseconds)
+
+    # ----------------------------------------------------------------- life cycle
     def request_exit(self, code: int = 0, why: str = '') -> None:
         """End the node after the current callback (run_node returns ``code``): how a node
         finishes by itself, e.g. when its script is done or the operator pressed q."""
@@ -98,7 +232,7 @@ class LabNode(Node):
                 self.get_logger().info(why)
             self.exit_code = code
 
-    def report(self, key: str, text: str, level: str = 'warning') -> bool:
+    def report_recurring(self, key: str, text: str, level: str = 'warning') -> bool:
         """Log a recurring event at most once per 10 s, with the count of the quiet ones.
         Returns whether it was logged."""
         n = self.reports.due(key)
@@ -115,14 +249,45 @@ class LabNode(Node):
     def add_status(self, name: str, fn: StatusFn) -> None:
         self._statuses.append((name, fn))
 
+    def _audit_qos(self) -> None:
+        """Peers whose QoS does not match ours (they exchange nothing with this node), from
+        the graph's view of both ends (the profiles as the middleware reports them)."""
+        me = (self.get_name(), self.get_namespace())
+        found = []
+        topics = {s.topic_name for s in self.subscriptions} | {p.topic_name
+                                                                for p in self.publishers}
+        for topic in sorted(topics):
+            pubs = self.get_publishers_info_by_topic(topic)
+            subs = self.get_subscriptions_info_by_topic(topic)
+            mine_p = [i for i in pubs if (i.node_name, i.node_namespace) == me]
+            mine_s = [i for i in subs if (i.node_name, i.node_namespace) == me]
+            for ours, theirs, role in ((mine_s, pubs, 'publisher'), (mine_p, subs, 'subscription')):
+                for o in ours:
+                    for t in theirs:
+                        if (t.node_name, t.node_namespace) == me:
+                            continue
+                        pq, sq = (t.qos_profile, o.qos_profile) if role == 'publisher' else (
+                            o.qos_profile, t.qos_profile)
+                        if qos_check_compatible(pq, sq)[0] == QoSCompatibility.ERROR:
+                            found.append(f'{topic}: {role} {t.node_namespace.rstrip("/")}/'
+                                         f'{t.node_name} has incompatible QoS')
+        for m in found:
+            if m not in self.qos_mismatches:
+                self.get_logger().warning(f'{m}: no messages pass between them')
+        self.qos_mismatches = sorted(set(found))
+
     def publish_diagnostics(self) -> None:
+        now = self.now_s()
+        if now >= self._next_audit:
+            self._next_audit = now + self.QOS_AUDIT_PERIOD_S
+            self._audit_qos()
         arr = DiagnosticArray()
-        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.header.stamp = self.stamp_now()
+        fqn = self.get_fully_qualified_name()
         for name, fn in self._statuses:
             level, message, values = fn()
             arr.status.append(DiagnosticStatus(
-                level=level, name=f'{self.get_fully_qualified_name()}: {name}',
-                message=message, hardware_id=self.get_fully_qualified_name(),
+                level=_level(level), name=f'{fqn}: {name}', message=message, hardware_id=fqn,
                 values=[KeyValue(key=k, value=str(v)) for k, v in values.items()]))
         self._diag_pub.publish(arr)
 
@@ -130,36 +295,44 @@ class LabNode(Node):
         """Count one message on ``name`` (sent or received); reported on /diagnostics."""
         self.traffic[name] = self.traffic.get(name, 0) + 1
 
-    def record_latency(self, stamp: Any) -> None:
-        """Record now - ``stamp`` (a builtin_interfaces/Time from the source sample)."""
-        self._latency.add(self.get_clock().now().nanoseconds * 1e-9 - stamp_to_s(stamp))
+    def record_latency(self, stamp: Time, name: str = 'latency') -> None:
+        """Record now - ``stamp`` (the header stamp of the source sample a message came
+        from) under ``name``: reported as ``<name>_p50_ms`` / ``_p99_ms``."""
+        w = self._latency.get(name)
+        if w is None:
+            w = self._latency[name] = SampleWindow()
+        w.add((self._clock_handle.get_now().nanoseconds - stamp.sec * _NS - stamp.nanosec)
+              * 1e-9)
 
     def _traffic_status(self) -> tuple[bytes, str, dict[str, Any]]:
         values: dict[str, Any] = dict(self.traffic)
-        pct = self._latency.percentiles([50.0, 99.0])
-        if pct is not None:
-            values.update(latency_samples=self._latency.count,
-                          latency_p50_ms=f'{1e3 * pct[0]:.3f}',
-                          latency_p99_ms=f'{1e3 * pct[1]:.3f}')
+        for name, w in self._latency.items():
+            pct = w.percentiles([50.0, 99.0])
+            if pct is not None:
+                values.update({f'{name}_samples': w.count, f'{name}_p50_ms': f'{1e3 * pct[0]:.3f}',
+                               f'{name}_p99_ms': f'{1e3 * pct[1]:.3f}'})
         return OK, f'{sum(self.traffic.values())} messages', values
 
     # ----------------------------------------------------------------- loops, inputs
     def create_loop(self, name: str, rate_hz: float, callback: Callable[[], None]) -> RateLoop:
         return RateLoop(self, name, rate_hz, callback)
 
+    def create_sample_loop(self, name: str, rate_hz: float) -> SampleLoop:
+        return SampleLoop(self, name, rate_hz)
+
     def create_watchdog(self, name: str, timeout_s: float, on_stale: OnStale | str,
                         stale_cb: Callable[[Watchdog], None] | None = None,
                         fresh_cb: Callable[[Watchdog], None] | None = None,
                         action: str | None = None) -> Watchdog:
-        """A watchdog on one input. On a stale transition it logs a warning (at most once
-        per 10 s, with the count of the quiet ones: a flapping input stays readable), calls
-        ``stale_cb`` and, for ``on_stale=fault``, moves the device to FAULT. ``action`` says
-        in the log what the node does then (default: the on_stale value)."""
+        """A watchdog on one input, on the node's clock. On a stale transition it logs a
+        warning (at most once per 10 s, with the count of the quiet ones: a flapping input
+        stays readable), calls ``stale_cb`` and, for ``on_stale=fault``, moves the device to
+        FAULT. ``action`` says in the log what the node does then (default: on_stale)."""
 
         logged = [False]       # was the last stale transition logged (then log the recovery)
 
         def stale(wd: Watchdog) -> None:
-            logged[0] = self.report(
+            logged[0] = self.report_recurring(
                 f'watchdog {wd.name}',
                 f'input {wd.name} silent for more than {wd.timeout_s:g} s: '
                 f'{action or wd.on_stale.value}')
@@ -169,16 +342,19 @@ class LabNode(Node):
                 stale_cb(wd)
 
         def fresh(wd: Watchdog) -> None:
+            self._checked = -1                  # it has a deadline again: recheck
             if logged[0]:
                 self.get_logger().info(f'input {wd.name} is receiving again')
                 logged[0] = False
             if fresh_cb:
                 fresh_cb(wd)
 
-        wd = Watchdog(name, timeout_s, on_stale, stale, fresh)
+        wd = Watchdog(name, timeout_s, on_stale, stale, fresh, clock=self.now_s)
         self._watchdogs.append(wd)
-        if len(self._watchdogs) == 1:      # one 20 Hz check for all (a wake-up costs ~0.5 ms)
-            self.create_timer(0.05, self.check_watchdogs)
+        if self._watchdog_timer is None:
+            # for a node spun by another executor; run_node cancels it and checks the
+            # watchdogs itself after every callback and at their deadlines
+            self._watchdog_timer = self.create_timer(0.05, self.check_watchdogs)
 
         def status() -> tuple[bytes, str, dict[str, Any]]:
             age = wd.age()
@@ -190,15 +366,35 @@ class LabNode(Node):
         self.add_status(f'input {name}', status)
         return wd
 
-    def check_watchdogs(self) -> None:
+    def check_watchdogs(self) -> float:
+        """Check every watchdog; returns the seconds (node clock) until the next can trip.
+
+        Cheap when nothing can be due: feeding a watchdog only moves its deadline later, so
+        the earliest deadline of the last full check is a lower bound until then."""
+        now = self._clock_handle.get_now().nanoseconds * 1e-9
+        if now < self._next_deadline and len(self._watchdogs) == self._checked:
+            return self._next_deadline - now
+        nxt = float('inf')
         for wd in self._watchdogs:
             wd.check()
+            d = wd.deadline()
+            if d < nxt:
+                nxt = d
+        self._next_deadline, self._checked = nxt, len(self._watchdogs)
+        return max(nxt - now, 0.0) if nxt != float('inf') else MAX_WAIT_S
+
+    def take_over_watchdogs(self) -> None:
+        """The spin loop checks the watchdogs: no timer wake-ups for them."""
+        if self._watchdog_timer is not None:
+            self.destroy_timer(self._watchdog_timer)
+            self._watchdog_timer = None
 
     # ----------------------------------------------------------------- device state
     def setup_operating_state(self, initial: str,
                               on_change: Callable[[str, str], None] | None = None) -> None:
         """CRTK device state: ``state_command`` in (StringStamped), ``operating_state`` out
-        (latched). ``on_change(old, new)`` lets the node hold its actuators."""
+        (latched, on change plus a 1 Hz heartbeat). ``on_change(old, new)`` lets the node
+        hold its actuators."""
         self.device_state = OperatingState(initial)
         self._state_change_cb = on_change
         self._state_pub = self.create_publisher(OperatingStateMsg, 'operating_state', qos.STATE)
@@ -234,27 +430,61 @@ class LabNode(Node):
     def publish_operating_state(self) -> None:
         msg = OperatingStateMsg(state=self.device_state.state, reason=self.device_state.reason,
                                 is_homed=True, is_busy=False)
-        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.stamp = self.stamp_now()
         self._state_pub.publish(msg)
 
 
 def executor_kind() -> str:
-    """``LAB_EXECUTOR``, or ``lean`` when it is not set."""
-    return os.environ.get('LAB_EXECUTOR', 'lean')
+    """``LAB_EXECUTOR``, or ``events`` when it is not set."""
+    return os.environ.get('LAB_EXECUTOR', 'events')
 
 
 def make_executor() -> Any:
-    """The executor every node spins on, chosen by ``LAB_EXECUTOR``: ``lean`` (default,
-    nodekit.lean_executor), ``single`` (rclpy's SingleThreadedExecutor) or ``events``
-    (rclpy's experimental EventsExecutor, which busy-spins in rclpy 7.1.6: see README)."""
+    """The executor every node spins on, chosen by ``LAB_EXECUTOR``: ``events`` (default:
+    rclpy's EventsExecutor, always spun with a finite timeout, since an infinite wait
+    busy-spins in these wheels), ``lean`` (nodekit.lean_executor) or ``single`` (rclpy's
+    SingleThreadedExecutor). bench/bench_node_cost.py measures them side by side."""
     kind = executor_kind()
-    if kind == 'events':
-        from rclpy.experimental import EventsExecutor
-        return EventsExecutor()
     if kind == 'single':
         return SingleThreadedExecutor()
-    from .lean_executor import LeanExecutor
-    return LeanExecutor()
+    if kind == 'lean':
+        from .lean_executor import LeanExecutor
+        return LeanExecutor()
+    if kind != 'events':
+        raise ValueError(f"LAB_EXECUTOR={kind!r}: expected 'events', 'lean' or 'single'")
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor()
+
+
+MAX_WAIT_S = 0.5       # the longest wait of the spin loop (an infinite one busy-spins)
+
+
+def spin(node: LabNode, executor: Any) -> int | None:
+    """Spin until the context shuts down or the node asks to exit: one callback at a time,
+    the watchdogs checked after each and woken for at their deadlines."""
+    return spin_all([node], executor)
+
+
+def spin_all(nodes: Sequence[LabNode], executor: Any) -> int | None:
+    """``spin`` for the nodes of one process (nodekit.container): until one asks to exit."""
+    for n in nodes:
+        n.take_over_watchdogs()
+    wall = not any(n.sim_time for n in nodes)
+    if len(nodes) == 1:                         # the common case, without the loops
+        node = nodes[0]
+        while rclpy.ok() and node.exit_code is None:
+            nxt = node.check_watchdogs()
+            # a deadline on the wall clock can be waited for; a simulated one comes with /clock
+            executor.spin_once(timeout_sec=max(min(nxt, MAX_WAIT_S) if wall else MAX_WAIT_S,
+                                               1e-4))
+        return node.exit_code
+    while rclpy.ok():
+        for n in nodes:
+            if n.exit_code is not None:
+                return n.exit_code
+        nxt = min(n.check_watchdogs() for n in nodes)
+        executor.spin_once(timeout_sec=max(min(nxt, MAX_WAIT_S) if wall else MAX_WAIT_S, 1e-4))
+    return None
 
 
 def run_node(node_cls: Callable[..., Node], args: Sequence[str] | None = None) -> None:
@@ -262,20 +492,38 @@ def run_node(node_cls: Callable[..., Node], args: Sequence[str] | None = None) -
 
     Exit codes: 0 after a signal or a normal end, 2 for an invalid parameter (the message on
     stderr names parameter, value and allowed range), 1 for any other error, or the code
-    the node asked for (``LabNode.request_exit``). A node started by the launcher ends with
-    it, however the launcher ends (nodekit.lifeline).
+    the node asked for (``LabNode.request_exit``). SIGINT and SIGTERM end the spin loop
+    after the callback under way (no exception inside a callback), then ``on_shutdown``
+    runs while the node can still publish (to leave its hardware safe). A node started by
+    the launcher ends with it, however the launcher ends (nodekit.lifeline).
     """
     bind_to_launcher()
-    rclpy.init(args=list(sys.argv if args is None else args))
+    stop: list[int] = []
+
+    def on_signal(signum: int, _frame: object) -> None:
+        stop.append(signum)
+        if node is not None and getattr(node, 'exit_code', None) is None:
+            node.exit_code = 0
+
     node = None
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    rclpy.init(args=list(sys.argv if args is None else args),
+               signal_handler_options=SignalHandlerOptions.NO)
     code = 0
     try:
         node = node_cls()
+        apply_realtime(node)
+        if getattr(node, 'sim_time', False):
+            from .lockstep import ReadyAnnouncer
+            node.ready_announcer = ReadyAnnouncer(node)
         executor = make_executor()
         executor.add_node(node)
-        while rclpy.ok() and getattr(node, 'exit_code', None) is None:
-            executor.spin_once(timeout_sec=0.5)
-        code = getattr(node, 'exit_code', None) or 0
+        gc.collect()
+        gc.freeze()            # start-up objects out of the collector's way
+        if stop:
+            node.exit_code = 0
+        code = spin(node, executor) or 0
     except ParameterError as err:
         name = getattr(err, 'node_name', getattr(node_cls, '__name__', 'node'))
         print(f'[{name}] {err}', file=sys.stderr, flush=True)
@@ -283,9 +531,8 @@ def run_node(node_cls: Callable[..., Node], args: Sequence[str] | None = None) -
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (RCLError, RuntimeError):
-        # SIGINT/SIGTERM: rclpy's handler shuts the context down under the executor, and a
-        # callback already running then fails to publish. That is the shutdown, not a crash;
-        # the same errors while the context is valid are real and propagate.
+        # the context shut down under a callback already running (it then fails to
+        # publish): the shutdown, not a crash; the same errors while it is valid propagate
         if rclpy.ok():
             raise
     finally:

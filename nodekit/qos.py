@@ -12,6 +12,13 @@ STREAM = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                     reliability=ReliabilityPolicy.BEST_EFFORT,
                     durability=DurabilityPolicy.VOLATILE)
 
+# Streams of a lockstep graph (nodekit.lockstep): the same latest-value-wins topics, but
+# nothing may be lost or overwritten while the graph waits on it (a few samples deep,
+# reliable). A best-effort subscriber (a recorder, a viewer) still matches.
+STREAM_LOCKSTEP = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=16,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)
+
 STATE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                    reliability=ReliabilityPolicy.RELIABLE,
                    durability=DurabilityPolicy.TRANSIENT_LOCAL)

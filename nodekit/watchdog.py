@@ -34,10 +34,17 @@ class Watchdog:
         self.trips = 0
 
     def feed(self) -> None:
+        """The input arrived: fresh from now on (the transition reported at once)."""
         self._last = self._clock()
+        if self.stale:
+            self.check()
 
     def age(self) -> float:
         return float('inf') if self._last is None else self._clock() - self._last
+
+    def deadline(self) -> float:
+        """When, on its clock, it goes stale if nothing arrives (inf when already stale)."""
+        return float('inf') if self.stale or self._last is None else self._last + self.timeout_s
 
     def check(self) -> bool:
         """Update and return the stale verdict, firing the transition callbacks."""

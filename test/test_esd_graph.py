@@ -25,7 +25,11 @@ NS = '/esd'
 
 @pytest.fixture(scope='module')
 def esd_graph():
-    nodes = [n for n in graph(parser().parse_args([])) if n.name != 'master_console']
+    # real time: the test node plays the console and injects at its own pace; each node its
+    # own process, so that setpoints can be injected mid-chain (a composed node hears its
+    # in-process topics only from inside: nodekit.container)
+    nodes = [n for n in graph(parser().parse_args(['--clock', 'realtime', '--no-compose']))
+             if n.name != 'master_console']
     lines = []
     launcher = Launcher(nodes, out=lines.append)
     t = threading.Thread(target=launcher.run)
@@ -64,13 +68,13 @@ def test_bad_input_never_reaches_the_motors(esd_graph, node):
         'the servo drive never commanded the motors'
 
     bad_poses = [(np.nan, 0.0, 0.0), (np.inf, 0.0, 0.0), (0.0, -np.inf, 0.0),
-                 (1e9, 1e9, 1e9), (-400.0, 0.0, 0.0), (0.0, 0.0, 1e6)]
+                 (1e9, 1e9, 1e9), (-0.4, 0.0, 0.0), (0.0, 0.0, 1e3)]      # m
     t_end = time.monotonic() + 8.0
     k = 0
     while time.monotonic() < t_end:
         stamp = node.get_clock().now().to_msg()
         for h in ('left', 'right'):
-            x = bad_poses[k % len(bad_poses)] if k % 3 else (5.0 * np.sin(k / 20), 0.0, 0.0)
+            x = bad_poses[k % len(bad_poses)] if k % 3 else (0.005 * np.sin(k / 20), 0.0, 0.0)
             m = _pose(*x)
             m.header.stamp = stamp
             pose_pub[h].publish(m)

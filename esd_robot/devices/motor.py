@@ -7,6 +7,7 @@ quantises the angle to counts_per_rev.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,24 +35,35 @@ class MotorBank:
 
     def step(self, dt: float, phi_cmd: np.ndarray, omega_cmd: np.ndarray,
              enabled: bool = True) -> None:
+        # a handful of motors: plain floats, ten times cheaper than numpy on 5-vectors
         p = self.p
-        if enabled:
-            tau = p.kp * (phi_cmd - self.phi) + p.kd * (omega_cmd - self.omega)
-            tau = np.clip(tau, -p.torque_limit, p.torque_limit)
-        else:
-            tau = -p.kd * self.omega                      # drive off: dynamic braking
-        self.tau = tau
-        net = tau - p.viscous * self.omega
-        moving = np.abs(self.omega) > 1e-6
-        stick = ~moving & (np.abs(net) <= p.coulomb)
-        net = np.where(moving, net - p.coulomb * np.sign(self.omega),
-                       net - p.coulomb * np.sign(net))
-        omega_new = self.omega + dt * net / p.inertia
-        # friction cannot reverse the motion within a step
-        crossed = moving & (np.sign(omega_new) != np.sign(self.omega))
-        omega_new = np.where(crossed | stick, 0.0, omega_new)
-        self.omega = omega_new
-        self.phi = self.phi + dt * self.omega
+        k = dt / p.inertia
+        kp, kd, lim, visc, coul = p.kp, p.kd, p.torque_limit, p.viscous, p.coulomb
+        phi, om = self.phi.tolist(), self.omega.tolist()
+        cmd, ocmd = list(phi_cmd), list(omega_cmd)
+        taus = [0.0] * len(phi)
+        for i in range(len(phi)):
+            o = om[i]
+            if enabled:
+                tau = kp * (cmd[i] - phi[i]) + kd * (ocmd[i] - o)
+                tau = lim if tau > lim else (-lim if tau < -lim else tau)
+            else:
+                tau = -kd * o                              # drive off: dynamic braking
+            taus[i] = tau
+            net = tau - visc * o
+            if abs(o) > 1e-6:                              # Coulomb against the motion,
+                new = o + k * (net - (coul if o > 0.0 else -coul))
+                if new * o < 0.0:                          # which it cannot reverse
+                    new = 0.0
+            elif abs(net) <= coul:                         # stiction: stays put
+                new = 0.0
+            else:
+                new = o + k * (net - math.copysign(coul, net))
+            om[i] = new
+            phi[i] += dt * new
+        self.tau = np.array(taus)
+        self.omega = np.array(om)
+        self.phi = np.array(phi)
 
     def encoder(self) -> np.ndarray:
         q = 2.0 * np.pi / self.p.counts_per_rev

@@ -31,9 +31,15 @@ class TendonSheath:
         self.x_d = np.zeros(n)
 
     def step(self, dt: float, x_p: np.ndarray) -> np.ndarray:
-        b = self.p.backlash_mm
-        self.play = np.clip(self.play, x_p - b, x_p + b)     # play (backlash) operator
-        target = self.p.gain * self.play
-        a = 1.0 if self.p.tau_s <= 0 else min(1.0, dt / self.p.tau_s)
-        self.x_d = self.x_d + a * (target - self.x_d)
+        # two pairs: plain floats (numpy costs more than the arithmetic here)
+        p = self.p
+        b, g = p.backlash_mm, p.gain
+        a = 1.0 if p.tau_s <= 0 else min(1.0, dt / p.tau_s)
+        play, xd = self.play.tolist(), self.x_d.tolist()
+        for i, x in enumerate(x_p):
+            y = play[i]
+            y = x - b if y < x - b else (x + b if y > x + b else y)    # the play operator
+            play[i] = y
+            xd[i] += a * (g * y - xd[i])
+        self.play, self.x_d = np.array(play), np.array(xd)
         return self.x_d

@@ -3,16 +3,20 @@ servo drive, tracker driver and mock hardware, each its own process.
 
     python -m esd_robot.launch.esd [--mode open_loop|closed_loop] [--console keyboard]
         [--replay BAG] [--record BAG] [--until-console-done] [--duration S]
+        [--clock realtime|lockstep] [--real-time-factor F]
 
 ``--replay BAG`` replaces the master console by bag_player playing the bag's console topics;
-``--record BAG`` adds bag_recorder on every /esd topic.
+``--record BAG`` adds bag_recorder on every /esd topic (and /clock). The scripted console
+runs in lockstep by default (mock_arm the clock master: README, "Lockstep"), the keyboard
+console in real time.
 """
 from __future__ import annotations
 
+import argparse
 import sys
 
-from nodekit.launcher import (NodeSpec, config_path, launch_argparser, launch_main,
-                              node_factory, recorder)
+from nodekit.launcher import (NodeSpec, apply_clock, config_path, container,
+                              launch_argparser, launch_main, node_factory, recorder)
 
 NS = '/esd'
 # what the master console publishes: a console session in a bag is these topics
@@ -24,14 +28,12 @@ CONSOLE_TOPICS = [f'{NS}/console/{h}/{t}' for h in ('left', 'right')
 def graph(args) -> list[NodeSpec]:
     node = node_factory('esd_robot', NS, [config_path('esd.yaml')])
 
-    nodes = [
-        node('mock_arm'),
-        node('tracker_driver'),
-        node('servo_drive'),
-        node('feedback_controller', params={'mode': args.mode}),
-        node('ik'),
-        node('teleop'),
-    ]
+    control = [node('tracker_driver'), node('teleop'), node('ik'),
+               node('feedback_controller', params={'mode': args.mode}), node('servo_drive')]
+    nodes = [node('mock_arm', clock_master=True)]
+    # the console chain, the tracker's and the drive in one process (in-process delivery
+    # between them, each still its own node): the CPU budget of the 200 Hz chains (README)
+    nodes += [container('control', control)] if args.compose else control
     console_params = {'source': args.console, 'exit_when_done': args.until_console_done}
     if args.motion:
         console_params['motion'] = args.motion
@@ -48,8 +50,16 @@ def graph(args) -> list[NodeSpec]:
         nodes.append(node('master_console', params=console_params, terminal=keyboard,
                           exit_ends_graph=args.until_console_done or keyboard))
     if args.record:
-        nodes.append(recorder(NS, args.record, f'^{NS}/'))
+        nodes.append(recorder(NS, args.record, f'^({NS}/.*|/clock)$'))
+    apply_clock(nodes, clock_of(args), args.real_time_factor)
     return nodes
+
+
+def clock_of(args) -> str:
+    """The graph's clock: as asked, else real time with a person at the keyboard."""
+    if args.clock:
+        return args.clock
+    return 'realtime' if args.console == 'keyboard' and not args.replay else 'lockstep'
 
 
 def parser():
@@ -62,6 +72,10 @@ def parser():
     p.add_argument('--record', default=None, help='record every /esd topic into this bag')
     p.add_argument('--until-console-done', action='store_true',
                    help='end the graph when the scripted console (or the replay) ends')
+    p.add_argument('--compose', action=argparse.BooleanOptionalAction, default=True,
+                   help='tracker_driver, teleop, ik, feedback_controller and servo_drive in '
+                   'one process '
+                   '(default; --no-compose: each its own)')
     return p
 
 

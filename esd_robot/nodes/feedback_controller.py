@@ -1,17 +1,24 @@
 """feedback_controller: closes the loop in configuration space through the optical tracker.
 
-In, per arm: ``<arm>/configuration/setpoint_js`` (theta_d, insertion, velocities) and
-``<arm>/measured_cp`` (the tracker's tip pose, stamped with the capture time). Out:
-``<arm>/actuators/setpoint_js`` (``insertion``, ``bend_x``, ``bend_y`` in mm: insertion and
-the two wire-pair displacements) with the source stamp. ``mode: open_loop | closed_loop``
-(may be changed while running). While an arm's tracker is lost the arm falls back to open
-loop with a warning (no jump: esd_robot.controller) and returns when it is back.
+In, per arm: ``<arm>/configuration/setpoint_js`` (theta_d in rad, insertion in m, and their
+velocities) and ``<arm>/measured_cp`` (the tracker's tip pose, m, stamped with the capture
+time). Out: ``<arm>/actuators/setpoint_js`` (``insertion``, ``bend_x``, ``bend_y`` in m:
+insertion and the two wire-pair displacements, with velocities), published on receipt of
+each setpoint with its stamp (esd_robot.controller, the seed's law in its tracking form).
+``mode: open_loop | closed_loop`` (may be changed while running). A measurement captured at
+tc is used from the setpoint stamped tc + ``measurement_delay_s`` on (the tracker's latency
+plus one bus cycle: the same instant in every run, and under lockstep the tracker chain is
+acknowledged to the clock master before that setpoint can exist). While an arm's tracker is
+lost (no capture within ``measurement_timeout_s`` of a setpoint's stamp) the arm falls
+back to open loop (no jump) and returns when it is back.
 
 A Cartesian tracking-error watchdog moves the node to FAULT, holding the actuators, when
 |measured tip - setpoint tip| stays above ``tracking_error_limit_mm`` for
 ``tracking_error_time_s``; ``enable`` on ``state_command`` clears it.
 """
 from __future__ import annotations
+
+from collections import deque
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped
@@ -21,26 +28,38 @@ from esd_robot.arm_model import ARMS
 from esd_robot import kinematics as kin
 from esd_robot.controller import CLOSED_LOOP, OPEN_LOOP, FeedbackConfig, KinematicFeedback
 from esd_robot.parameters import ARM_LENGTH, WIRE_OFFSET
-from nodekit import qos
-from nodekit.conversions import finite_joint_values, joint_state, pose_to_np
-from nodekit.stamps import stamp_to_s
-from nodekit.node import LabNode, run_node
+from nodekit.conversions import finite_joint_values, pose_parts, z_axis
+from nodekit.lockstep import ack, ack_publisher
+from nodekit.node import LabNode, run_node, stamp_ns
 from nodekit.params import Param
 
 CONFIG_NAMES = ('theta_x', 'theta_y', 'insertion')
 ACTUATOR_NAMES = ('insertion', 'bend_x', 'bend_y')
+MM = 1e-3
+_FC = FeedbackConfig()
 
 
 class FeedbackController(LabNode):
     PARAMS = {
         'mode': Param(CLOSED_LOOP, 'open_loop or closed_loop', choices=(OPEN_LOOP, CLOSED_LOOP)),
-        'gain': Param(15.0, 'K (1/s)', range=(0.0, 200.0)),
-        'error_limit_rad': Param(0.3, 'configuration error saturation', range=(0.001, 2.0)),
-        'rate_limit_mm_s': Param(20.0, 'wire pair speed limit', range=(0.01, 500.0)),
-        'feedforward': Param(True, 'tracking form with theta_d_dot (False: the seed law)'),
-        'backlash_comp_mm': Param(0.1, 'inverse-backlash feed-forward', range=(0.0, 5.0)),
-        'measurement_timeout_s': Param(0.1, 'tracker older than this: open-loop fallback',
+        'gain': Param(_FC.gain, 'K (1/s)', range=(0.0, 200.0)),
+        'error_limit_rad': Param(_FC.error_limit_rad, 'configuration error saturation',
+                                 range=(0.001, 2.0)),
+        'rate_limit_mm_s': Param(_FC.rate_limit_mm_s, 'wire pair speed limit',
+                                 range=(0.01, 500.0)),
+        'feedforward': Param(_FC.feedforward, 'tracking form with theta_d_dot (False: the '
+                             'seed law)'),
+        'backlash_comp_mm': Param(_FC.backlash_comp_mm, 'inverse-backlash feed-forward',
+                                  range=(0.0, 5.0)),
+        'backlash_comp_v_mm_s': Param(_FC.backlash_comp_v_mm_s, 'wire-pair speed over which '
+                                      'the inverse-backlash feed-forward switches sides',
+                                      range=(1e-4, 100.0)),
+        'measurement_timeout_s': Param(_FC.measurement_timeout_s, 'a setpoint this long after '
+                                       'the last capture: open-loop fallback',
                                        range=(0.005, 10.0)),
+        'measurement_delay_s': Param(0.025, 'a measurement is used from the setpoint stamped '
+                                     'this long after its capture on (>= tracker latency + '
+                                     'two bus cycles)', range=(0.0, 1.0)),
         'wire_offset_mm': WIRE_OFFSET,
         'arm_length_mm': ARM_LENGTH,
         'tracking_error_limit_mm': Param(8.0, 'Cartesian tracking-error limit',
@@ -55,24 +74,28 @@ class FeedbackController(LabNode):
         self.cfg = FeedbackConfig(gain=p.gain, error_limit_rad=p.error_limit_rad,
                                   rate_limit_mm_s=p.rate_limit_mm_s, feedforward=p.feedforward,
                                   measurement_timeout_s=p.measurement_timeout_s,
-                                  backlash_comp_mm=p.backlash_comp_mm)
+                                  backlash_comp_mm=p.backlash_comp_mm,
+                                  backlash_comp_v_mm_s=p.backlash_comp_v_mm_s)
         self.ctl = {a: KinematicFeedback(p.wire_offset_mm, self.cfg, p.mode) for a in ARMS}
-        self.insertion = {a: 0.0 for a in ARMS}
-        self.sp_tip: dict[str, list] = {a: [] for a in ARMS}      # (t, tip setpoint)
+        self.sp_tip: dict[str, deque] = {a: deque(maxlen=100) for a in ARMS}   # (t, tip mm)
+        self.pending: dict[str, deque] = {a: deque() for a in ARMS}   # (tc, theta_m, tip)
         self.over_since: dict[str, float | None] = {a: None for a in ARMS}
         self.tracking_error = {a: 0.0 for a in ARMS}
         self.held: dict[str, JointState | None] = {a: None for a in ARMS}
         self.pub = {a: self.create_publisher(JointState, f'{a}/actuators/setpoint_js',
-                                             qos.STREAM) for a in ARMS}
+                                             self.qos_stream) for a in ARMS}
+        self.acks = ack_publisher(self)
         self.tracker_wd = {}
         for a in ARMS:
-            self.create_subscription(JointState, f'{a}/configuration/setpoint_js',
-                                     lambda m, a=a: self.on_setpoint(a, m), qos.STREAM)
             self.create_subscription(PoseStamped, f'{a}/measured_cp',
-                                     lambda m, a=a: self.on_measured(a, m), qos.STREAM)
+                                     lambda m, a=a: self.on_measured(a, m), self.qos_stream)
+            self.create_subscription(JointState, f'{a}/configuration/setpoint_js',
+                                     lambda m, a=a: self.on_setpoint(a, m), self.qos_stream)
+            # reports only: the fallback itself is decided from the stamps (the controller
+            # core: a setpoint more than measurement_timeout_s after the last capture), so it
+            # happens at the same setpoint in every run, whatever the clock's arrival times
             self.tracker_wd[a] = self.create_watchdog(
                 f'{a}/measured_cp', p.measurement_timeout_s, 'hold',
-                stale_cb=lambda _, a=a: self.tracker_lost(a),
                 action='tracker lost, open-loop fallback' if p.mode == CLOSED_LOOP else None)
         self.setup_operating_state('ENABLED')
         self.add_status('control', lambda: (0, self.p.mode, {
@@ -82,47 +105,60 @@ class FeedbackController(LabNode):
             **{f'{a}_theta_e_rad': np.array2string(self.ctl[a].theta_e, precision=4)
                for a in ARMS}}))
 
-    def tracker_lost(self, arm: str) -> None:
-        self.ctl[arm].lose_measurement()
-
     def on_setpoint(self, arm: str, msg: JointState) -> None:
+        self.count(f'{arm}/configuration/setpoint_js')
+        self.record_latency(msg.header.stamp, 'from_console')
         q = finite_joint_values(msg, CONFIG_NAMES)
         if q is None:
-            self.get_logger().warning(f'{arm}: invalid configuration setpoint rejected',
-                                      throttle_duration_sec=1.0)
+            self.report_recurring(f'{arm} setpoint', f'{arm}: invalid configuration setpoint '
+                                  'rejected')
             return
+        t_ns = stamp_ns(msg.header.stamp)
+        t = t_ns * 1e-9
+        self.apply_measurements(arm, t_ns)
         if not self.device_state.enabled:            # FAULT/PAUSED/DISABLED: hold
             if self.held[arm] is not None:
+                self.held[arm].header.stamp = msg.header.stamp
                 self.pub[arm].publish(self.held[arm])
             return
         vel = np.array(msg.velocity[:2]) if len(msg.velocity) >= 2 else np.zeros(2)
         vel = np.where(np.isfinite(vel), vel, 0.0)
+        v_ins = msg.velocity[2] if len(msg.velocity) > 2 and np.isfinite(msg.velocity[2]) else 0.0
         ctl = self.ctl[arm]
         if ctl.mode != self.p.mode:
             ctl.set_mode(self.p.mode)
-        t = stamp_to_s(msg.header.stamp)
-        u = ctl.update(t, q[:2], vel, measured=not self.tracker_wd[arm].stale)
-        self.insertion[arm] = q[2]
-        hist = self.sp_tip[arm]
-        hist.append((t, kin.tip_position(q[:2], self.p.arm_length_mm, q[2])))
-        if len(hist) > 1000:
-            del hist[:500]
-        out = joint_state(ACTUATOR_NAMES, [q[2], u[0], u[1]], msg.header.stamp,
-                          [msg.velocity[2] if len(msg.velocity) > 2 else 0.0,
-                           self.p.wire_offset_mm * vel[0], self.p.wire_offset_mm * vel[1]])
-        self.held[arm] = joint_state(ACTUATOR_NAMES, out.position, msg.header.stamp,
-                                     [0.0, 0.0, 0.0])
+        u = ctl.update(t, q[:2], vel)                                           # mm
+        insertion_mm = q[2] / MM
+        self.sp_tip[arm].append((t, kin.tip_position(q[:2], self.p.arm_length_mm,
+                                                     insertion_mm)))
+        d = self.p.wire_offset_mm
+        out = JointState(name=list(ACTUATOR_NAMES),
+                         position=[q[2], u[0] * MM, u[1] * MM],
+                         velocity=[v_ins, d * vel[0] * MM, d * vel[1] * MM])
+        out.header.stamp = msg.header.stamp
+        self.held[arm] = JointState(name=list(ACTUATOR_NAMES), position=list(out.position),
+                                    velocity=[0.0, 0.0, 0.0])
         self.pub[arm].publish(out)
+        self.count(f'{arm}/actuators/setpoint_js')
 
     def on_measured(self, arm: str, msg: PoseStamped) -> None:
-        parsed = pose_to_np(msg.pose)
+        ack(self.acks, f'{arm}/measured_cp', msg.header.stamp)
+        parsed = pose_parts(msg.pose)
         if parsed is None:
             return
-        p_tip, rot = parsed
-        t = stamp_to_s(msg.header.stamp)
+        p_tip, quat = parsed
         self.tracker_wd[arm].feed()
-        self.ctl[arm].measure(t, kin.theta_from_pointing(rot.apply([0.0, 0.0, 1.0])))
-        self.check_tracking(arm, t, p_tip)
+        self.pending[arm].append((stamp_ns(msg.header.stamp),
+                                  kin.theta_from_pointing(z_axis(quat)), p_tip / MM))
+
+    def apply_measurements(self, arm: str, t_ns: int) -> None:
+        """The measurements captured at or before t - measurement_delay_s, in order."""
+        limit = t_ns - int(self.p.measurement_delay_s * 1e9)
+        pending = self.pending[arm]
+        while pending and pending[0][0] <= limit:
+            tc_ns, theta_m, tip = pending.popleft()
+            self.ctl[arm].measure(tc_ns * 1e-9, theta_m)
+            self.check_tracking(arm, tc_ns * 1e-9, tip)
 
     def check_tracking(self, arm: str, t: float, p_tip: np.ndarray) -> None:
         hist = self.sp_tip[arm]

@@ -1,11 +1,13 @@
 """master_console: the surgeon's console of two Omega.7 devices (mock: scripted or keyboard).
 
-Publishes, per hand (``left`` drives the lifter, ``right`` the dissector):
-``console/<hand>/measured_cp`` (PoseStamped, mm in the device frame),
-``console/<hand>/gripper/measured_js`` (JointState ``gripper``, rad), and for the console
-``console/clutch`` and ``console/operator_present`` (sensor_msgs/Joy, buttons[0]).
-Accepts ``console/<hand>/servo_cf`` (WrenchStamped) and reports, on /diagnostics, the
-force the device would render (saturated at its 12 N).
+Samples its devices at ``rate_hz`` on the node's clock (simulated under lockstep: the samples
+land on the grid k / rate_hz) and publishes, per hand (``left`` drives the lifter, ``right``
+the dissector): ``console/<hand>/measured_cp`` (PoseStamped, m in the device frame) every
+sample, ``console/<hand>/gripper/measured_js`` (JointState ``gripper``, rad) every
+``gripper_every``-th, and for the console ``console/clutch`` and ``console/operator_present``
+(sensor_msgs/Joy, buttons[0]) on change, before the sample they change, plus a 1 Hz
+heartbeat. Accepts ``console/<hand>/servo_cf`` (WrenchStamped, N) and reports, on
+/diagnostics, the force the device would render (saturated at its 12 N).
 
 ``source: scripted`` plays ``motion`` (circle | figure8 | hold) on the left hand (the right
 hand holds); ``exit_when_done`` ends the node when the script ends. ``source: keyboard``
@@ -15,30 +17,29 @@ clutch, p toggles operator presence, q ends the session (and the graph).
 """
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
-from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState, Joy
 
 from esd_robot.console_script import MOTIONS, ScriptConfig, duration, master_sample
 from esd_robot.devices.omega7 import GRIPPER_MAX_RAD, Omega7, Omega7Params
 from esd_robot.parameters import ARM_LENGTH
 from nodekit import qos
-from nodekit.conversions import joint_state, np_to_pose_stamped
+from nodekit.conversions import fill_pose, joint_state
 from nodekit.keyboard import KeyReader
-from nodekit.node import LabNode, run_node
+from nodekit.lockstep import Sampler
+from nodekit.node import LabNode, run_node, stamp_from_ns
 from nodekit.params import Param
 
 HANDS = ('left', 'right')
+MM = 1e-3
 KEY_HELP = ('w/s a/d r/f move the hand (x/y/z), 1/2 select the hand, g/h close/open the '
             'gripper, c clutch, p operator present, q quit')
 
 
 class MasterConsole(LabNode):
     PARAMS = {
-        'rate_hz': Param(500.0, 'device sampling rate', range=(10.0, 2000.0)),
+        'rate_hz': Param(200.0, 'device sampling rate', range=(10.0, 2000.0), read_only=True),
         'source': Param('scripted', 'where the hands come from', choices=('scripted', 'keyboard')),
         'motion': Param('circle', 'scripted motion of the left hand', choices=MOTIONS),
         'amplitude_rad': Param(0.6, 'bending amplitude of the scripted motion',
@@ -67,16 +68,22 @@ class MasterConsole(LabNode):
         self.devices = {h: Omega7(Omega7Params(noise_mm=p.noise_mm,
                                                resolution_mm=p.resolution_mm), seed=i)
                         for i, h in enumerate(HANDS)}
-        self.pose_pub = {h: self.create_publisher(PoseStamped, f'console/{h}/measured_cp',
-                                                  qos.STREAM) for h in HANDS}
+        qs = self.qos_stream
+        self.pose_pub = {h: self.create_publisher(PoseStamped, f'console/{h}/measured_cp', qs)
+                         for h in HANDS}
+        self.pose_msg = {h: PoseStamped() for h in HANDS}
+        for h, m in self.pose_msg.items():
+            m.header.frame_id = f'console_{h}'
         self.grip_pub = {h: self.create_publisher(JointState, f'console/{h}/gripper/measured_js',
-                                                  qos.STREAM) for h in HANDS}
+                                                  qs) for h in HANDS}
         self.clutch_pub = self.create_publisher(Joy, 'console/clutch', qos.STATE)
         self.present_pub = self.create_publisher(Joy, 'console/operator_present', qos.STATE)
         self.rendered = {h: np.zeros(3) for h in HANDS}
         for h in HANDS:
             self.create_subscription(WrenchStamped, f'console/{h}/servo_cf',
-                                     lambda m, h=h: self.on_force(h, m), qos.STREAM)
+                                     lambda m, h=h: self.on_force(h, m), qs)
+        # force feedback is welcome, not needed (the Delta teleop renders none)
+        self.optional_inputs = {self.resolve_topic_name(f'console/{h}/servo_cf') for h in HANDS}
         # keyboard state
         self.kb_pos = {h: np.zeros(3) for h in HANDS}
         self.kb_grip = {h: 0.0 for h in HANDS}
@@ -86,11 +93,11 @@ class MasterConsole(LabNode):
         if p.source == 'keyboard':
             self._setup_keyboard()
         self.setup_operating_state('ENABLED')
-        self.t0: float | None = None if p.source == 'scripted' else time.monotonic()
+        self.t0_ns: int | None = None
         self._ticks = 0
         self.clutch, self.present = None, None
-        self.create_loop('device', p.rate_hz, self.step)
-        self.create_timer(0.1, self.publish_buttons)
+        self.sampler = Sampler(self, 'device', p.rate_hz, self.step)
+        self.create_timer(1.0, self.publish_buttons)        # the heartbeat
         self.add_status('force rendering', lambda: (0, 'rendering', {
             f'{h}_force_n': np.array2string(self.rendered[h], precision=2) for h in HANDS}))
         if p.source == 'scripted':
@@ -142,33 +149,36 @@ class MasterConsole(LabNode):
             self.get_logger().warning('the terminal hung up: operator absent, hands hold')
 
     # ------------------------------------------------------------------ loop
-    def step(self) -> None:
-        if self.t0 is None:
+    def step(self, t_ns: int) -> None:
+        if self.t0_ns is None:
             # the script's clock starts once teleop listens, so a slow start-up can never
-            # make it engage in the middle of the motion (it would re-centre there)
-            if self.pose_pub['left'].get_subscription_count() == 0:
+            # make it engage in the middle of the motion (it would re-centre there); under
+            # lockstep the graph is up before the first sample: the script starts with it
+            if not self.sim_time and self.pose_pub['left'].get_subscription_count() == 0:
                 return
-            self.t0 = time.monotonic()
-        t = time.monotonic() - self.t0
+            self.t0_ns = t_ns
+        t = (t_ns - self.t0_ns) * 1e-9
         s = self.sample(t)
-        stamp = self.get_clock().now().to_msg()
+        stamp = stamp_from_ns(t_ns)
+        changed = (s['present'], s['clutch']) != (self.present, self.clutch)
+        self.present, self.clutch = s['present'], s['clutch']
+        if changed:                       # before the sample it applies to
+            self.publish_buttons(stamp)
         for h in HANDS:
             pos, grip = s[h]
             sensed = self.devices[h].sense(pos)
-            self.pose_pub[h].publish(np_to_pose_stamped(sensed, Rotation.identity(), stamp,
-                                                        f'console_{h}'))
+            self.pose_pub[h].publish(fill_pose(self.pose_msg[h], sensed * MM, stamp=stamp))
             self.count(f'{h}/measured_cp')
             if self._ticks % self.p.gripper_every == 0:
                 self.grip_pub[h].publish(joint_state(['gripper'], [grip], stamp))
         self._ticks += 1
-        self.present, self.clutch = s['present'], s['clutch']
         if self.p.source == 'scripted' and self.p.exit_when_done and t > duration(self.script):
             self.request_exit(0, 'script done')
 
-    def publish_buttons(self) -> None:
+    def publish_buttons(self, stamp=None) -> None:
         if self.present is None:
             return
-        stamp = self.get_clock().now().to_msg()
+        stamp = stamp or self.stamp_now()
         for pub, val in ((self.clutch_pub, self.clutch), (self.present_pub, self.present)):
             msg = Joy(buttons=[int(bool(val))])
             msg.header.stamp = stamp

@@ -1,17 +1,26 @@
 """mock_arm: the ESD hardware (both arms): motors, tendon-sheath, continuum, tracker, encoders.
 
-In: ``<arm>/actuators/servo_jp`` (motor position + velocity commands). Out:
-``<arm>/actuators/measured_js`` (quantised encoders, at ``rate_hz``) and
-``<arm>/tracker/markers`` (geometry_msgs/PoseArray: the three IR marker positions in the
-arm base frame, mm, stamped with the capture time, delivered after the tracker's latency;
-an occluded marker is NaN). Physics at ``rate_hz * substeps``. Commands are clamped to the
-motors' end stops; non-finite ones are rejected; a silent command stream (watchdog) makes
-the drives hold position; DISABLED switches the drives off. Every non-ideality is a
-parameter (config/esd.yaml).
+The motor bus runs at ``rate_hz`` (the hardware's clock): every bus cycle the drives take the
+last command, the physics runs ``substeps`` steps (the drives close their own loops at
+``rate_hz * substeps``, >= 1 kHz), and the encoders go out on ``<arm>/actuators/measured_js``
+(JointState, rad, rad/s, stamped with the bus cycle's time), which servo_drive answers at once
+with ``<arm>/actuators/servo_jp`` stamped with the same time. The optical tracker captures
+``<arm>/tracker/markers`` (geometry_msgs/PoseArray: the three IR markers in the arm base
+frame, m, stamped with the capture time) at ``tracker_rate_hz`` and delivers each frame
+after its latency; an occluded marker is NaN.
+
+``clock: realtime`` runs the bus on the wall clock. ``clock: lockstep`` makes this node the
+clock master (nodekit.lockstep): it publishes /clock and runs the next bus cycle only when
+both arms' commands answering this one have arrived and feedback_controller has
+acknowledged every tracker frame delivered; ``real_time_factor`` paces it (0: as fast as
+the graph goes); an answer missing for ``lockstep_timeout_s`` is a FAULT that names it.
+
+Commands are clamped to the motors' end stops; non-finite ones are rejected. The drives apply
+a command for at most ``command_timeout_s`` of device time after the bus cycle it answered,
+then hold position (their communication watchdog); DISABLED switches them off. Every
+non-ideality is a parameter (config/esd.yaml).
 """
 from __future__ import annotations
-
-import time
 
 import numpy as np
 from geometry_msgs.msg import Pose, PoseArray
@@ -25,18 +34,21 @@ from esd_robot.devices.motor import MotorParams
 from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
 from esd_robot.devices.tendon_sheath import TendonSheathParams
 from esd_robot.parameters import ARM_LENGTH, DRUM_RADIUS, HOME_INSERTION, LEAD, WIRE_OFFSET
-from nodekit import qos
-from nodekit.conversions import finite_joint_values, joint_state
-from nodekit.node import LabNode, run_node
+from nodekit.conversions import finite_joint_values
+from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
+from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param
 
+MM = 1e-3          # topics in m (REP 103), the core in mm (the seed's unit)
 
 
 class MockArm(LabNode):
     PARAMS = {
-        'rate_hz': Param(200.0, 'hardware tick rate', range=(10.0, 5000.0)),
-        'substeps': Param(5, 'physics steps per tick', range=(1, 100)),
-        'encoder_every': Param(2, 'publish the encoders every N ticks', range=(1, 1000)),
+        **CLOCK_PARAMS,
+        'rate_hz': Param(200.0, 'motor bus rate (encoders out, commands in)',
+                         range=(10.0, 5000.0), read_only=True),
+        'substeps': Param(5, 'physics and drive-loop steps per bus cycle', range=(1, 100),
+                          read_only=True),
         'arm_length_mm': ARM_LENGTH,
         'wire_offset_mm': WIRE_OFFSET,
         'drum_radius_mm': DRUM_RADIUS,
@@ -49,7 +61,8 @@ class MockArm(LabNode):
         'drive_kd': Param(6e-4, 'drive velocity gain N m s/rad', range=(0.0, 10.0)),
         'torque_limit': Param(0.2, 'N m', range=(0.0, 100.0)),
         'encoder_counts_per_rev': Param(16384, 'encoder resolution', range=(16, 1 << 30)),
-        'motor_limit_rad': Param(250.0, 'end stops, |phi| (rad): beyond every motor\'s range', range=(0.0, 1e4)),
+        'motor_limit_rad': Param(250.0, 'end stops, |phi| (rad): beyond every motor\'s range',
+                                 range=(0.0, 1e4)),
         'backlash_mm': Param(0.1, 'tendon-sheath backlash half-width', range=(0.0, 10.0)),
         'tendon_gain': Param(0.96, 'tendon-sheath transmission gain', range=(0.1, 1.0)),
         'tendon_tau_s': Param(0.01, 'distal lag', range=(0.0, 1.0)),
@@ -62,7 +75,8 @@ class MockArm(LabNode):
                                       range=(0.0, 1.0)),
         'tracker_dropout_s': Param(0.2, 'dropout duration', range=(0.0, 10.0)),
         'marker_radius_mm': Param(8.0, 'marker triangle radius', range=(0.5, 100.0)),
-        'command_timeout_s': Param(0.05, 'servo_jp watchdog', range=(0.001, 10.0)),
+        'command_timeout_s': Param(0.03, 'the drives hold position when their last command '
+                                   'answered a bus cycle older than this', range=(0.001, 10.0)),
         'seed': Param(0, 'random seed of the noise', range=(0, 1 << 30)),
     }
 
@@ -87,31 +101,33 @@ class MockArm(LabNode):
             arm.step(1e-4, arm.motors.phi.copy(), np.zeros_like(arm.motors.phi), True)
         self.phi_cmd = {a: m.motors.phi.copy() for a, m in self.arms.items()}
         self.omega_cmd = {a: np.zeros_like(m.motors.phi) for a, m in self.arms.items()}
+        self.cmd_stamp = {a: None for a in ARMS}         # the bus cycle a command answered
+        self.holding = {a: True for a in ARMS}           # the drives' watchdog holds
+        self.holds = 0
         self.rejected = 0
-        self.last_stamp = {a: None for a in ARMS}
+        self.enc_msg = {a: JointState(name=m.names) for a, m in self.arms.items()}
         self.enc_pub = {a: self.create_publisher(JointState, f'{a}/actuators/measured_js',
-                                                 qos.STREAM) for a in ARMS}
+                                                 self.qos_stream) for a in ARMS}
         self.marker_pub = {a: self.create_publisher(PoseArray, f'{a}/tracker/markers',
-                                                    qos.STREAM) for a in ARMS}
-        self.wd = {}
+                                                    self.qos_stream) for a in ARMS}
+        self.marker_msg = {a: PoseArray(poses=[Pose() for _ in self.layout]) for a in ARMS}
+        for a, m in self.marker_msg.items():
+            m.header.frame_id = f'{a}_base'
         for a in ARMS:
             self.create_subscription(JointState, f'{a}/actuators/servo_jp',
-                                     lambda m, a=a: self.on_command(a, m), qos.STREAM)
-            self.wd[a] = self.create_watchdog(f'{a}/actuators/servo_jp', p.command_timeout_s,
-                                              'hold', stale_cb=lambda _, a=a: self.hold(a))
+                                     lambda m, a=a: self.on_command(a, m), self.qos_stream)
         self.setup_operating_state('ENABLED')
-        self.t0 = time.monotonic()
-        self.t_sim = 0.0
-        self._ticks = 0
-        self.create_loop('physics', p.rate_hz, self.step)
+        self.period_ns = int(round(1e9 / p.rate_hz))
+        self.t0_ns: int | None = None
+        self.last_ns: int | None = None
+        self.clock = ClockMaster(self, p.rate_hz, self.tick, mode=p.clock,
+                                 real_time_factor=p.real_time_factor,
+                                 timeout_s=p.lockstep_timeout_s, on_fault=self.fault,
+                                 nodes=p.lockstep_nodes, clock_publish_hz=p.clock_publish_hz)
         self.add_status('hardware', lambda: (0, 'simulating', {
-            'rejected_commands': self.rejected,
+            'rejected_commands': self.rejected, 'watchdog_holds': self.holds,
             **{f'{a}_theta_rad': np.array2string(m.theta, precision=4)
                for a, m in self.arms.items()}}))
-
-    def hold(self, arm: str) -> None:
-        self.phi_cmd[arm] = self.arms[arm].motors.phi.copy()
-        self.omega_cmd[arm][:] = 0.0
 
     def on_command(self, arm: str, msg: JointState) -> None:
         model = self.arms[arm]
@@ -119,48 +135,73 @@ class MockArm(LabNode):
         if q is None:
             self.rejected += 1
             return
-        self.wd[arm].feed()
         self.count(f'{arm}/servo_jp')
-        key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if key != self.last_stamp[arm]:       # a command caused by a new console sample
-            self.last_stamp[arm] = key
-            self.record_latency(msg.header.stamp)      # console sample -> motor command
+        t = stamp_ns(msg.header.stamp)
+        if not self.lockstep:
+            self.record_latency(msg.header.stamp, 'sample_to_command')   # the drive's answer
         lim = self.p.motor_limit_rad
         self.phi_cmd[arm] = np.clip(q, -lim, lim)
         vel = np.array(msg.velocity) if len(msg.velocity) == len(q) else np.zeros_like(q)
         self.omega_cmd[arm] = np.where(np.isfinite(vel), vel, 0.0)
+        self.cmd_stamp[arm] = t
+        self.clock.answer(f'{arm}/actuators/servo_jp', t)
 
-    def step(self) -> None:
-        # integrate the wall time that really elapsed (a late tick does not slow the
-        # hardware down), in steps of at most 1 / (rate_hz * substeps)
-        t = time.monotonic() - self.t0
-        elapsed = min(t - self.t_sim, 0.01)     # never spiral: at most 10 ms per tick
-        self.t_sim = t
-        n_steps = max(1, int(np.ceil(elapsed * self.p.rate_hz * self.p.substeps)))
+    def _command_fresh(self, arm: str, t_ns: int) -> bool:
+        """The drives' communication watchdog, on device time."""
+        c = self.cmd_stamp[arm]
+        fresh = c is not None and t_ns - c <= self.p.command_timeout_s * 1e9
+        if not fresh and not self.holding[arm]:
+            self.holds += 1
+            model = self.arms[arm]
+            self.phi_cmd[arm] = model.motors.phi.copy()      # hold where they are
+            self.omega_cmd[arm][:] = 0.0
+            self.report_recurring(f'{arm} command', f'{arm}: no command for '
+                                  f'{self.p.command_timeout_s:g} s of bus time: drives hold')
+        self.holding[arm] = not fresh
+        return fresh
+
+    def tick(self, t_ns: int) -> None:
+        """One bus cycle ending at t_ns: physics, encoders out, tracker frames out."""
+        p = self.p
+        if self.t0_ns is None:
+            self.t0_ns = self.last_ns = t_ns - self.period_ns
+        # the time that really elapsed (a late tick does not slow the hardware down), at
+        # most 10 ms, in steps of at most 1 / (rate_hz * substeps)
+        elapsed = min((t_ns - self.last_ns) * 1e-9, 0.01)
+        self.last_ns = t_ns
+        n_steps = max(1, int(np.ceil(elapsed * p.rate_hz * p.substeps - 1e-9)))
         dt = elapsed / n_steps
         enabled = self.device_state.enabled
-        stamp_now = self.get_clock().now()
-        self._ticks += 1
+        t = (t_ns - self.t0_ns) * 1e-9                 # device time since power-on
+        stamp = stamp_from_ns(t_ns)
         for a, model in self.arms.items():
+            self._command_fresh(a, t_ns)
             for _ in range(n_steps):
                 model.step(dt, self.phi_cmd[a], self.omega_cmd[a], enabled)
-            if self._ticks % self.p.encoder_every == 0:
-                self.enc_pub[a].publish(joint_state(model.names, model.motors.encoder(),
-                                                    stamp_now.to_msg(), model.motors.omega))
+            msg = self.enc_msg[a]
+            msg.header.stamp = stamp
+            msg.position = model.motors.encoder().tolist()
+            msg.velocity = model.motors.omega.tolist()
+            self.enc_pub[a].publish(msg)
+            self.count(f'{a}/measured_js')
+            self.clock.expect(f'{a}/actuators/servo_jp')
             tracker = self.trackers[a]
             if tracker.capture_due(t):
                 rot, p_tip = model.tip_pose()
                 tracker.capture(t, trk.markers_world(rot, p_tip, self.layout))
             for tc, markers in tracker.delivered(t):
-                msg = PoseArray()
-                capture_ns = stamp_now.nanoseconds - int((t - tc) * 1e9)
-                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(capture_ns, 10**9)
-                msg.header.frame_id = f'{a}_base'
-                for m in markers:
-                    pose = Pose()
-                    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in m)
-                    msg.poses.append(pose)
-                self.marker_pub[a].publish(msg)
+                capture_ns = self.t0_ns + int(round(tc * 1e9))
+                self.marker_pub[a].publish(self._markers(a, capture_ns, markers))
+                if np.all(np.isfinite(markers)):
+                    # the controller acknowledges every frame it can use
+                    self.clock.expect(f'{a}/measured_cp', capture_ns)
+
+    def _markers(self, arm: str, capture_ns: int, markers: np.ndarray) -> PoseArray:
+        msg = self.marker_msg[arm]
+        msg.header.stamp = stamp_from_ns(capture_ns)
+        for pose, m in zip(msg.poses, (markers * MM).tolist()):
+            pose.position.x, pose.position.y, pose.position.z = m
+        return msg
 
 
 def main() -> None:

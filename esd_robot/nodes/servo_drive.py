@@ -1,18 +1,25 @@
-"""servo_drive: the position loops of the nine motors (both arms), at ``rate_hz``.
+"""servo_drive: the position loops of the nine motors (both arms), clocked by the motor bus.
 
-In, per arm: ``<arm>/actuators/setpoint_js`` (insertion, bend_x, bend_y in mm),
-``<arm>/tool/setpoint_js`` (rad), ``<arm>/actuators/measured_js`` (motor encoders, rad).
-Out: ``<arm>/actuators/servo_jp`` (JointState: motor position and velocity commands, rad,
-stamped with the console sample the setpoint came from). Each tick converts the latest
-setpoints to motor angles (drum, lead screw), clamps them to the motor ranges, limits the
-motor speed (the command moves toward its target at most max_speed * dt), and watches the
+In, per arm: ``<arm>/actuators/measured_js`` (the motor encoders, rad: one bus cycle each,
+the clock of this loop), ``<arm>/actuators/setpoint_js`` (insertion and the two wire-pair
+displacements, m, from feedback_controller), ``<arm>/tool/setpoint_js`` (rad). Out:
+``<arm>/actuators/servo_jp`` (JointState: motor position and velocity commands, rad, rad/s),
+published at once for every encoder sample and stamped with that sample's stamp: the
+hardware's answer. Each answer converts the setpoint to motor angles (drum, lead screw),
+extrapolates it with its velocity from its own stamp to the sample's (at most
+``interpolate_max_s``), clamps it to the motor ranges, limits the motor speed (the command
+moves toward its target at most max_speed * dt, dt from the sample stamps) and watches the
 following error (FAULT + hold past ``following_error_limit_rad`` for
 ``following_error_time_s``). Silent setpoints, FAULT, PAUSED and DISABLED hold the motors
 where they are commanded. Non-finite setpoints are rejected.
+
+Under sim time (lockstep) the bus cycle at t uses the actuator setpoint stamped at or before
+``t - setpoint_delay_s`` and waits until the setpoint stream has reached that instant
+(nodekit.lockstep.Gate): the chain's delay is this designed value, whatever the CPU does.
+The latency from the console sample to the motor command is on /diagnostics
+(``console_to_command``), from the stamps.
 """
 from __future__ import annotations
-
-import time
 
 import numpy as np
 from sensor_msgs.msg import JointState
@@ -20,17 +27,20 @@ from sensor_msgs.msg import JointState
 from esd_robot.actuation import Transmission
 from esd_robot.arm_model import ARMS, TOOLS, motor_names
 from esd_robot.parameters import DRUM_RADIUS, LEAD
-from nodekit import qos
-from nodekit.conversions import finite_joint_values, joint_state
-from nodekit.node import LabNode, run_node
+from nodekit.conversions import finite_joint_values
+from nodekit.lockstep import Gate, Join
+from nodekit.node import LabNode, run_node, stamp_ns
 from nodekit.params import Param
 
 ACTUATOR_NAMES = ('insertion', 'bend_x', 'bend_y')
+MM = 1e-3
 
 
 class ServoDrive(LabNode):
     PARAMS = {
-        'rate_hz': Param(500.0, 'servo loop rate', range=(10.0, 5000.0)),
+        'bus_rate_hz': Param(200.0, 'nominal motor bus rate (the loop runs at the rate of '
+                             'the encoder samples; this sets its statistics)',
+                             range=(1.0, 5000.0)),
         'drum_radius_mm': DRUM_RADIUS,
         'lead_mm_per_rev': LEAD,
         'insertion_range_mm': Param([0.0, 60.0], 'insertion limits', range=(-100.0, 500.0),
@@ -42,9 +52,13 @@ class ServoDrive(LabNode):
         'following_error_limit_rad': Param(1.0, 'following error limit', range=(0.001, 100.0)),
         'following_error_time_s': Param(0.3, 'time allowed above the limit', range=(0.01, 60.0)),
         'interpolate_max_s': Param(0.012, 'extrapolate a setpoint with its velocity for at '
-                                   'most this long (about one setpoint period)',
-                                   range=(0.0, 1.0)),
+                                   'most this long past its stamp', range=(0.0, 1.0)),
         'setpoint_timeout_s': Param(0.1, 'setpoint watchdog', range=(0.005, 10.0)),
+        'setpoint_delay_s': Param(0.005, 'lockstep: a bus cycle at t uses the setpoint of '
+                                  't - this, at least one console period', range=(0.0, 1.0),
+                                  read_only=True),
+        'max_dt_s': Param(0.02, 'longest step between two samples integrated',
+                          range=(1e-4, 1.0)),
     }
 
     def __init__(self) -> None:
@@ -53,13 +67,12 @@ class ServoDrive(LabNode):
         self.tr = Transmission(p.drum_radius_mm, p.lead_mm_per_rev)
         self.names = {a: motor_names(a) for a in ARMS}
         n = {a: len(self.names[a]) for a in ARMS}
-        self.target = {a: np.zeros(n[a]) for a in ARMS}
-        self.target_vel = {a: np.zeros(n[a]) for a in ARMS}
-        self.target_time = {a: time.monotonic() for a in ARMS}
-        self.cmd = {a: None for a in ARMS}
-        self.enc = {a: None for a in ARMS}
-        self.stamp = {a: None for a in ARMS}
-        self.over_since = {a: None for a in ARMS}
+        self.tool = {a: np.zeros(len(TOOLS[a])) for a in ARMS}
+        self.cmd: dict[str, np.ndarray | None] = {a: None for a in ARMS}
+        self.enc: dict[str, np.ndarray | None] = {a: None for a in ARMS}
+        self.last_ns = {a: -1 for a in ARMS}          # the last bus cycle answered
+        self.used_sp = {a: -1 for a in ARMS}          # the stamp of the setpoint last used
+        self.over_since: dict[str, float | None] = {a: None for a in ARMS}
         self.rejected = 0
         lo_ins, hi_ins = (self.tr.motor_from_insertion(x) for x in p.insertion_range_mm)
         pair = self.tr.motor_from_pair(p.pair_limit_mm)
@@ -67,86 +80,108 @@ class ServoDrive(LabNode):
                    for a in ARMS}
         self.hi = {a: np.array([hi_ins, pair, pair] + [p.tool_limit_rad] * len(TOOLS[a]))
                    for a in ARMS}
-        self.pub = {a: self.create_publisher(JointState, f'{a}/actuators/servo_jp', qos.STREAM)
-                    for a in ARMS}
+        self.zero = {a: np.zeros(n[a]) for a in ARMS}
+        self.gate = {a: Gate(self.sim_time, p.setpoint_delay_s) for a in ARMS}
+        self.join = {a: Join([self.gate[a]], lambda t, stamp, a=a: self.answer(a, t, stamp))
+                     for a in ARMS}
+        self.loop = {a: self.create_sample_loop(f'servo {a}', p.bus_rate_hz) for a in ARMS}
+        self.out = {a: JointState(name=self.names[a]) for a in ARMS}
+        self.pub = {a: self.create_publisher(JointState, f'{a}/actuators/servo_jp',
+                                             self.qos_stream) for a in ARMS}
         self.wd = {}
         for a in ARMS:
             self.create_subscription(JointState, f'{a}/actuators/setpoint_js',
-                                     lambda m, a=a: self.on_setpoint(a, m), qos.STREAM)
+                                     lambda m, a=a: self.on_setpoint(a, m), self.qos_stream)
             self.create_subscription(JointState, f'{a}/tool/setpoint_js',
-                                     lambda m, a=a: self.on_tool(a, m), qos.STREAM)
+                                     lambda m, a=a: self.on_tool(a, m), self.qos_stream)
             self.create_subscription(JointState, f'{a}/actuators/measured_js',
-                                     lambda m, a=a: self.on_encoders(a, m), qos.STREAM)
+                                     lambda m, a=a: self.on_encoders(a, m), self.qos_stream)
             self.wd[a] = self.create_watchdog(f'{a}/actuators/setpoint_js',
                                               p.setpoint_timeout_s, 'hold')
         self.setup_operating_state('ENABLED')
-        self.create_loop('servo', p.rate_hz, self.step)
         self.add_status('servo', lambda: (0, 'servoing', {
             'rejected_setpoints': self.rejected,
+            'lockstep_waits': sum(j.waits for j in self.join.values()),
             **{f'{a}_following_error_rad': (
                 'n/a' if self.cmd[a] is None or self.enc[a] is None else
                 f'{np.max(np.abs(self.cmd[a] - self.enc[a])):.4f}') for a in ARMS}}))
 
+    # ------------------------------------------------------------------ inputs
     def on_setpoint(self, arm: str, msg: JointState) -> None:
+        self.count(f'{arm}/actuators/setpoint_js')
         q = finite_joint_values(msg, ACTUATOR_NAMES)
         if q is None:
             self.rejected += 1
             return
         self.wd[arm].feed()
-        t = self.target[arm]
-        t[0] = self.tr.motor_from_insertion(q[0])
-        t[1] = self.tr.motor_from_pair(q[1])
-        t[2] = self.tr.motor_from_pair(q[2])
         v = np.array(msg.velocity[:3]) if len(msg.velocity) >= 3 else np.zeros(3)
         v = np.where(np.isfinite(v), v, 0.0)
-        self.target_vel[arm][:3] = [self.tr.motor_from_insertion(v[0]),
-                                    self.tr.motor_from_pair(v[1]), self.tr.motor_from_pair(v[2])]
-        self.target_time[arm] = time.monotonic()
-        self.stamp[arm] = msg.header.stamp
+        tr = self.tr
+        target = np.array([tr.motor_from_insertion(q[0] / MM), tr.motor_from_pair(q[1] / MM),
+                           tr.motor_from_pair(q[2] / MM)])
+        vel = np.array([tr.motor_from_insertion(v[0] / MM), tr.motor_from_pair(v[1] / MM),
+                        tr.motor_from_pair(v[2] / MM)])
+        self.gate[arm].put(stamp_ns(msg.header.stamp), (target, vel, msg.header.stamp))
+        self.join[arm].retry()
 
     def on_tool(self, arm: str, msg: JointState) -> None:
         q = finite_joint_values(msg, TOOLS[arm])
         if q is None:
             self.rejected += 1
             return
-        self.target[arm][3:] = q
+        self.tool[arm] = q
 
     def on_encoders(self, arm: str, msg: JointState) -> None:
+        self.count(f'{arm}/measured_js')
         q = finite_joint_values(msg, self.names[arm])
-        if q is not None:
-            self.enc[arm] = q
-            if self.cmd[arm] is None:
-                self.cmd[arm] = q.copy()            # start from where the motors are
-                self.target[arm][:] = q
+        t = stamp_ns(msg.header.stamp)
+        if q is None or t <= self.last_ns[arm]:
+            return                                   # invalid, or a bus cycle answered
+        self.enc[arm] = q
+        if self.cmd[arm] is None:
+            self.cmd[arm] = q.copy()                 # start from where the motors are
+        self.join[arm].trigger(t, msg.header.stamp)
 
-    def step(self) -> None:
-        dt = 1.0 / self.p.rate_hz
-        enabled = self.device_state.enabled
-        for a in ARMS:
-            if self.cmd[a] is None:
-                continue
-            prev = self.cmd[a]
-            if enabled and not self.wd[a].stale:
-                # interpolate between setpoints with their velocity, for one setpoint period
-                ahead = min(time.monotonic() - self.target_time[a], self.p.interpolate_max_s)
-                goal = np.clip(self.target[a] + ahead * self.target_vel[a], self.lo[a],
-                               self.hi[a])
-                step = self.p.max_speed_rad_s * dt
+    # ------------------------------------------------------------------ the loop
+    def answer(self, arm: str, t_ns: int, stamp) -> None:
+        """One bus cycle: the command answering the encoder sample stamped t_ns."""
+        with self.loop[arm].tick(t_ns):
+            p = self.p
+            last = self.last_ns[arm]
+            dt = 0.0 if last < 0 else min((t_ns - last) * 1e-9, p.max_dt_s)
+            self.last_ns[arm] = t_ns
+            prev = self.cmd[arm]
+            sp = self.gate[arm].at(t_ns)
+            cmd = prev
+            # a setpoint older than setpoint_timeout_s at this sample holds the motors (by
+            # the stamps: the same sample in every run; the watchdog reports it)
+            if sp is not None and self.device_state.enabled and \
+                    t_ns - sp[0] <= p.setpoint_timeout_s * 1e9:
+                t_sp, (target, vel, sp_stamp) = sp
+                ahead = min(max((t_ns - t_sp) * 1e-9, 0.0), p.interpolate_max_s)
+                goal = np.empty_like(prev)
+                goal[:3] = target + ahead * vel
+                goal[3:] = self.tool[arm]
+                np.clip(goal, self.lo[arm], self.hi[arm], out=goal)
+                step = p.max_speed_rad_s * dt
                 cmd = prev + np.clip(goal - prev, -step, step)
-            else:
-                cmd = prev
-            vel = (cmd - prev) / dt
-            self.cmd[a] = cmd
-            stamp = self.stamp[a] or self.get_clock().now().to_msg()
-            self.pub[a].publish(joint_state(self.names[a], cmd, stamp, vel))
-            self.count(f'{a}/servo_jp')
-            self.check_following(a)
+                if t_sp != self.used_sp[arm]:
+                    self.used_sp[arm] = t_sp
+                    self.record_latency(sp_stamp, 'console_to_command')
+            self.cmd[arm] = cmd
+            out = self.out[arm]
+            out.header.stamp = stamp
+            out.position = cmd.tolist()
+            out.velocity = ((cmd - prev) / dt).tolist() if dt > 0 else self.zero[arm].tolist()
+            self.pub[arm].publish(out)
+            self.count(f'{arm}/servo_jp')
+            self.check_following(arm, t_ns)
 
-    def check_following(self, arm: str) -> None:
+    def check_following(self, arm: str, t_ns: int) -> None:
         if self.enc[arm] is None or not self.device_state.enabled:
             return
         err = float(np.max(np.abs(self.cmd[arm] - self.enc[arm])))
-        now = self.get_clock().now().nanoseconds * 1e-9
+        now = t_ns * 1e-9
         if err <= self.p.following_error_limit_rad:
             self.over_since[arm] = None
         elif self.over_since[arm] is None:

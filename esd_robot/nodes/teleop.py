@@ -1,11 +1,12 @@
 """teleop: the console's hands -> the arms' setpoints (left -> lifter, right -> dissector).
 
 In: ``console/<hand>/measured_cp``, ``console/<hand>/gripper/measured_js``,
-``console/clutch``, ``console/operator_present``. Out, per arm: ``<arm>/setpoint_cp``
-(PoseStamped: tip target in the arm base frame, mm, stamped with the console sample it came
-from; every ``publish_every``-th filtered sample, 100 Hz by default: the 8 Hz tremor filter
-is the anti-aliasing filter, and the servo drive interpolates at 500 Hz), ``<arm>/tool/setpoint_js`` (lifter: jaw_upper/jaw_lower; dissector: knife_hinge), and
-the boundary spring force ``console/<hand>/servo_cf``. The mapping itself (engage, clutch,
+``console/clutch``, ``console/operator_present``. Out, per arm, on receipt of each console
+sample: ``<arm>/setpoint_cp`` (PoseStamped: tip target in the arm base frame, m, stamped
+with the console sample it came from; every ``publish_every``-th filtered sample: the 8 Hz
+tremor filter is the anti-aliasing filter), ``<arm>/tool/setpoint_js`` (lifter:
+jaw_upper/jaw_lower; dissector: knife_hinge; every ``tool_publish_every``-th), and the
+boundary spring force ``console/<hand>/servo_cf`` (N). The mapping itself (engage, clutch,
 scaling, tremor filter, boundary, tool rate limits) is esd_robot.teleop_core. A console that
 goes silent disengages both arms (they hold); the next sample re-engages without a jump.
 """
@@ -19,16 +20,17 @@ from esd_robot.arm_model import TOOLS
 from esd_robot.teleop_core import ArmTeleop, TeleopConfig
 from esd_robot.parameters import ARM_LENGTH, HOME_INSERTION
 from nodekit import qos
-from nodekit.conversions import joint_state, np_to_pose_stamped, pose_to_np, pressed
+from nodekit.conversions import fill_pose, joint_state, pitch, pose_parts, pressed
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
 
 HAND_OF = {'lifter': 'left', 'dissector': 'right'}   # arm -> console hand
+MM = 1e-3
 
 
 class Teleop(LabNode):
     PARAMS = {
-        'rate_hz': Param(500.0, 'console sample rate (filter design)', range=(10.0, 2000.0)),
+        'rate_hz': Param(200.0, 'console sample rate (filter design)', range=(10.0, 2000.0)),
         'scale': Param(0.25, 'arm mm per master mm', range=(0.01, 10.0)),
         'tremor_cutoff_hz': Param(8.0, 'tremor filter cut-off', range=(0.5, 100.0)),
         'arm_length_mm': ARM_LENGTH,
@@ -55,17 +57,21 @@ class Teleop(LabNode):
         self.present = False
         self.clutch = False
         self.samples = {a: 0 for a in HAND_OF}
-        self.sp_pub = {a: self.create_publisher(PoseStamped, f'{a}/setpoint_cp', qos.STREAM)
+        qs = self.qos_stream
+        self.sp_pub = {a: self.create_publisher(PoseStamped, f'{a}/setpoint_cp', qs)
                        for a in HAND_OF}
-        self.tool_pub = {a: self.create_publisher(JointState, f'{a}/tool/setpoint_js',
-                                                  qos.STREAM) for a in HAND_OF}
-        self.force_pub = {h: self.create_publisher(WrenchStamped, f'console/{h}/servo_cf',
-                                                   qos.STREAM) for h in HAND_OF.values()}
+        self.sp_msg = {a: PoseStamped() for a in HAND_OF}
+        for a, m in self.sp_msg.items():
+            m.header.frame_id = f'{a}_base'
+        self.tool_pub = {a: self.create_publisher(JointState, f'{a}/tool/setpoint_js', qs)
+                         for a in HAND_OF}
+        self.force_pub = {h: self.create_publisher(WrenchStamped, f'console/{h}/servo_cf', qs)
+                          for h in HAND_OF.values()}
         for arm, hand in HAND_OF.items():
             self.create_subscription(PoseStamped, f'console/{hand}/measured_cp',
-                                     lambda m, a=arm: self.on_pose(a, m), qos.STREAM)
+                                     lambda m, a=arm: self.on_pose(a, m), qs)
             self.create_subscription(JointState, f'console/{hand}/gripper/measured_js',
-                                     lambda m, h=hand: self.on_gripper(h, m), qos.STREAM)
+                                     lambda m, h=hand: self.on_gripper(h, m), qs)
         self.create_subscription(Joy, 'console/clutch', self.on_clutch, qos.STATE)
         self.create_subscription(Joy, 'console/operator_present', self.on_present, qos.STATE)
         self.console_wd = self.create_watchdog('console', p.console_timeout_s, 'hold',
@@ -92,23 +98,26 @@ class Teleop(LabNode):
     def on_pose(self, arm: str, msg: PoseStamped) -> None:
         self.console_wd.feed()
         self.count(f'{HAND_OF[arm]}/measured_cp')
+        self.record_latency(msg.header.stamp, 'from_console')
         hand = HAND_OF[arm]
-        parsed = pose_to_np(msg.pose)
+        parsed = pose_parts(msg.pose)
         m = self.maps[arm]
         if parsed is None:
-            pos, pitch = np.full(3, np.nan), float('nan')
+            pos, master_pitch = np.full(3, np.nan), float('nan')
         else:
-            pos, rot = parsed
-            pitch = float(rot.as_euler('xyz')[1])
+            pos, quat = parsed
+            pos = pos / MM                     # the core in mm
+            master_pitch = pitch(quat)
         if self.console_wd.stale:
             return
-        out = m.update(pos, pitch, self.gripper[hand], self.present, self.clutch)
+        out = m.update(pos, master_pitch, self.gripper[hand], self.present, self.clutch)
         stamp = msg.header.stamp
         self.samples[arm] += 1
         n = self.samples[arm]
         if n % self.p.publish_every == 0:      # the tremor filter is the anti-alias filter
-            self.sp_pub[arm].publish(np_to_pose_stamped(out.target_mm, None, stamp,
-                                                        f'{arm}_base'))
+            self.sp_pub[arm].publish(fill_pose(self.sp_msg[arm], out.target_mm * MM,
+                                               stamp=stamp))
+            self.count(f'{arm}/setpoint_cp')
         if n % self.p.tool_publish_every == 0:
             tools = TOOLS[arm]
             vals = [out.jaw_rad, out.jaw_rad] if arm == 'lifter' else [out.pitch_rad]

@@ -1,8 +1,8 @@
 """tracker_driver: optical-tracker marker positions -> the tip pose ``<arm>/measured_cp``.
 
-In: ``<arm>/tracker/markers`` (PoseArray of the three IR markers, mm, capture-stamped).
-Out: ``<arm>/measured_cp`` (PoseStamped: tip position and orientation from the least-squares
-rigid fit, esd_robot.tracker, with the capture stamp). A frame with an occluded marker, a
+In: ``<arm>/tracker/markers`` (PoseArray of the three IR markers, m, capture-stamped).
+Out: ``<arm>/measured_cp`` (PoseStamped, m: tip position and orientation from the
+least-squares rigid fit, esd_robot.tracker, with the capture stamp), on receipt. A frame with an occluded marker, a
 wrong number of markers, or a fit residual above ``max_residual_mm`` (garbage) is dropped and
 counted; a silent tracker is reported by the watchdog.
 """
@@ -13,11 +13,11 @@ from geometry_msgs.msg import PoseArray, PoseStamped
 
 from esd_robot.arm_model import ARMS
 from esd_robot import tracker as trk
-from nodekit import qos
 from nodekit.conversions import np_to_pose_stamped
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 
+MM = 1e-3
 
 
 class TrackerDriver(LabNode):
@@ -35,12 +35,12 @@ class TrackerDriver(LabNode):
         self.dropped = {a: 0 for a in ARMS}
         self.garbage = {a: 0 for a in ARMS}
         self.frames = {a: 0 for a in ARMS}
-        self.pub = {a: self.create_publisher(PoseStamped, f'{a}/measured_cp', qos.STREAM)
+        self.pub = {a: self.create_publisher(PoseStamped, f'{a}/measured_cp', self.qos_stream)
                     for a in ARMS}
         self.wd = {}
         for a in ARMS:
             self.create_subscription(PoseArray, f'{a}/tracker/markers',
-                                     lambda m, a=a: self.on_markers(a, m), qos.STREAM)
+                                     lambda m, a=a: self.on_markers(a, m), self.qos_stream)
             self.wd[a] = self.create_watchdog(f'{a}/tracker/markers', self.p.timeout_s, 'hold')
         self.add_status('fit', lambda: (WARN if any(self.garbage.values()) else 0, 'fitting', {
             **{f'{a}_frames': n for a, n in self.frames.items()},
@@ -50,7 +50,7 @@ class TrackerDriver(LabNode):
     def on_markers(self, arm: str, msg: PoseArray) -> None:
         self.wd[arm].feed()
         self.frames[arm] += 1
-        pts = np.array([[p.position.x, p.position.y, p.position.z] for p in msg.poses])
+        pts = np.array([[p.position.x, p.position.y, p.position.z] for p in msg.poses]) / MM
         if pts.shape != self.layout.shape:
             self.garbage[arm] += 1
             return
@@ -60,11 +60,11 @@ class TrackerDriver(LabNode):
         fit = trk.fit_pose(pts, self.layout)
         if fit is None or fit[2] > self.p.max_residual_mm:
             self.garbage[arm] += 1
-            self.get_logger().warning(f'{arm}: marker frame rejected (bad geometry)',
-                                      throttle_duration_sec=1.0)
+            self.report_recurring(f'{arm} frame', f'{arm}: marker frame rejected (bad geometry)')
             return
         rot, p_tip, _ = fit
-        self.pub[arm].publish(np_to_pose_stamped(p_tip, rot, msg.header.stamp, f'{arm}_base'))
+        self.pub[arm].publish(np_to_pose_stamped(p_tip * MM, rot, msg.header.stamp,
+                                                 f'{arm}_base'))
 
 
 def main() -> None:

@@ -8,6 +8,14 @@ with the usual ``--ros-args -r /from:=/to``. Services while playing (std_srvs/Tr
 while paused), and ``~/set_rate`` (lab_robots_msgs/SetRate). Messages go out as the recorded
 bytes; each topic uses its recorded QoS when all its recorded publishers agreed on it.
 Timing is held against the wall clock (see PlaybackClock), so long replays do not drift.
+
+Under ``use_sim_time`` (a lockstep graph, nodekit.lockstep) the player is a source of the
+simulation instead: on every tick of the clock master it publishes the messages due by then,
+a message being due at its header stamp (its sample time; the receive time for a message
+without a header), shifted so that the first lands on the first tick (a lockstep graph has
+started only once every node is up; a drive waiting for this stream would wait for ever on
+a later start); ``restamp`` shifts the stamps by the same offset. So a session recorded in lockstep replays
+on the same instants of the simulation in every run.
 """
 from __future__ import annotations
 
@@ -30,7 +38,7 @@ from nodekit.period_stats import SampleWindow
 
 from .playback_clock import PlaybackClock, sleep_until
 from .reader import open_bag, raw_messages
-from .restamp import shift_stamp, starts_with_header
+from .restamp import header_stamp_ns, shift_stamp, starts_with_header
 from .types import message_class
 
 
@@ -102,7 +110,7 @@ class Player(LabNode):
             profiles = [c.ext.offered_qos_profiles for c in self.reader.connections
                         if c.topic == conn.topic]
             qos, consistent = playback_qos([q for ps in profiles for q in ps])
-            if self.p.reliable:
+            if self.p.reliable or self.sim_time:      # lockstep: nothing may be lost
                 qos.reliability = ReliabilityPolicy.RELIABLE
                 qos.depth = max(qos.depth, 100)
             elif not consistent:
@@ -113,9 +121,9 @@ class Player(LabNode):
         self.start_ns = self.reader.start_time + int(self.p.start_offset_s * 1e9)
         self.stop_ns = (self.start_ns + int(self.p.duration_s * 1e9) if self.p.duration_s
                         else self.reader.end_time + 1)
-        self.restamped = {c.topic for c in self.reader.connections if c.topic in self.topics
-                          and starts_with_header(self.reader.typestore, c.msgtype)} \
-            if self.p.restamp else set()
+        self._headers = {c.topic for c in self.reader.connections if c.topic in self.topics
+                         and starts_with_header(self.reader.typestore, c.msgtype)}
+        self.restamped = self._headers if self.p.restamp else set()
         self._stamp_offset_ns = 0
         self._preload()
         self.clock = PlaybackClock(self.start_ns, self.p.rate)
@@ -134,7 +142,9 @@ class Player(LabNode):
                          ('toggle_paused', self.toggle), ('play_next', self.play_next)):
             self.create_service(Trigger, f'~/{name}', fn)
         self.create_service(SetRate, '~/set_rate', self.set_rate)
-        self._done_guard = self.create_guard_condition(self.check_done)
+        # the playback thread ends the node through this check (the EventsExecutor has
+        # no guard conditions)
+        self.create_timer(0.1, self.check_done)
         self.add_status('playback', lambda: (0, 'paused' if self.clock.paused else 'playing', {
             'published': self.published, 'rate': self.clock.rate,
             'lateness_p50_p99_ms': '%.3f %.3f' % self.lateness_ms(),
@@ -142,11 +152,51 @@ class Player(LabNode):
         self.get_logger().info(
             f'playing {self.p.bag}: {len(self.pubs)} topics at rate {self.p.rate:g}'
             + (' (paused)' if self.p.start_paused else ''))
+        if self.sim_time:
+            self._setup_sim_time()
+            return
         # The playback thread must get the GIL back within a fraction of a millisecond when
         # a message is due, not after CPython's default 5 ms switch interval.
         sys.setswitchinterval(self.p.gil_switch_interval_s)
         self.thread = threading.Thread(target=self.play, daemon=True)
         self.thread.start()
+
+    # ------------------------------------------------------------------ simulated time
+    def _setup_sim_time(self) -> None:
+        from nodekit.lockstep import TICK_TOPIC
+        due = []
+        for topic, t_ns, data in self.messages():
+            t = header_stamp_ns(data) if topic in self._headers else t_ns
+            due.append((t, topic, data))
+        due.sort(key=lambda m: m[0])                 # stable: ties keep the bag's order
+        self._due = due
+        self._next = 0
+        self._offset: int | None = None
+        self.thread = threading.Thread(target=lambda: None)     # nothing plays in a thread
+        self.create_subscription(Clock, TICK_TOPIC, self._on_tick, self.qos_stream)
+
+    def _on_tick(self, msg: Clock) -> None:
+        now = msg.clock.sec * 10**9 + msg.clock.nanosec
+        if not self._due or self.done:
+            return
+        if self._offset is None:
+            # from the first tick: a lockstep graph has started only once every node is up
+            # (no discovery delay needed), and a drive waiting for this stream would wait
+            # for ever if the first message came later than the simulation's start
+            self._offset = now - self._due[0][0]
+            self._stamp_offset_ns = self._offset
+        while self._next < len(self._due) and self._due[self._next][0] + self._offset <= now:
+            _, topic, data = self._due[self._next]
+            if topic in self.restamped:
+                data = shift_stamp(data, self._offset)
+            self.pubs[topic].publish(data)
+            self.published += 1
+            self._next += 1
+        if self._next >= len(self._due):
+            # at once: the simulation waits for this stream, so no simulated time passes
+            # for a timer to notice the end
+            self.done = True
+            self.request_exit(0, f'done: {self.published} messages in simulated time')
 
     # ------------------------------------------------------------------ playback thread
     def messages(self):
@@ -206,7 +256,6 @@ class Player(LabNode):
                 self.clock.reanchor(self.start_ns)
             self._stamp_offset_ns = time.time_ns() - self.start_ns
         self.done = True
-        self._done_guard.trigger()
 
     def _wait_for(self, t_ns: int) -> float | None:
         """Block until the message is due (or stepped); returns its deadline, None when the
@@ -272,8 +321,8 @@ class Player(LabNode):
         self._clock_pub.publish(msg)
 
     def check_done(self) -> None:
-        self.thread.join(timeout=1.0)
-        if self.done:
+        if self.done and self.exit_code is None:
+            self.thread.join(timeout=1.0)
             p50, p99 = self.lateness_ms()
             self.request_exit(0, f'done: {self.published} messages, publish lateness '
                                  f'p50 {p50:.3f} ms, p99 {p99:.3f} ms')

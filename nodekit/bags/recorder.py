@@ -15,6 +15,8 @@ import time
 from datetime import datetime
 from pathlib import Path
 
+from rclpy.clock import Clock as RclClock
+from rclpy.clock_type import ClockType
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile,
                        ReliabilityPolicy)
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
@@ -72,6 +74,8 @@ class Recorder(LabNode):
         'max_duration_s': Param(0.0, 'stop after this many seconds (0: until stopped)',
                                 range=(0.0, 1e7)),
         'compress': Param(True, 'zstd chunk compression'),
+        'lockstep_nodes': Param([''], 'lockstep: the graph\'s nodes, whose topics must be '
+                                'subscribed before the simulation may start'),
     }
 
     def __init__(self) -> None:
@@ -91,8 +95,11 @@ class Recorder(LabNode):
         self.conns: dict[str, object] = {}
         self.counts: dict[str, int] = {}
         self.t0 = time.monotonic()
-        self.create_timer(self.p.discovery_period_s, self.discover)
-        self.create_timer(min(0.1, self.p.flush_period_s / 2), self.flush)
+        # discovery and disk I/O run on the wall clock, also when the recording is on a
+        # simulated one (which stands still until the graph is up)
+        steady = RclClock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(self.p.discovery_period_s, self.discover, clock=steady)
+        self.create_timer(min(0.1, self.p.flush_period_s / 2), self.flush, clock=steady)
         self.add_status('recording', self._status)
         self.get_logger().info(f'recording into {self.path}')
         self.discover()
@@ -132,6 +139,21 @@ class Recorder(LabNode):
                 cls, topic, self._make_cb(topic, conn),
                 subscription_qos(offered, self.p.queue_depth), raw=True)
             self.get_logger().info(f'recording {topic} [{msgtype}]')
+
+    def lockstep_missing(self) -> list[str]:
+        """Under lockstep the simulation starts once this is empty (nodekit.lockstep.
+        ReadyAnnouncer): every node of the graph (``lockstep_nodes``) discovered, and every
+        wanted topic they publish subscribed to."""
+        missing = []
+        for fqn in (n for n in self.p.lockstep_nodes if n):
+            ns, _, name = fqn.rpartition('/')
+            try:
+                topics = self.get_publisher_names_and_types_by_node(name, ns or '/')
+            except Exception:                     # not discovered yet
+                missing.append(f'node {fqn}')
+                continue
+            missing += [t for t, _ in topics if self.wanted(t) and t not in self.subs]
+        return missing or ([] if self.subs else ['no topic to record yet'])
 
     def _make_cb(self, topic: str, conn):
         clock = self.get_clock()

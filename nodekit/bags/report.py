@@ -47,6 +47,53 @@ def decoded(bag: str | Path, topics: Iterable[str]) -> dict[str, list[tuple[int,
     return out
 
 
+class RunRefused(ValueError):
+    """A recorded run that does not measure what the experiment claims (say why, run again)."""
+
+
+def run_health(bag: str | Path) -> dict[str, Any]:
+    """How the graph ran while it was recorded, from the last /diagnostics of each node:
+    every loop's achieved rate, ticks, late ticks (missed samples or periods) and overruns;
+    the clock master's lockstep state (achieved real-time factor); latencies. Empty if the
+    bag holds no /diagnostics."""
+    last: dict[str, dict[str, str]] = {}
+    for _, msg in decoded(bag, ['/diagnostics'])['/diagnostics']:
+        for st in msg.status:
+            last[st.name] = {kv.key: kv.value for kv in st.values} | {'_message': st.message}
+    out: dict[str, Any] = {'loops': {}, 'lockstep': None, 'latency_ms': {}}
+    for name, vals in sorted(last.items()):
+        node, _, what = name.partition(': ')
+        if what.startswith('loop ') and 'ticks' in vals:
+            out['loops'][f'{node} {what[5:]}'] = {
+                'rate_hz': float(vals['rate_hz']), 'ticks': int(vals['ticks']),
+                'late_ticks': int(vals['late_ticks']), 'overruns': int(vals['overruns'])}
+        elif what == 'lockstep':
+            out['lockstep'] = {'node': node, 'sim_time_s': float(vals['sim_time_s']),
+                               'real_time_factor': float(vals['real_time_factor']),
+                               'achieved_real_time_factor':
+                                   float(vals['achieved_real_time_factor'])}
+        elif what == 'traffic':
+            for k, v in vals.items():
+                if k.endswith('_p99_ms') or k.endswith('_p50_ms'):
+                    out['latency_ms'][f'{node} {k[:-3]}'] = float(v)
+    return out
+
+
+def check_health(health: dict[str, Any], loops: Iterable[str], limit: float = 0.01) -> None:
+    """Refuse a run whose named drive loops (substrings of the loop names) missed more than
+    ``limit`` of their ticks: a starved run is reported as starved, not as the robot's
+    accuracy. A lockstep run cannot miss a tick (the hardware waits for its answers)."""
+    if health.get('lockstep'):
+        return
+    for name, st in health.get('loops', {}).items():
+        if any(w in name for w in loops) and st['ticks'] and \
+                (st['late_ticks'] + st['overruns']) > limit * st['ticks']:
+            raise RunRefused(
+                f'the machine starved the graph: loop {name} missed {st["late_ticks"]} and '
+                f'overran {st["overruns"]} of {st["ticks"]} ticks (more than '
+                f'{100 * limit:g} %); the result would be the machine\'s, not the robot\'s')
+
+
 def error_stats(err: np.ndarray) -> dict[str, float]:
     """Mean absolute, maximum absolute and standard deviation of an error series."""
     a = np.abs(np.asarray(err, dtype=float))
@@ -98,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     matplotlib.use('Agg')
     try:
         report = experiment(args.experiment)(args.bags)
-    except (KeyError, FileNotFoundError, ValueError) as err:
+    except (KeyError, FileNotFoundError, ValueError) as err:    # RunRefused included
         print(f'bag_report: {err}', file=sys.stderr)
         return 1
     emit(report, args.out)

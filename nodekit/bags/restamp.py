@@ -34,3 +34,12 @@ def shift_stamp(data: bytes, offset_ns: int) -> bytes:
     out = bytearray(data)
     struct.pack_into(order + 'iI', out, 4, t // 10**9, t % 10**9)
     return bytes(out)
+
+
+def header_stamp_ns(data: bytes) -> int:
+    """header.stamp of a serialized message that starts with a Header, in ns."""
+    order = _ORDER.get(data[1])
+    if order is None or len(data) < 12:
+        return 0
+    sec, nsec = struct.unpack_from(order + 'iI', data, 4)
+    return sec * 10**9 + nsec

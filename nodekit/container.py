@@ -1,0 +1,190 @@
+"""Nodes composed in one process, delivering to each other without DDS.
+
+As rclcpp's intra-process communication does: each node keeps its own name, parameters and
+topics, but a message one of them publishes on a topic another one subscribes to is handed
+to that subscriber's callback directly, in the publish call, without serialization or a
+wake-up (a DDS hop costs ~0.3 ms of CPU here: bench/bench_node_cost.py). A topic is still
+published on DDS whenever a subscriber outside the process listens (a recorder, a viewer,
+another node), so the graph looks the same from outside. Within the process the delivery is
+synchronous and in a fixed order, so it adds nothing nondeterministic to a lockstep graph.
+
+The contract for a composed node: a message handed to a subscriber is the publisher's object
+itself; a publisher never changes a message after publishing it in place (the nodes
+reassign fields or build new messages), and a subscriber keeps values, not the message.
+
+    python -m nodekit.container '<json: [{"module": ..., "args": [ros args]}, ...]>'
+
+(the launcher builds that line from a NodeSpec with ``members``). A node's exit request, a
+signal, or the launcher's end ends the process; an exception in any node ends it too (the
+launcher reports the container and its nodes).
+"""
+from __future__ import annotations
+
+import gc
+import importlib
+import inspect
+import json
+import signal
+import sys
+from typing import Any, Callable
+
+import rclpy
+from rclpy.qos import DurabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from . import node as nodekit_node
+from .lifeline import bind_to_launcher
+from .params import ParameterError
+from .realtime import apply_realtime
+
+
+class IntraPublisher:
+    """A publisher whose in-process subscribers are called directly; DDS only when someone
+    outside the process subscribes."""
+
+    def __init__(self, pub: Any, routes: list[Callable[[Any], None]]) -> None:
+        self._pub, self._routes = pub, routes
+        self.topic_name = pub.topic_name
+        self.qos_profile = pub.qos_profile
+        self.msg_type = pub.msg_type
+        self.handle = pub.handle
+        # a latched topic is always written: a late joiner must find the last value
+        self._always = pub.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+
+    def publish(self, msg: Any) -> None:
+        for cb in self._routes:
+            cb(msg)
+        if self._always or self._pub.get_subscription_count():
+            self._pub.publish(msg)
+
+    def get_subscription_count(self) -> int:
+        return len(self._routes) + self._pub.get_subscription_count()
+
+    def destroy(self) -> None:
+        self._pub.destroy()
+
+
+class Composition:
+    """The routing table of one process's nodes, filled while they are constructed."""
+
+    def __init__(self) -> None:
+        self.routes: dict[str, list[Callable[[Any], None]]] = {}
+        self.published: set[str] = set()
+        self.publisher_counts: dict[str, int] = {}
+        self._warned: set[str] = set()
+        self.deferred: list[tuple[Any, tuple, dict]] = []    # (node, args, kwargs)
+
+    def publisher(self, node: Any, pub: Any) -> IntraPublisher:
+        topic = pub.topic_name
+        self.published.add(topic)
+        self.publisher_counts[topic] = self.publisher_counts.get(topic, 0) + 1
+        return IntraPublisher(pub, self.routes.setdefault(topic, []))
+
+    def subscription(self, node: Any, args: tuple, kwargs: dict) -> None:
+        self.deferred.append((node, args, kwargs))
+
+    def audit(self, node: Any) -> None:
+        """Warn (once per topic) of a publisher outside the process on an in-process topic:
+        the composed subscribers do not hear it."""
+        for topic, subs in self.routes.items():
+            if not subs or topic in self._warned:
+                continue
+            inside = self.publisher_counts.get(topic, 0)
+            if node.count_publishers(topic) > inside:
+                self._warned.add(topic)
+                node.get_logger().warning(
+                    f'{topic} has a publisher outside this process: its composed subscribers '
+                    'hear only the in-process one (run the graph with --no-compose to mix)')
+
+    def finalize(self) -> dict[str, int]:
+        """Route every deferred subscription in-process when a member publishes its topic,
+        else create it on DDS. Returns topic -> in-process subscribers."""
+        from rclpy.node import Node
+        routed: dict[str, int] = {}
+        for node, args, kwargs in self.deferred:
+            msg_type, topic, callback = args[0], args[1], args[2]
+            resolved = node.resolve_topic_name(topic)
+            if resolved in self.published:
+                self.routes[resolved].append(callback)
+                routed[resolved] = routed.get(resolved, 0) + 1
+            else:
+                Node.create_subscription(node, *args, **kwargs)
+        self.deferred.clear()
+        return routed
+
+
+def node_class(module: str) -> type:
+    """The LabNode subclass a node module defines (the one its main() runs)."""
+    mod = importlib.import_module(module)
+    found = [c for _, c in inspect.getmembers(mod, inspect.isclass)
+             if issubclass(c, nodekit_node.LabNode) and c.__module__ == mod.__name__]
+    if len(found) != 1:
+        raise LookupError(f'{module} defines {len(found)} LabNode classes, expected one')
+    return found[0]
+
+
+def run_container(members: list[dict]) -> None:
+    """main() of a container process (see the module's docstring)."""
+    bind_to_launcher()
+    stop: list[int] = []
+    nodes: list[Any] = []
+
+    def on_signal(signum: int, _frame: object) -> None:
+        stop.append(signum)
+        for n in nodes:
+            if n.exit_code is None:
+                n.exit_code = 0
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    rclpy.init(args=[sys.argv[0]], signal_handler_options=SignalHandlerOptions.NO)
+    comp = Composition()
+    code = 0
+    try:
+        for m in members:
+            cls = node_class(m['module'])
+            nodekit_node.COMPOSE.update(composition=comp, cli_args=list(m['args']))
+            try:
+                nodes.append(cls())
+            finally:
+                nodekit_node.COMPOSE.clear()
+        routed = comp.finalize()
+        nodes[0].create_timer(5.0, lambda: comp.audit(nodes[0]))
+        for n in nodes:
+            apply_realtime(n)
+            if n.sim_time:
+                from .lockstep import ReadyAnnouncer
+                n.ready_announcer = ReadyAnnouncer(n)
+        names = ', '.join(n.get_fully_qualified_name() for n in nodes)
+        nodes[0].get_logger().info(f'composed {names}; in-process topics: '
+                                   + (', '.join(sorted(routed)) or 'none'))
+        executor = nodekit_node.make_executor()
+        for n in nodes:
+            executor.add_node(n)
+        gc.collect()
+        gc.freeze()
+        if stop:
+            for n in nodes:
+                n.exit_code = 0
+        code = nodekit_node.spin_all(nodes, executor) or 0
+    except ParameterError as err:
+        print(f'[{getattr(err, "node_name", "container")}] {err}', file=sys.stderr, flush=True)
+        code = nodekit_node.EXIT_BAD_PARAMETER
+    except KeyboardInterrupt:
+        pass
+    finally:
+        for n in nodes:
+            try:
+                n.on_shutdown()
+            finally:
+                n.destroy_node()
+        rclpy.try_shutdown()
+    sys.exit(code)
+
+
+def main() -> None:
+    run_container(json.loads(sys.argv[1]))
+
+
+if __name__ == '__main__':
+    main()

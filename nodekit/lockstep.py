@@ -1,0 +1,388 @@
+"""Time for a graph of nodes: real time, or lockstep with the mock hardware as clock master.
+
+``realtime``: every node runs on the wall clock; a mock's hardware loop is a timer, a drive
+answers each sample as it comes, a source samples on a timer.
+
+``lockstep`` (README, "Lockstep"): the mock owns time. It publishes ``/clock``, every other
+node runs with ``use_sim_time``, and the mock advances its physics by one bus period only
+when every answer it waits for has arrived: the drive's command stamped with the sample it
+answers, and the acknowledgement of every sensor frame a consumer must have seen before the
+next tick. Nothing is lost in between (streams reliable, a few samples deep) and nothing is
+decided by arrival times: a source samples on the simulated grid, and a node that joins
+inputs from different paths uses, for its work at time t, each input's latest sample
+stamped at or before ``t - delay`` and waits until that input has reached it (its
+watermark). So a run's result depends on its parameters, not on how busy the machine is.
+If an answer does not come within ``lockstep_timeout_s`` (wall clock), the mock goes to
+FAULT and says which input it waited for; it never steps on silently.
+
+Pieces:
+- :class:`ClockMaster` (in the mock): ticks, ``/clock``, answers, pacing (real_time_factor).
+- :class:`Sampler` (in a source): samples on the node's clock at a fixed rate; under sim
+  time once per grid instant passed, even when two /clock updates arrive at once.
+- :class:`Gate` and :class:`Join` (in a node that joins inputs): watermarks and the pending
+  work they release.
+- :func:`ack`: a consumer acknowledges a sensor frame the master waits for.
+"""
+from __future__ import annotations
+
+import time
+from collections import deque
+from typing import Any, Callable
+
+from lab_robots_msgs.msg import StringStamped
+from rosgraph_msgs.msg import Clock
+
+from . import qos
+from .node import ERROR, OK, WARN, LabNode, RateLoop, SampleLoop, stamp_from_ns
+from .period_stats import SampleWindow
+from .params import Param
+
+REALTIME, LOCKSTEP = 'realtime', 'lockstep'
+CLOCK_MODES = (REALTIME, LOCKSTEP)
+ACK_TOPIC = '/lockstep/ack'
+READY_TOPIC = '/lockstep/ready'
+TICK_TOPIC = '/lockstep/tick'       # every tick, for the sources' samplers (/clock is slower)
+SETTLE_S = 1.0          # after the last node is ready: the rest of discovery, the recorder
+_NS = 1_000_000_000
+_SKIP_INPUTS = ('/clock', '/parameter_events', ACK_TOPIC, READY_TOPIC, TICK_TOPIC)
+
+# the parameters of every mock (the clock master of its graph in lockstep)
+CLOCK_PARAMS = {
+    'clock': Param(REALTIME, 'realtime: the hardware runs on the wall clock; lockstep: this '
+                   'mock is the clock master (nodekit.lockstep)', choices=CLOCK_MODES,
+                   read_only=True),
+    'real_time_factor': Param(1.0, 'lockstep: simulated time per wall time (0: as fast as '
+                              'the graph goes)', range=(0.0, 100.0)),
+    'lockstep_timeout_s': Param(2.0, 'lockstep: FAULT when an answer has not come after this '
+                                'long (wall clock)', range=(0.01, 600.0)),
+    'lockstep_nodes': Param([''], 'lockstep: the nodes (fully qualified names) to wait for '
+                            'before t = 0', read_only=True),
+    'clock_publish_hz': Param(50.0, 'lockstep: /clock rate (every node\'s time; the sources '
+                              'sample on /lockstep/tick, every tick)', range=(1.0, 10000.0),
+                              read_only=True),
+}
+
+
+class ReadyAnnouncer:
+    """Under sim time, until the simulation starts: whether every input of the node has a
+    publisher, said on /lockstep/ready (latched; ``<node>`` ready, ``!<node>`` not ready any
+    more, say a recorder that found a new topic to subscribe to); the clock master starts
+    the simulation once every node has been ready for a settling second. A node lists in
+    ``optional_inputs`` the topics it can do without (force feedback, say), or defines
+    ``lockstep_missing()`` for a condition of its own."""
+
+    def __init__(self, node: LabNode) -> None:
+        from rclpy.clock import Clock as RclClock, ClockType
+        self.node = node
+        self.ready: bool | None = None
+        self._n_subs = -1
+        self._pub = node.create_publisher(StringStamped, READY_TOPIC, qos.STATE)
+        self._timer = node.create_timer(0.1, self._check,
+                                        clock=RclClock(clock_type=ClockType.STEADY_TIME))
+
+    def missing(self) -> list[str]:
+        own = getattr(self.node, 'lockstep_missing', None)
+        if own is not None:
+            return own()
+        out = []
+        for sub in self.node.subscriptions:
+            t = sub.topic_name
+            if t in _SKIP_INPUTS or t.endswith('/state_command') or \
+                    t in getattr(self.node, 'optional_inputs', ()):
+                continue
+            if self.node.count_publishers(t) == 0:
+                out.append(t)
+        return out
+
+    def _check(self) -> None:
+        if self.node.now_ns() > 0:              # the simulation runs: nothing more to say
+            self.node.destroy_timer(self._timer)
+            return
+        # a new subscription (a recorder found a topic) is matched on the publisher's side
+        # some time later: not ready this round, so the master's settling starts again
+        n_subs = len(list(self.node.subscriptions))
+        ready = not self.missing() and n_subs == self._n_subs
+        self._n_subs = n_subs
+        if ready != self.ready:
+            self.ready = ready
+            name = self.node.get_fully_qualified_name()
+            self._pub.publish(StringStamped(string=name if ready else f'!{name}'))
+
+
+def ack_publisher(node: LabNode) -> Any | None:
+    """The acknowledgement publisher of a lockstep node (None in real time)."""
+    return node.create_publisher(StringStamped, ACK_TOPIC, qos.STREAM_LOCKSTEP) \
+        if node.sim_time else None
+
+
+def ack(pub: Any | None, key: str, stamp: Any) -> None:
+    """Acknowledge the frame ``key`` stamped ``stamp`` (a no-op in real time)."""
+    if pub is not None:
+        msg = StringStamped(string=key)
+        msg.header.stamp = stamp
+        pub.publish(msg)
+
+
+# --------------------------------------------------------------------------- master
+class ClockMaster:
+    """The hardware loop of a mock, in either clock mode.
+
+    ``tick(t_ns)`` runs the hardware for one bus period ending at ``t_ns`` and publishes
+    its samples, stamped ``t_ns``; in lockstep it names, with :meth:`expect`, the answers it
+    needs before the next tick. Answers arrive through :meth:`answer` (the drive's commands)
+    and through ``/lockstep/ack`` (sensor frames). Real time: a wall-clock timer calls
+    ``tick(now)``. Lockstep: t = k / rate_hz exactly; the next tick runs when every answer
+    of this one is in, no earlier than ``t / real_time_factor`` of wall time since the start
+    (0: as fast as the graph goes).
+    """
+
+    def __init__(self, node: LabNode, rate_hz: float, tick: Callable[[int], None], *,
+                 mode: str, real_time_factor: float, timeout_s: float,
+                 on_fault: Callable[[str], None], nodes: list[str] = (),
+                 clock_publish_hz: float = 50.0) -> None:
+        if mode not in CLOCK_MODES:
+            raise ValueError(f'clock mode {mode!r}')
+        self.node, self.rate_hz, self._tick = node, rate_hz, tick
+        self.mode, self.rtf, self.timeout_s, self._on_fault = (mode, real_time_factor,
+                                                                timeout_s, on_fault)
+        self.period_ns = int(round(_NS / rate_hz))
+        self.k = 0
+        self.t_ns = 0
+        self.waiting: dict[str, int] = {}        # answer key -> stamp it must carry
+        self.faulted = False
+        self.ticks = 0
+        self.loop = None
+        self._wall0: float | None = None
+        self._waited_since = 0.0
+        self._early: dict[str, int] = {}         # answers that came before they were expected
+        if mode == REALTIME:
+            self.loop = node.create_loop('hardware', rate_hz, lambda: self._run(node.now_ns()))
+            return
+        self.loop = SampleLoop(node, 'hardware', rate_hz)
+        self._clock_pub = node.create_publisher(Clock, '/clock', qos.STREAM_LOCKSTEP)
+        self._tick_pub = node.create_publisher(Clock, TICK_TOPIC, qos.STREAM_LOCKSTEP)
+        self.clock_every = max(1, int(round(rate_hz / clock_publish_hz)))
+        self.round_trip = SampleWindow()         # wall time from a tick to its last answer
+        node.create_subscription(StringStamped, ACK_TOPIC, self._on_ack, qos.STREAM_LOCKSTEP)
+        self._pace = None
+        self._watch = node.create_timer(0.05, self._check_timeout)
+        self.expected_nodes = {n for n in nodes if n}
+        self.ready_nodes: set[str] = set()
+        self._all_ready_at: float | None = None
+        node.create_subscription(StringStamped, READY_TOPIC, self._on_ready, qos.STATE)
+        self._startup = node.create_timer(0.1, self._start_when_ready)
+        node.add_status('lockstep', self._status)
+
+    # ---------------------------------------------------------------- lockstep
+    def _on_ready(self, msg: StringStamped) -> None:
+        name = msg.string
+        if name.startswith('!'):
+            self.ready_nodes.discard(name[1:])
+        else:
+            self.ready_nodes.add(name)
+
+    def _start_when_ready(self) -> None:
+        missing = sorted(self.expected_nodes - self.ready_nodes)
+        if missing:
+            self._all_ready_at = None            # settle again once they are all back
+            self.node.report_recurring('lockstep start', 'lockstep: waiting for '
+                                       + ', '.join(missing), 'info')
+            return
+        now = time.monotonic()
+        if self._all_ready_at is None:
+            self._all_ready_at = now
+        if now - self._all_ready_at < SETTLE_S:
+            return
+        self.node.destroy_timer(self._startup)
+        self.node.get_logger().info(f'lockstep: the graph is up, t = 0 at {self.rate_hz:g} Hz '
+                                    f'(real_time_factor {self.rtf:g})')
+        self._wall0 = time.monotonic()
+        self._next()
+
+    def expect(self, key: str, stamp_ns: int | None = None) -> None:
+        """In lockstep: the next tick waits for ``key`` stamped ``stamp_ns`` (default: this
+        tick's time, for a command answering this tick's sample)."""
+        if self.mode == LOCKSTEP:
+            want = self.t_ns if stamp_ns is None else stamp_ns
+            if self._early.get(key) == want:
+                del self._early[key]
+                return
+            self.waiting[key] = want
+
+    def answer(self, key: str, stamp_ns: int) -> None:
+        """An answer arrived (a command stamped with the sample it answers)."""
+        if self.mode != LOCKSTEP:
+            return
+        want = self.waiting.get(key)
+        if want is None:
+            self._early[key] = stamp_ns          # before tick() said it expects it
+            return
+        if stamp_ns == want:
+            del self.waiting[key]
+            if not self.waiting:
+                self.round_trip.add(time.monotonic() - self._waited_since)
+                self._schedule()
+
+    def _on_ack(self, msg: StringStamped) -> None:
+        self.answer(msg.string, msg.header.stamp.sec * _NS + msg.header.stamp.nanosec)
+
+    def _schedule(self) -> None:
+        if self.faulted:
+            return
+        if self.rtf > 0.0:
+            due = self._wall0 + (self.k + 1) * self.period_ns * 1e-9 / self.rtf
+            delay = due - time.monotonic()
+            if delay > 5e-4:
+                if self._pace is not None:
+                    self.node.destroy_timer(self._pace)
+                self._pace = self.node.create_timer(delay, self._paced)
+                return
+        self._next()
+
+    def _paced(self) -> None:
+        self.node.destroy_timer(self._pace)
+        self._pace = None
+        self._next()
+
+    def _next(self) -> None:
+        self.k += 1
+        self.t_ns = self.k * self.period_ns
+        msg = Clock()
+        msg.clock = stamp_from_ns(self.t_ns)
+        if self.k % self.clock_every == 1 or self.clock_every == 1:
+            self._clock_pub.publish(msg)
+        self._tick_pub.publish(msg)
+        self._waited_since = time.monotonic()
+        with self.loop.tick(self.t_ns):
+            self._run(self.t_ns)
+        if not self.waiting:
+            self._schedule()
+
+    def _check_timeout(self) -> None:
+        if self.faulted or self._wall0 is None or not self.waiting:
+            return
+        waited = time.monotonic() - self._waited_since
+        if waited > self.timeout_s:
+            self.faulted = True
+            what = ', '.join(f'{k} stamped {v * 1e-9:.4f} s' for k, v in self.waiting.items())
+            self._on_fault(f'lockstep: waited {waited:.1f} s for {what}; the simulation '
+                           'is stopped')
+
+    def achieved_factor(self) -> float:
+        """Simulated time over wall time since the start."""
+        if self._wall0 is None:
+            return 0.0
+        wall = time.monotonic() - self._wall0
+        return self.t_ns * 1e-9 / wall if wall > 0 else 0.0
+
+    def _status(self) -> tuple[bytes, str, dict[str, Any]]:
+        vals = {'sim_time_s': f'{self.t_ns * 1e-9:.4f}', 'ticks': self.ticks,
+                'real_time_factor': self.rtf,
+                'achieved_real_time_factor': f'{self.achieved_factor():.3f}',
+                'waiting_for': ', '.join(self.waiting) or '-'}
+        pct = self.round_trip.percentiles([50.0, 99.0])
+        if pct is not None:
+            vals.update(round_trip_p50_ms=f'{1e3 * pct[0]:.3f}',
+                        round_trip_p99_ms=f'{1e3 * pct[1]:.3f}')
+        if self.faulted:
+            return ERROR, 'stopped: an answer did not come', vals
+        if self._wall0 is None:
+            return WARN, 'waiting for the graph to start', vals
+        return OK, f'x{self.achieved_factor():.2f} real time', vals
+
+    # ---------------------------------------------------------------- both
+    def _run(self, t_ns: int) -> None:
+        self.t_ns = t_ns
+        self.ticks += 1
+        self._tick(t_ns)
+
+
+# --------------------------------------------------------------------------- sources
+class Sampler:
+    """A source's sampling clock: ``callback(t_ns)`` at ``rate_hz`` on the node's clock.
+
+    Real time: a timer (t = now). Under sim time: on every tick of the clock master
+    (/lockstep/tick), once for each instant of the grid k / rate_hz passed since the last
+    sample, in order, with t = that instant; so a source's samples land on the same
+    simulated instants however the graph is scheduled, and none is skipped."""
+
+    def __init__(self, node: LabNode, name: str, rate_hz: float,
+                 callback: Callable[[int], None]) -> None:
+        self.node, self._cb = node, callback
+        self.period_ns = int(round(_NS / rate_hz))
+        self.last_ns: int | None = None
+        if not node.sim_time:
+            self.loop: Any = RateLoop(node, name, rate_hz, lambda: callback(node.now_ns()))
+            return
+        self.loop = SampleLoop(node, name, rate_hz)
+        node.create_subscription(Clock, TICK_TOPIC, self._on_tick, qos.STREAM_LOCKSTEP)
+
+    def _on_tick(self, msg: Clock) -> None:
+        now = msg.clock.sec * _NS + msg.clock.nanosec
+        k = now // self.period_ns
+        k0 = k if self.last_ns is None else self.last_ns // self.period_ns + 1
+        for i in range(k0, k + 1):
+            t = i * self.period_ns
+            self.last_ns = t
+            with self.loop.tick(t):
+                self._cb(t)
+
+
+# --------------------------------------------------------------------------- joins
+class Gate:
+    """One input of a node that joins inputs from different paths: its messages by stamp.
+
+    ``ready(t)``: in lockstep, whether the input has reached ``t - delay`` (a message
+    stamped at or after it has arrived: streams are in order and lossless there); always
+    true in real time. ``at(t)``: in lockstep the latest value stamped at or before
+    ``t - delay``; in real time simply the latest value (the lowest latency)."""
+
+    def __init__(self, lockstep: bool, delay_s: float = 0.0, keep: int = 64) -> None:
+        self.lockstep = lockstep
+        self.delay_ns = int(round(delay_s * _NS))
+        self._buf: deque[tuple[int, Any]] = deque(maxlen=keep)
+        self.watermark = -1
+
+    def put(self, stamp_ns: int, value: Any) -> None:
+        if stamp_ns < self.watermark:
+            return                                   # out of order: ignored
+        self._buf.append((stamp_ns, value))
+        self.watermark = stamp_ns
+
+    def ready(self, t_ns: int) -> bool:
+        return not self.lockstep or self.watermark >= t_ns - self.delay_ns
+
+    def at(self, t_ns: int) -> tuple[int, Any] | None:
+        """(stamp, value) to use for work at ``t_ns``, or None if there is none yet."""
+        if not self._buf:
+            return None
+        if not self.lockstep:
+            return self._buf[-1]
+        limit = t_ns - self.delay_ns
+        for item in reversed(self._buf):
+            if item[0] <= limit:
+                return item
+        return None
+
+
+class Join:
+    """Work triggered by one input (a sample) that needs other inputs (its gates) to have
+    reached its time: run at once when they have, else kept and run, in order, when the
+    last of them arrives (call :meth:`retry` after every gated message)."""
+
+    def __init__(self, gates: list[Gate], handler: Callable[..., None]) -> None:
+        self.gates, self._handler = gates, handler
+        self._pending: deque[tuple[int, tuple]] = deque()
+        self.waits = 0
+
+    def trigger(self, t_ns: int, *args: Any) -> None:
+        if not self._pending and all(g.ready(t_ns) for g in self.gates):
+            self._handler(t_ns, *args)
+            return
+        self.waits += 1
+        self._pending.append((t_ns, args))
+
+    def retry(self) -> None:
+        while self._pending and all(g.ready(self._pending[0][0]) for g in self.gates):
+            t_ns, args = self._pending.popleft()
+            self._handler(t_ns, *args)

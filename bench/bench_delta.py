@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Delta benchmarks: FK per solve (warm start), IK of 500,000 poses (the workspace of eq. 20,
-with its picture), and the graph at its default rates (achieved loop rates, loss on the
-encoder -> servo and servo -> valves hops, setpoint -> valve latency, CPU per node).
+with its picture), and the graph in real time (loop rates, loss on every hop, frame ->
+valve and setpoint -> valve latency, CPU per process), on each executor in one invocation and
+for several control rates (``--publish-every 1 2``: 500 and 250 Hz on the 500 Hz frames).
 
-    python bench/bench_delta.py [--seconds 20] [--skip-graph]
+    python bench/bench_delta.py [--seconds 20] [--skip-graph] [--publish-every 1 2]
 Writes bench/results/delta_kinematics.json, delta_graph.json and results/delta_workspace.png.
 """
 from __future__ import annotations
@@ -54,56 +55,114 @@ def kinematics() -> dict:
             'workspace_reachable_fraction': float(ok.mean())}
 
 
-def graph(seconds: float, control_rate: float | None = None) -> dict:
+BARS = {'loop_pct': 99.0, 'loss_pct': 0.5, 'p99_ms': 3.0}
+
+
+def graph(seconds: float, publish_every: int | None, executor: str, warmup: float = 8.0
+          ) -> dict:
+    """The graph in real time while tracking: loop rates, loss per hop, the latency from an
+    encoder frame to its valve command (at the mock, from the stamps) and from a setpoint to
+    its first valve command (at the servo), CPU per process."""
+    import os
     from delta_robot.launch.delta import graph as delta_graph, parser
-    from graph_probe import counter, hop_table, loop_rate, measure_graph
+    from graph_probe import counter, hop_table, loop_stats, measure_graph
+    os.environ['LAB_EXECUTOR'] = executor
     names = list(tj.TRAJECTORIES)
-    nodes = delta_graph(parser().parse_args(['--mode', 'tracking', '--trajectories', *names]))
-    if control_rate:
-        for n in nodes:
-            if n.name == 'encoder_driver':
-                n.params['control_rate_hz'] = control_rate
-    before, after, cpu, lines = measure_graph(nodes, seconds)
+    nodes = delta_graph(parser().parse_args(['--mode', 'tracking', '--clock', 'realtime',
+                                             '--trajectories', *names]))
+    leaves = {leaf.name: leaf for n in nodes for leaf in n.leaves()}
+    if publish_every:
+        leaves['encoder_driver'].params['publish_every'] = publish_every
+        leaves['servo_drive'].params['frame_rate_hz'] = 500.0 / publish_every
+        leaves['fk'].params['rate_hz'] = 500.0 / publish_every
+    control_hz = 500.0 / leaves['encoder_driver'].params.get('publish_every', 2)
+    before, after, cpu, lines = measure_graph(nodes, seconds, warmup)
     hops = hop_table(before, after, NS, {
         'encoder_driver->servo_drive': ('encoder_driver', 'actuators/measured_js',
                                         'servo_drive', 'actuators/measured_js'),
         'servo_drive->mock_delta': ('servo_drive', 'valves/command',
                                     'mock_delta', 'valves/command')}, seconds)
-    traffic = after.get(f'{NS}/servo_drive: traffic', {})
-    return {
-        'seconds': seconds, 'control_rate_hz': control_rate or 'config',
-        'loop_rate_hz': {'mock_delta (frames)': loop_rate(after, f'{NS}/mock_delta', 'physics'),
-                         'encoder_driver (control)': loop_rate(after, f'{NS}/encoder_driver',
-                                                               'publish'),
-                         'trajectory': loop_rate(after, f'{NS}/trajectory', 'setpoint')},
-        'fk_rate_hz': (counter(after, f'{NS}/fk', 'measured_cp')
-                       - counter(before, f'{NS}/fk', 'measured_cp')) / seconds,
-        'hops': hops,
-        'latency_setpoint_to_valve_ms': {'p50': float(traffic.get('latency_p50_ms', 'nan')),
-                                         'p99': float(traffic.get('latency_p99_ms', 'nan'))},
-        'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
-        'died': [line for line in lines if 'died' in line],
-    }
+    sent = (int(after.get(f'{NS}/mock_delta: hardware', {}).get('frames_sent', 0))
+            - int(before.get(f'{NS}/mock_delta: hardware', {}).get('frames_sent', 0)))
+    got = (int(after.get(f'{NS}/encoder_driver: serial', {}).get('frames', 0))
+           - int(before.get(f'{NS}/encoder_driver: serial', {}).get('frames', 0)))
+    hops['mock_delta->encoder_driver (serial frames)'] = {
+        'sent': sent, 'received': got, 'rate_hz': sent / seconds,
+        'loss_pct': 100.0 * (1 - got / sent) if sent else float('nan')}
+    mock = after.get(f'{NS}/mock_delta: traffic', {})
+    servo = after.get(f'{NS}/servo_drive: traffic', {})
+    loops = {name: loop_stats(after, before, f'{NS}/{node}', loop) for name, (node, loop) in {
+        'mock_delta (frames)': ('mock_delta', 'hardware'),
+        'encoder_driver (published frames)': ('encoder_driver', 'frames'),
+        'servo_drive (control)': ('servo_drive', 'control'),
+        'trajectory': ('trajectory', 'setpoint')}.items()}
+    r = {'executor': executor, 'seconds': seconds, 'control_rate_hz': control_hz,
+         'loops': loops,
+         'fk_rate_hz': (counter(after, f'{NS}/fk', 'measured_cp')
+                        - counter(before, f'{NS}/fk', 'measured_cp')) / seconds,
+         'hops': hops,
+         'latency_ms': {
+             'frame_to_command_p50': float(mock.get('frame_to_command_p50_ms', 'nan')),
+             'frame_to_command_p99': float(mock.get('frame_to_command_p99_ms', 'nan')),
+             'setpoint_to_command_p50': float(servo.get('setpoint_to_command_p50_ms', 'nan')),
+             'setpoint_to_command_p99': float(servo.get('setpoint_to_command_p99_ms', 'nan'))},
+         'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
+         'died': [line for line in lines if 'died' in line]}
+    nominal = {'mock_delta (frames)': 500.0, 'encoder_driver (published frames)': control_hz,
+               'servo_drive (control)': control_hz, 'trajectory': 100.0}
+    r['meets_bars'] = (all(l['rate_hz'] >= BARS['loop_pct'] / 100 * nominal[k]
+                           for k, l in loops.items())
+                       and all(h['loss_pct'] < BARS['loss_pct'] for h in hops.values())
+                       and r['latency_ms']['frame_to_command_p99'] < BARS['p99_ms'])
+    return r
+
+
+def summary(r: dict) -> str:
+    worst = max(r['hops'].items(), key=lambda kv: kv[1]['loss_pct'])
+    lat = r['latency_ms']
+    return (f"{r['executor']:6s} control {r['control_rate_hz']:.0f} Hz: loops "
+            + ' / '.join(f"{l['rate_hz']:.1f}" for l in r['loops'].values())
+            + f" Hz, worst loss {worst[1]['loss_pct']:.2f} % ({worst[0]}), frame->command p50 "
+            f"{lat['frame_to_command_p50']:.2f} / p99 {lat['frame_to_command_p99']:.2f} ms, "
+            f"CPU {r['cpu_total_pct']:.0f} %, bars {'met' if r['meets_bars'] else 'NOT met'}")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seconds', type=float, default=20.0)
     ap.add_argument('--skip-graph', action='store_true')
-    ap.add_argument('--control-rate', type=float, default=None,
-                    help='encoder_driver control_rate_hz (default: config/delta.yaml); the '
-                         'result goes to delta_graph_<rate>hz.json')
+    ap.add_argument('--skip-kinematics', action='store_true')
+    ap.add_argument('--publish-every', type=int, nargs='+', default=[2],
+                    help='encoder frames per control step (1: 500 Hz, 2: 250 Hz control)')
+    ap.add_argument('--executors', nargs='+', default=['events', 'single'],
+                    choices=('events', 'lean', 'single'))
     args = ap.parse_args()
     res = ROOT / 'bench' / 'results'
     (ROOT / 'results').mkdir(exist_ok=True)
-    k = kinematics()
-    (res / 'delta_kinematics.json').write_text(json.dumps(k, indent=2) + '\n')
-    print(json.dumps(k, indent=2))
-    if not args.skip_graph:
-        gr = graph(args.seconds, args.control_rate)
-        name = f'delta_graph_{args.control_rate:g}hz.json' if args.control_rate else 'delta_graph.json'
-        (res / name).write_text(json.dumps(gr, indent=2) + '\n')
-        print(json.dumps(gr, indent=2))
+    if not args.skip_kinematics:
+        k = kinematics()
+        (res / 'delta_kinematics.json').write_text(json.dumps(k, indent=2) + '\n')
+        print(json.dumps(k, indent=2))
+    if args.skip_graph:
+        return
+    runs = []
+    for every in args.publish_every:
+        for ex in args.executors:
+            r = graph(args.seconds, every, ex)
+            runs.append(r)
+            print(summary(r), flush=True)
+    base = {r['control_rate_hz']: r for r in runs if r['executor'] == 'single'}
+    for r in runs:
+        b = base.get(r['control_rate_hz'])
+        if b is not None and r is not b:
+            r['cpu_ratio_to_single'] = r['cpu_total_pct'] / b['cpu_total_pct']
+            print(f"{r['executor']} / single at {r['control_rate_hz']:g} Hz control: CPU x"
+                  f"{r['cpu_ratio_to_single']:.2f}")
+    met = [r['control_rate_hz'] for r in runs if r['meets_bars']
+           and r['executor'] == args.executors[0]]
+    out = {'bars': BARS, 'runs': runs, 'highest_control_rate_meeting_bars_hz':
+           max(met) if met else None}
+    (res / 'delta_graph.json').write_text(json.dumps(out, indent=2) + '\n')
 
 
 if __name__ == '__main__':

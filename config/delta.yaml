@@ -31,11 +31,10 @@
   ros__parameters:
     baud: 115200
     frame_rate_hz: 500.0
-    control_rate_hz: 500.0      # 1000 (the seed: faster than the frames) is not sustained here: README
-    max_extrapolation_s: 0.004
-    stale_s: 0.02
+    publish_every: 2            # the drive loop at 250 Hz on the 500 Hz frames (README, Rates)
 /delta/servo_drive:
   ros__parameters:
+    frame_rate_hz: 250.0        # the encoder samples it answers (statistics)
     kp: 40.0
     ki: 100.0
     kd: 0.4
@@ -54,10 +53,12 @@
     fault_error_rad: 0.15
 /delta/fk:
   ros__parameters:
-    rate_hz: 500.0
+    rate_hz: 250.0              # every sample of the drive loop
 /delta/mock_delta:
   ros__parameters:
     rate_hz: 500.0              # converter frames
+    answer_every: 2             # lockstep: the encoder driver's publish_every
+    tick_publish_hz: 100.0      # lockstep: the trajectory's samples
     substeps: 2                 # physics at 1 kHz
     payload_kg: 0.0
     platform_mass_kg: 0.8

@@ -28,8 +28,9 @@
     k_v: [10.0, 10.0, 100.0]
 /urchin/mock_urchin:
   ros__parameters:
-    rate_hz: 250.0
+    rate_hz: 250.0              # the sensor bus
     substeps: 4                 # physics at 1 kHz
+    tick_publish_hz: 125.0      # lockstep: the gait's (50 Hz) and the console's (20 Hz) samples
     actuator_inertia: [0.2, 0.2, 1.0]
     damping: [0.2, 0.2, 200.0]
     ground_press_m: 0.0002

@@ -26,7 +26,8 @@ from delta_robot import trajectories as tj
 from delta_robot.launch.delta import NS, graph, parser as launch_parser
 from delta_robot.parameters import POSE_NAMES
 from delta_robot.pose import pose_from_msg
-from nodekit.bags.report import Report, decoded, markdown_table
+from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
+                                 run_health)
 from nodekit.experiment import emit, record_run, set_params
 from nodekit.stamps import stamp_to_s
 
@@ -38,7 +39,10 @@ COORDS = POSE_NAMES
 
 def run(bag: Path, launch_args: list[str], timeout_s: float, overrides: Sequence[str] = ()
         ) -> int:
+    """One recorded run; ``timeout_s`` of the program's time (the wall-clock limit allows a
+    lockstep run four times slower than real time)."""
     nodes = graph(launch_parser().parse_args(launch_args + ['--until-done']))
+    timeout_s = 60.0 + 4.0 * timeout_s
     set_params(nodes, overrides)
     return record_run(nodes, bag, NS, RECORD_REGEX, timeout_s,
                       ' '.join([*launch_args, *(f'--set {o}' for o in overrides)]))
@@ -72,8 +76,23 @@ def segment_windows(segs: list[tuple[float, str]]) -> list[tuple[str, float, flo
             for i, (t0, name) in enumerate(segs)]
 
 
+DRIVE_LOOPS = ('/delta/servo_drive control', '/delta/mock_delta hardware',
+               '/delta/encoder_driver frames')
+
+
+def bag_health(bags: list[Path]) -> dict[str, dict]:
+    """How each run went (nodekit.bags.report.run_health); refuses a starved real-time run."""
+    out = {}
+    for bag in bags:
+        h = run_health(bag)
+        check_health(h, DRIVE_LOOPS)
+        out[str(bag)] = h | {'clock': 'lockstep' if h['lockstep'] else 'realtime'}
+    return out
+
+
 def tracking_report(bags: list[Path]) -> Report:
     rows, data, plots = [], [], []
+    runs = bag_health([Path(b) for b in bags])
     for bag in bags:
         bag = Path(bag)
         load = float(bag.name.rsplit('_', 1)[-1].replace('kg', '')) if 'kg' in bag.name else 0.0
@@ -125,7 +144,8 @@ def tracking_report(bags: list[Path]) -> Report:
     axes[-1, 0].set_xlabel('t [s] (black: prescribed)')
     axes[-1, 1].set_xlabel('t [s]')
     fig.tight_layout()
-    return Report('delta_tracking', {'trajectories': data}, md, {'delta_tracking': fig})
+    return Report('delta_tracking', {'trajectories': data, 'runs': runs}, md,
+                  {'delta_tracking': fig})
 
 
 def holds(t: np.ndarray, pm: np.ndarray, segs: list[tuple[float, str]]
@@ -179,7 +199,8 @@ def repeatability_report(bags: list[Path]) -> Report:
     for ax in axes:
         ax.set_xlabel('cycle'), ax.legend(fontsize=7)
     fig.tight_layout()
-    return Report('delta_repeatability', {'cycles': cycles, 'points': data}, md,
+    return Report('delta_repeatability', {'cycles': cycles, 'points': data,
+                                          'runs': bag_health([Path(b) for b in bags])}, md,
                   {'delta_repeatability': fig})
 
 
@@ -195,6 +216,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--report-only', action='store_true', help='use the existing bags')
     ap.add_argument('--set', nargs='+', default=[], metavar='NODE.PARAM=VALUE',
                     help='change node parameters for this run (e.g. servo_drive.kp=60)')
+    ap.add_argument('--clock', choices=('lockstep', 'realtime'), default='lockstep',
+                    help='lockstep (default): the result does not depend on the machine\'s '
+                    'load; realtime: what this machine delivers live')
+    ap.add_argument('--real-time-factor', type=float, default=0.0,
+                    help='lockstep: 0 (default) as fast as the graph goes, 1 paced')
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use('Agg')
@@ -204,18 +230,23 @@ def main(argv: list[str] | None = None) -> int:
         bags.append(bag)
         if args.report_only:
             continue
+        clock = ['--clock', args.clock, '--real-time-factor', str(args.real_time_factor)]
         if args.experiment == 'tracking':
-            launch = ['--mode', 'tracking', '--payload', str(load), '--periods',
+            launch = [*clock, '--mode', 'tracking', '--payload', str(load), '--periods',
                       str(args.periods), '--trajectories', *args.trajectories]
             timeout = 30.0 + len(args.trajectories) * (5.0 + args.periods * 2 * np.pi + 1.0)
         else:
-            launch = ['--mode', 'repeatability', '--payload', str(load), '--cycles',
+            launch = [*clock, '--mode', 'repeatability', '--payload', str(load), '--cycles',
                       str(args.cycles)]
             timeout = 30.0 + args.cycles * 50.0 + 10.0
         if run(bag, launch, timeout, args.set) != 0:
             print(f'[experiment] the run with {load:g} kg failed', file=sys.stderr)
             return 1
-    rep = (tracking_report if args.experiment == 'tracking' else repeatability_report)(bags)
+    try:
+        rep = (tracking_report if args.experiment == 'tracking' else repeatability_report)(bags)
+    except (RunRefused, FileNotFoundError) as err:
+        print(f'[experiment] {err}; run the same command again', file=sys.stderr)
+        return 1
     emit(rep, args.out)
     return 0
 

@@ -33,6 +33,7 @@ endfunction()
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/OperatingState.msg"
   "msg/StringStamped.msg"
+  "msg/AnalogBlock.msg"
   "srv/SetRate.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )

@@ -26,6 +26,7 @@ import inspect
 import json
 import signal
 import sys
+import time
 from typing import Any, Callable
 
 import rclpy
@@ -50,12 +51,22 @@ class IntraPublisher:
         self.handle = pub.handle
         # a latched topic is always written: a late joiner must find the last value
         self._always = pub.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        self._next_query, self._listeners = 0.0, 0
 
     def publish(self, msg: Any) -> None:
         for cb in self._routes:
             cb(msg)
-        if self._always or self._pub.get_subscription_count():
+        if self._always or self._outside():
             self._pub.publish(msg)
+
+    def _outside(self) -> bool:
+        """Whether a subscriber outside the process listens, asked of the middleware at
+        most every 0.2 s (a new one hears from then on; the query costs ~20 us)."""
+        now = time.monotonic()
+        if now >= self._next_query:
+            self._next_query = now + 0.2
+            self._listeners = self._pub.get_subscription_count()
+        return self._listeners > 0
 
     def get_subscription_count(self) -> int:
         return len(self._routes) + self._pub.get_subscription_count()

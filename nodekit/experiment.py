@@ -37,7 +37,7 @@ def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
 def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:
     """Apply ``NODE.PARAM=VALUE`` overrides (VALUE parsed as YAML) to the graph's NodeSpecs:
     how an experiment is rerun with one parameter changed (a sensitivity study)."""
-    by_name = {n.name: n for n in nodes}
+    by_name = {leaf.name: leaf for n in nodes for leaf in n.leaves()}
     for item in overrides:
         key, sep, value = item.partition('=')
         node, dot, param = key.partition('.')

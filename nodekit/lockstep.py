@@ -25,10 +25,13 @@ Pieces:
 """
 from __future__ import annotations
 
+import sys
+import threading
 import time
 from collections import deque
 from typing import Any, Callable
 
+import rclpy
 from lab_robots_msgs.msg import StringStamped
 from rosgraph_msgs.msg import Clock
 
@@ -58,8 +61,11 @@ CLOCK_PARAMS = {
     'lockstep_nodes': Param([''], 'lockstep: the nodes (fully qualified names) to wait for '
                             'before t = 0', read_only=True),
     'clock_publish_hz': Param(50.0, 'lockstep: /clock rate (every node\'s time; the sources '
-                              'sample on /lockstep/tick, every tick)', range=(1.0, 10000.0),
+                              'sample on /lockstep/tick)', range=(1.0, 10000.0),
                               read_only=True),
+    'tick_publish_hz': Param(0.0, 'lockstep: /lockstep/tick rate, a common multiple of the '
+                             'sources\' sampling rates (0: every tick)', range=(0.0, 10000.0),
+                             read_only=True),
 }
 
 
@@ -136,10 +142,19 @@ class ClockMaster:
     (0: as fast as the graph goes).
     """
 
+    @classmethod
+    def of(cls, node: LabNode, tick: Callable[[int], None]) -> 'ClockMaster':
+        """The master of a mock whose PARAMS include CLOCK_PARAMS and ``rate_hz``."""
+        p = node.p
+        return cls(node, p.rate_hz, tick, mode=p.clock, real_time_factor=p.real_time_factor,
+                   timeout_s=p.lockstep_timeout_s, on_fault=node.fault,
+                   nodes=p.lockstep_nodes, clock_publish_hz=p.clock_publish_hz,
+                   tick_publish_hz=p.tick_publish_hz)
+
     def __init__(self, node: LabNode, rate_hz: float, tick: Callable[[int], None], *,
                  mode: str, real_time_factor: float, timeout_s: float,
                  on_fault: Callable[[str], None], nodes: list[str] = (),
-                 clock_publish_hz: float = 50.0) -> None:
+                 clock_publish_hz: float = 50.0, tick_publish_hz: float = 0.0) -> None:
         if mode not in CLOCK_MODES:
             raise ValueError(f'clock mode {mode!r}')
         self.node, self.rate_hz, self._tick = node, rate_hz, tick
@@ -156,12 +171,21 @@ class ClockMaster:
         self._waited_since = 0.0
         self._early: dict[str, int] = {}         # answers that came before they were expected
         if mode == REALTIME:
-            self.loop = node.create_loop('hardware', rate_hz, lambda: self._run(node.now_ns()))
+            # the device's own clock: a thread of its own on absolute deadlines (cheaper and
+            # steadier than an executor timer at 500 Hz; rt_priority applies to it too)
+            self.loop = SampleLoop(node, 'hardware', rate_hz)
+            sys.setswitchinterval(min(sys.getswitchinterval(), 2e-4))
+            self._running = True
+            self._thread = threading.Thread(target=self._hardware_thread, daemon=True,
+                                            name='hardware')
+            self._thread.start()
             return
         self.loop = SampleLoop(node, 'hardware', rate_hz)
         self._clock_pub = node.create_publisher(Clock, '/clock', qos.STREAM_LOCKSTEP)
         self._tick_pub = node.create_publisher(Clock, TICK_TOPIC, qos.STREAM_LOCKSTEP)
         self.clock_every = max(1, int(round(rate_hz / clock_publish_hz)))
+        self.tick_every = max(1, int(round(rate_hz / tick_publish_hz))) if tick_publish_hz \
+            else 1
         self.round_trip = SampleWindow()         # wall time from a tick to its last answer
         node.create_subscription(StringStamped, ACK_TOPIC, self._on_ack, qos.STREAM_LOCKSTEP)
         self._pace = None
@@ -251,7 +275,8 @@ class ClockMaster:
         msg.clock = stamp_from_ns(self.t_ns)
         if self.k % self.clock_every == 1 or self.clock_every == 1:
             self._clock_pub.publish(msg)
-        self._tick_pub.publish(msg)
+        if self.k % self.tick_every == 0:
+            self._tick_pub.publish(msg)
         self._waited_since = time.monotonic()
         with self.loop.tick(self.t_ns):
             self._run(self.t_ns)
@@ -267,6 +292,9 @@ class ClockMaster:
             what = ', '.join(f'{k} stamped {v * 1e-9:.4f} s' for k, v in self.waiting.items())
             self._on_fault(f'lockstep: waited {waited:.1f} s for {what}; the simulation '
                            'is stopped')
+            # a stopped simulation cannot go on: the mock ends (exit 3), so its launcher
+            # ends the graph and names it
+            self.node.request_exit(3)
 
     def achieved_factor(self) -> float:
         """Simulated time over wall time since the start."""
@@ -289,6 +317,33 @@ class ClockMaster:
         if self._wall0 is None:
             return WARN, 'waiting for the graph to start', vals
         return OK, f'x{self.achieved_factor():.2f} real time', vals
+
+    def _hardware_thread(self) -> None:
+        """Real time: tick at k / rate_hz of the wall clock (a late tick is not caught up:
+        the next deadline is the next period from now)."""
+        period = self.period_ns * 1e-9
+        deadline = time.monotonic() + period
+        node = self.node
+        while self._running and node.exit_code is None:
+            wait = deadline - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)                     # the kernel's timer: no spinning
+            t = node.now_ns()
+            try:
+                with self.loop.tick(t):
+                    self._run(t)
+            except Exception as err:                 # the context is gone (shutdown)
+                if node.exit_code is None and rclpy.ok():
+                    node.get_logger().error(f'hardware loop: {err!r}')
+                    node.request_exit(1)
+                return
+            deadline += period
+            now = time.monotonic()
+            if now > deadline + period:              # fell behind: resume from now
+                deadline = now + period
+
+    def stop(self) -> None:
+        self._running = False
 
     # ---------------------------------------------------------------- both
     def _run(self, t_ns: int) -> None:

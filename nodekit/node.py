@@ -366,12 +366,13 @@ class LabNode(Node):
         self.add_status(f'input {name}', status)
         return wd
 
-    def check_watchdogs(self) -> float:
+    def check_watchdogs(self, now: float | None = None) -> float:
         """Check every watchdog; returns the seconds (node clock) until the next can trip.
 
         Cheap when nothing can be due: feeding a watchdog only moves its deadline later, so
         the earliest deadline of the last full check is a lower bound until then."""
-        now = self._clock_handle.get_now().nanoseconds * 1e-9
+        if now is None:
+            now = self._clock_handle.get_now().nanoseconds * 1e-9
         if now < self._next_deadline and len(self._watchdogs) == self._checked:
             return self._next_deadline - now
         nxt = float('inf')
@@ -478,12 +479,19 @@ def spin_all(nodes: Sequence[LabNode], executor: Any) -> int | None:
             executor.spin_once(timeout_sec=max(min(nxt, MAX_WAIT_S) if wall else MAX_WAIT_S,
                                                1e-4))
         return node.exit_code
+    watched = [n for n in nodes if n._watchdogs]      # noqa: SLF001
+    clock = nodes[0]._clock_handle                    # noqa: SLF001 (one clock per process)
     while rclpy.ok():
         for n in nodes:
             if n.exit_code is not None:
                 return n.exit_code
-        nxt = min(n.check_watchdogs() for n in nodes)
-        executor.spin_once(timeout_sec=max(min(nxt, MAX_WAIT_S) if wall else MAX_WAIT_S, 1e-4))
+        now = clock.get_now().nanoseconds * 1e-9
+        nxt = MAX_WAIT_S
+        for n in watched:
+            d = n.check_watchdogs(now)
+            if d < nxt:
+                nxt = d
+        executor.spin_once(timeout_sec=max(nxt if wall else MAX_WAIT_S, 1e-4))
     return None
 
 

@@ -76,11 +76,19 @@ def test_rigid_fit_recovers_pose_with_noise_and_rejects_dropout():
     rot = Rotation.from_rotvec([0.4, -0.2, 0.0])
     p = np.array([3.0, -2.0, 45.0])
     m = trk.markers_world(rot, p, lay)
-    r2, p2, rms = trk.fit_pose(m, lay)
+    q2, p2, rms = trk.fit_pose(m, lay)
+    r2 = Rotation.from_quat(q2)
     assert rms < 1e-9 and np.allclose(p2, p) and (r2.inv() * rot).magnitude() < 1e-9
     noisy = m + np.random.default_rng(1).normal(0, 0.05, m.shape)
-    r3, _, rms = trk.fit_pose(noisy, lay)
-    assert 0 < rms < 0.2 and (r3.inv() * rot).magnitude() < 0.02
+    q3, _, rms = trk.fit_pose(noisy, lay)
+    assert 0 < rms < 0.2 and (Rotation.from_quat(q3).inv() * rot).magnitude() < 0.02
+    # the fit is scipy's (align_vectors), whatever the pose
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        r = Rotation.from_rotvec(rng.normal(size=3) * 1.5)
+        mm = trk.markers_world(r, rng.normal(size=3) * 20, lay) + rng.normal(0, 0.05, (3, 3))
+        ref, _ = Rotation.align_vectors(mm - mm.mean(0), lay - lay.mean(0))
+        assert (Rotation.from_quat(trk.fit_pose(mm, lay)[0]).inv() * ref).magnitude() < 1e-9
     m[1] = np.nan
     assert trk.fit_pose(m, lay) is None
     assert trk.fit_pose(np.zeros((3, 3)), lay) is None

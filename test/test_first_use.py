@@ -107,8 +107,8 @@ def test_the_keyboard_console_is_driven_from_the_launchers_terminal(node):
         assert spin_until(node, lambda: len(setpoints) > 20, 60.0), term.text[-3000:]
         x0 = setpoints[-1]
         term.type('w' * 10)                  # 10 x 2 mm of the left hand, x 0.25: 5 mm
-        assert spin_until(node, lambda: setpoints[-1] - x0 > 4.0, 20.0), (
-            f'lifter setpoint x {x0:.2f} -> {setpoints[-1]:.2f} mm\n{term.text[-3000:]}')
+        assert spin_until(node, lambda: setpoints[-1] - x0 > 0.004, 20.0), (
+            f'lifter setpoint x {x0:.4f} -> {setpoints[-1]:.4f} m\n{term.text[-3000:]}')
         assert not re.search(r'(?m)^w{3,}', term.text), 'the keys were echoed'
         term.type('q')
         assert term.proc.wait(30) == 0, term.text[-3000:]

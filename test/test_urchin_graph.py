@@ -7,7 +7,7 @@ import time
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Pose, PoseArray, Twist
+from geometry_msgs.msg import Pose, PoseArray, TwistStamped
 from sensor_msgs.msg import JointState
 
 from nodekit import qos
@@ -38,14 +38,15 @@ def test_bad_commands_and_the_silent_console(urchin_graph, node):
     node.create_subscription(DiagnosticArray, '/diagnostics', lambda m: diag.update(
         {s.name: {kv.key: kv.value for kv in s.values} | {'_msg': s.message}
          for s in m.status}), qos.DIAGNOSTICS)
-    cmd = node.create_publisher(Twist, f'{NS}/cmd_vel', qos.STREAM)
+    cmd = node.create_publisher(TwistStamped, f'{NS}/cmd_vel', qos.STREAM)
     targets = node.create_publisher(PoseArray, f'{NS}/foot_targets', qos.STREAM)
 
     def walk(vx, seconds):
         t_end = time.monotonic() + seconds
         while time.monotonic() < t_end:
-            m = Twist()
-            m.linear.x = vx
+            m = TwistStamped()
+            m.header.stamp = node.get_clock().now().to_msg()
+            m.twist.linear.x = vx
             cmd.publish(m)
             spin_until(node, lambda: False, 0.05)
 

@@ -19,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from nodekit.bags.report import Report, decoded, markdown_table
+from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
+                                 run_health)
 from nodekit.experiment import emit, record_run
 from nodekit.stamps import stamp_to_s
 from urchin_robot.kinematics import K_PRISM, R_CONTACT, contact
@@ -32,10 +33,17 @@ RECORD_REGEX = rf'^{NS}/(cmd_vel|setpoint_js|measured_js|odom)$'
 Y_STANCE = 3 * np.sqrt(3) * 1e-2
 
 
-def run(controller: str, bag: Path, walk_s: float, speed: float) -> int:
+DRIVE_LOOPS = ('/urchin/controller control', '/urchin/mock_urchin hardware')
+
+
+def run(controller: str, bag: Path, walk_s: float, speed: float, clock: str = 'lockstep',
+        real_time_factor: float = 0.0) -> int:
     args = launch_parser().parse_args(['--controller', controller, '--until-console-done',
-                                       '--script', '4 0 0', f'{walk_s} {speed} 0', '4 0 0'])
-    return record_run(graph(args), bag, NS, RECORD_REGEX, 40.0 + walk_s, controller)
+                                       '--script', '4 0 0', f'{walk_s} {speed} 0', '4 0 0',
+                                       '--clock', clock,
+                                       '--real-time-factor', str(real_time_factor)])
+    return record_run(graph(args), bag, NS, RECORD_REGEX, 60.0 + 4.0 * (8.0 + walk_s),
+                      controller)
 
 
 def analyse(bag: Path) -> dict:
@@ -48,14 +56,14 @@ def analyse(bag: Path) -> dict:
     tm = np.array([stamp_to_s(m.header.stamp) for _, m in s[MEAS]])
     qm = np.array([m.position for _, m in s[MEAS]])
     # the walk: from the first to the last command with a speed
-    tc = np.array([t * 1e-9 for t, _ in s[CMD]])
-    speed = np.array([np.hypot(m.linear.x, m.linear.y) for _, m in s[CMD]])
+    tc = np.array([stamp_to_s(m.header.stamp) for _, m in s[CMD]])
+    speed = np.array([np.hypot(m.twist.linear.x, m.twist.linear.y) for _, m in s[CMD]])
     moving = speed > 0
     if not moving.any():
         raise ValueError(f'{bag}: the console never commanded a walk')
     t0, t1 = tc[moving][0], tc[moving][-1]
     commanded = float(np.sum(speed[:-1] * np.diff(tc)))
-    # measurement stamps are wall-clock stamps from the same machine as the receive times
+    # every time here is a stamp: the sample times of the console, the gait and the sensors
     sel = (tm >= max(t0, tsp[0])) & (tm <= min(t1, tsp[-1]))
     qd = np.column_stack([np.interp(tm[sel], tsp, qsp[:, j]) for j in range(36)])
     err = (qd - qm[sel]).reshape(-1, 12, 3)[:, :6]            # lower (walking) spikes
@@ -67,7 +75,9 @@ def analyse(bag: Path) -> dict:
     stance = np.abs(xd[..., 1] - Y_STANCE) < 2e-4
     dy = float(np.abs(xm[..., 1] - xd[..., 1])[stance].mean())
     odom = s[ODOM][-1][1].pose.pose.position
-    return {'joints': stats, 'stance_y_deflection_mm': 1e3 * dy,
+    health = run_health(bag)
+    check_health(health, DRIVE_LOOPS)
+    return {'joints': stats, 'stance_y_deflection_mm': 1e3 * dy, 'run': health,
             'walked_m': float(np.hypot(odom.x, odom.y)), 'commanded_m': commanded,
             'series': (tm[sel] - tm[sel][0], qd.reshape(-1, 12, 3)[:, 0],
                        qm[sel].reshape(-1, 12, 3)[:, 0])}
@@ -80,6 +90,7 @@ def report(bags: list[Path]) -> Report:
             'stance_y_deflection_mm': {c: r['stance_y_deflection_mm'] for c, r in res.items()},
             'walked_m': {c: r['walked_m'] for c, r in res.items()},
             'commanded_m': {c: r['commanded_m'] for c, r in res.items()},
+            'runs': {c: r['run'] for c, r in res.items()},
             'bags': [str(b) for b in bags]}
     rows = [[c, j, f"{r['joints'][j]['rms']:.5f}", f"{r['joints'][j]['max']:.5f}"]
             for c, r in res.items() for j in JOINT_TYPES]
@@ -112,16 +123,26 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--bags', type=Path, default=Path('bags'))
     ap.add_argument('--out', type=Path, default=Path('results'))
     ap.add_argument('--report-only', action='store_true')
+    ap.add_argument('--clock', choices=('lockstep', 'realtime'), default='lockstep',
+                    help='lockstep (default): the result does not depend on the machine\'s '
+                    'load; realtime: what this machine delivers live')
+    ap.add_argument('--real-time-factor', type=float, default=0.0,
+                    help='lockstep: 0 (default) as fast as the graph goes, 1 paced')
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use('Agg')
     bags = [args.bags / f'urchin_walk_{c}' for c in CONTROLLERS]
     if not args.report_only:
         for c, bag in zip(CONTROLLERS, bags):
-            if run(c, bag, args.walk_s, args.speed) != 0:
-                print(f'[experiment] the {c} run failed', file=sys.stderr)
+            if run(c, bag, args.walk_s, args.speed, args.clock, args.real_time_factor) != 0:
+                print(f'[experiment] the {c} run failed (its nodes\' errors are above): run '
+                      'the same command again', file=sys.stderr)
                 return 1
-    rep = report(bags)
+    try:
+        rep = report(bags)
+    except (RunRefused, FileNotFoundError) as err:
+        print(f'[experiment] {err}; run the same command again', file=sys.stderr)
+        return 1
     emit(rep, args.out)
     return 0
 

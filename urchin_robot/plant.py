@@ -20,9 +20,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from urchin_robot.dynamics import coriolis_times_qdot, gravity, inertia
-from urchin_robot.kinematics import (D3_LIMITS, K_PRISM, N_SPIKES, R_CONTACT, contact,
-                                     contact_jacobian, spike_frames)
+from urchin_robot.kinematics import D3_LIMITS, K_PRISM, N_SPIKES, R_CONTACT, spike_frames
+from urchin_robot.spike_step import spike_step
 
 
 @dataclass
@@ -43,84 +42,63 @@ class PlantParams:
 
 
 class SpikePlant:
+    """The twelve spikes, stepped together. ``q``, ``qd`` are (12, 3) per spike and joint
+    (views of joint-major arrays)."""
+
     def __init__(self, p: PlantParams, q0: np.ndarray, dt: float) -> None:
         self.p, self.dt = p, dt
-        self.q = np.array(q0, dtype=float).reshape(N_SPIKES, 3)
-        self.qd = np.zeros((N_SPIKES, 3))
+        self._q = np.ascontiguousarray(np.array(q0, dtype=float).reshape(N_SPIKES, 3).T)
+        self._qd = np.zeros((3, N_SPIKES))
         self.tau = np.zeros((N_SPIKES, 3))
         self.force = np.zeros((N_SPIKES, 3))
         self.frames = spike_frames(p.r_s)
         self.lower = np.arange(N_SPIKES) < 6
-        self.anchor = np.full((N_SPIKES, 3), np.nan)   # where a stance foot stuck
+        # the stance feet: in contact, and the point where each stuck (x, z in its frame)
+        self.in_contact = np.zeros(N_SPIKES, dtype=bool)
+        self.anchor_x = np.zeros(N_SPIKES)
+        self.anchor_z = np.zeros(N_SPIKES)
+        rot = self.frames[:, :3, :3]          # spike frame -> body frame, per spike
+        self._rot = np.ascontiguousarray(rot)
+        lo, hi = D3_LIMITS
+        ai, c = np.asarray(p.actuator_inertia, float), np.asarray(p.damping, float)
+        self._consts = np.array([p.r, p.k, p.ground_y, p.ground_stiffness, p.ground_damping,
+                                 p.friction_coefficient, p.settle_rate, p.body_weight_n, p.g,
+                                 ai[0], ai[1], ai[2], c[0], c[1], c[2], lo, hi])
         self.odometry = np.zeros(2)                    # body x, y in the start frame (m)
         self.sink = 0.0                                # body height change (m, down > 0)
         self.body_velocity = np.zeros(2)
         self.clipped = 0
 
-    def contact_forces(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
-        p = self.p
-        f = np.zeros_like(x)
-        depth = x[:, 1] - (p.ground_y - self.sink)
-        touching = self.lower & (depth > 0)
-        self.anchor[~touching] = np.nan
-        new = touching & np.isnan(self.anchor[:, 0])
-        self.anchor[new] = x[new]
-        fn = np.where(touching, p.ground_stiffness * depth + p.ground_damping * v[:, 1], 0.0)
-        fn = np.maximum(fn, 0.0)
-        f[:, 1] = -fn                                   # pushes the foot up (-y)
-        # tangential stick: a spring to the touchdown point, limited by friction
-        for axis_ in (0, 2):
-            ft = -p.ground_stiffness * np.nan_to_num(x[:, axis_] - self.anchor[:, axis_]) \
-                - p.ground_damping * v[:, axis_]
-            f[:, axis_] = np.where(touching, ft, 0.0)
-        tang = np.hypot(f[:, 0], f[:, 2])
-        scale = np.where(tang > p.friction_coefficient * fn,
-                         p.friction_coefficient * fn / np.maximum(tang, 1e-12), 1.0)
-        slipping = touching & (scale < 1.0)
-        self.anchor[slipping] = x[slipping]             # a slipping foot re-anchors
-        f[:, 0] *= scale
-        f[:, 2] *= scale
-        # the body sinks until its stance feet carry its weight (massless, first order)
-        self.sink += self.dt * p.settle_rate * (p.body_weight_n - fn.sum()) / p.ground_stiffness
-        self.sink = min(max(self.sink, -0.02), 0.02)
-        return f
+    @property
+    def q(self) -> np.ndarray:
+        return self._q.T
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self._qd.T
+
+    @property
+    def anchor(self) -> np.ndarray:
+        """Where each stance foot stuck (12, 3; NaN for a foot in the air)."""
+        a = np.full((N_SPIKES, 3), np.nan)
+        c = self.in_contact
+        a[c, 0], a[c, 2] = self.anchor_x[c], self.anchor_z[c]
+        a[c, 1] = self.p.ground_y - self.sink
+        return a
 
     def step(self, tau: np.ndarray, body_velocity: np.ndarray | None = None) -> None:
-        """Advance by dt with joint torques/forces tau (12, 3). ``body_velocity`` (m/s, body
-        frame): the ground moves under the body (the anchors of the stance feet move)."""
+        """Advance by dt with joint torques/forces tau (12, 3): urchin_robot.spike_step, the
+        dynamics of dynamics.py and the contact of kinematics.py written out per spike and
+        compiled (numba); test_urchin_core checks it against those modules' functions."""
         p = self.p
         lim = p.torque_limit
-        if np.any(np.abs(tau) > lim):
+        clipped = np.minimum(np.maximum(tau, -lim), lim)
+        if not np.array_equal(clipped, tau):
             self.clipped += 1
-        self.tau = np.clip(tau, -lim, lim)
-        x = contact(self.q, p.r, p.k)
-        jac = contact_jacobian(self.q, p.r, p.k)
-        v = np.einsum('nij,nj->ni', jac, self.qd)
-        self.force = self.contact_forces(x, v)
-        ext = np.einsum('nji,nj->ni', jac, self.force)        # J^T F
-        m = inertia(self.q) + p.actuator_inertia
-        rhs = self.tau + ext - coriolis_times_qdot(self.q, self.qd) - gravity(self.q, -p.g)
-        # implicit in the damping: (m + dt c) qd+ = m qd + dt rhs
-        self.qd = (m * self.qd + self.dt * rhs) / (m + self.dt * p.damping)
-        self.q += self.dt * self.qd
-        lo, hi = D3_LIMITS
-        hit = (self.q[:, 2] < lo) | (self.q[:, 2] > hi)
-        if hit.any():
-            self.q[:, 2] = np.clip(self.q[:, 2], lo, hi)
-            self.qd[hit, 2] = 0.0
-        self._odometry(x + self.dt * v)
-
-    def _odometry(self, x: np.ndarray) -> None:
-        """The body (massless, free to slide on its stance feet) moves until the net
-        tangential ground force vanishes: the stance anchors shift by the feet's mean
-        deflection (body frame, horizontal), and the body by the opposite. What remains of
-        each foot's deflection is its own compliance or slip."""
-        stance = self.lower & ~np.isnan(self.anchor[:, 0])
-        shift = np.zeros(3)
-        if stance.any():
-            rot = self.frames[:, :3, :3]
-            defl = np.einsum('nij,nj->ni', rot[stance], x[stance] - self.anchor[stance])
-            shift[:2] = defl[:, :2].mean(axis=0)
-            self.anchor[stance] += np.einsum('nji,j->ni', rot[stance], shift)
-        self.body_velocity = -shift[:2] / self.dt
-        self.odometry -= shift[:2]
+        self.tau = clipped
+        self.sink, sx, sy = spike_step(
+            self._q, self._qd, np.ascontiguousarray(clipped.T), self.anchor_x, self.anchor_z,
+            self.in_contact, self.force, self.lower, self._rot, self.dt, self.sink,
+            self._consts)
+        self.body_velocity = np.array([-sx, -sy]) / self.dt
+        self.odometry -= (sx, sy)

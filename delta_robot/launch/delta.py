@@ -4,6 +4,7 @@ driver, force driver, fk and the mock hardware, each its own process.
     python -m delta_robot.launch.delta [--mode tracking|repeatability|hold|teleop]
         [--trajectories NAME ...] [--cycles N] [--payload KG] [--record BAG]
         [--until-done] [--duration S] [--port DEV] [--console scripted|keyboard]
+        [--clock realtime|lockstep] [--real-time-factor F] [--no-compose]
 
 ``--mode teleop`` adds the ESD master console (esd_robot master_console, in /delta) and the
 platform follows its left Omega.7 (``--console keyboard`` for a person at the terminal).
@@ -13,10 +14,11 @@ driver reads DEV.
 """
 from __future__ import annotations
 
+import argparse
 import sys
 
-from nodekit.launcher import (NodeSpec, config_path, launch_argparser, launch_main,
-                              node_factory, recorder)
+from nodekit.launcher import (NodeSpec, apply_clock, config_path, container,
+                              launch_argparser, launch_main, node_factory, recorder)
 
 NS = '/delta'
 
@@ -32,16 +34,15 @@ def graph(args) -> list[NodeSpec]:
     if args.periods is not None:
         traj['periods'] = args.periods
     enc = {'port': args.port} if args.port else {}
-    nodes = [
-        node('encoder_driver', params=enc),
-        node('force_driver'),
-        node('servo_drive'),
-        node('fk'),
-        node('ik'),
-        node('trajectory', params=traj, exit_ends_graph=args.until_done),
-    ]
+    drive = [node('encoder_driver', params=enc), node('ik'), node('servo_drive'),
+             node('force_driver'), node('fk')]
+    # the drive loop and what feeds it in one process (in-process delivery between them,
+    # each still its own node): the CPU budget (README, Rates)
+    nodes = [container('drive', drive)] if args.compose else drive
+    nodes += [node('trajectory', params=traj, exit_ends_graph=args.until_done)]
     if not args.port:
-        nodes.insert(0, node('mock_delta', params={'payload_kg': args.payload}))
+        nodes.insert(0, node('mock_delta', params={'payload_kg': args.payload},
+                             clock_master=True))
     if args.mode == 'teleop':
         # the console's devices sampled at the trajectory's 100 Hz: a 500 Hz console would
         # take the CPU the drives' loop needs on a two-core machine (README)
@@ -52,7 +53,19 @@ def graph(args) -> list[NodeSpec]:
                               terminal=keyboard, exit_ends_graph=keyboard))
     if args.record:
         nodes.append(recorder(NS, args.record, args.record_regex))
+    apply_clock(nodes, clock_of(args), args.real_time_factor)
     return nodes
+
+
+def clock_of(args) -> str:
+    """The graph's clock: as asked, else lockstep for a program or a scripted console with
+    the mock, real time with a person at the keyboard or a real converter board."""
+    if args.clock:
+        if args.clock == 'lockstep' and args.port:
+            raise SystemExit(f'--clock lockstep drives the mock hardware; a real converter '
+                             f'({args.port}) runs in real time: drop --clock or --port')
+        return args.clock
+    return 'realtime' if args.port or args.console == 'keyboard' else 'lockstep'
 
 
 def parser():
@@ -72,6 +85,10 @@ def parser():
     p.add_argument('--record-regex', default=f'^{NS}/(setpoint_cp|measured_cp|trajectory/.*|'
                    'actuators/.*|valves/.*|muscles/.*)$')
     p.add_argument('--until-done', action='store_true', help='end with the trajectory program')
+    p.add_argument('--compose', action=argparse.BooleanOptionalAction, default=True,
+                   help='encoder_driver, ik, servo_drive, force_driver and fk in one '
+                   'process (default; '
+                   '--no-compose: each its own)')
     return p
 
 

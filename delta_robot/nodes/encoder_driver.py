@@ -2,16 +2,18 @@
 
 A reader thread opens ``port`` (pyserial, ``baud``), parses the 16-byte frames
 (delta_robot.serial_frame: sync word, sequence number, six 16-bit counts, checksum), counts
-and drops corrupt or truncated frames and sequence gaps, and keeps the last two good
-frames. The publisher runs at ``control_rate_hz``, faster than the 500 Hz frames, and
-extrapolates linearly from the last two frames (at most ``max_extrapolation_s`` ahead);
-until the first frame it publishes ``initial_rad`` (the seed's initialisation with initial
-values). An unplugged port is reported and reopened every ``retry_s`` without crashing;
-frames older than ``stale_s`` stop the publication (the servo's watchdog then holds the
-drives). A channel that stays frozen for ``stuck_s`` while the others move is reported.
+and drops corrupt or truncated frames and sequence gaps, and publishes every
+``publish_every``-th good frame at once, from the executor's thread (the hardware's sample
+clocks the drive loop: servo_drive answers each), stamped with the frame's time: on the board's clock (sequence
+number x frame period, re-anchored to the arrival time when they drift apart) in real time;
+under lockstep the simulated frame time, k / frame_rate_hz with k the sequence number
+unwrapped against the node's clock. An unplugged port is reported and reopened every
+``retry_s`` without crashing; a channel that stays frozen for ``stuck_s`` while the others
+move is reported.
 """
 from __future__ import annotations
 
+import sys
 import threading
 import time
 
@@ -22,32 +24,24 @@ from sensor_msgs.msg import JointState
 
 from delta_robot import serial_frame
 from delta_robot.devices.sensors import counts_to_angle
-from delta_robot.kinematics import ik
 from delta_robot.nodes.mock_delta import default_serial_link
-from delta_robot.parameters import ACTUATORS, default_geometry
-from delta_robot.trajectories import NOMINAL
-from nodekit import qos
-from nodekit.conversions import joint_state
-from nodekit.node import ERROR, OK, WARN, LabNode, run_node
+from delta_robot.parameters import ACTUATORS
+from nodekit.node import ERROR, OK, WARN, LabNode, run_node, stamp_from_ns
 from nodekit.params import Param
 
 
 class EncoderDriver(LabNode):
     PARAMS = {
-        'port': Param('', 'serial port of the converter (empty: the mock\'s per-domain link)'),
-        'baud': Param(115200, 'line rate', range=(1200, 4000000)),
-        'frame_rate_hz': Param(500.0, 'frames per second the board sends', range=(1.0, 5000.0)),
-        'control_rate_hz': Param(1000.0, 'publication rate (extrapolated)', range=(1.0, 5000.0)),
-        'max_extrapolation_s': Param(0.004, 'extrapolate at most this far past a frame',
-                                     range=(0.0, 0.1)),
-        'stale_s': Param(0.02, 'stop publishing when the last frame is older',
-                         range=(0.001, 5.0)),
+        'port': Param('', 'serial port of the converter (empty: the mock\'s per-domain link)',
+                      read_only=True),
+        'baud': Param(115200, 'line rate', range=(1200, 4000000), read_only=True),
+        'frame_rate_hz': Param(500.0, 'frames per second the board sends',
+                               range=(1.0, 5000.0), read_only=True),
+        'publish_every': Param(1, 'publish every N-th frame (the drive loop\'s rate is the '
+                               'frame rate / N)', range=(1, 100), read_only=True),
         'retry_s': Param(1.0, 'reopen an unplugged port after', range=(0.05, 60.0)),
         'stuck_s': Param(2.0, 'a frozen channel while others move is reported after',
                          range=(0.1, 600.0)),
-        'initial_rad': Param([float(x) for x in ik(default_geometry(), NOMINAL).q1],
-                             'angles published before the first frame', length=6,
-                             range=(-3.2, 3.2)),
     }
 
     def __init__(self) -> None:
@@ -59,21 +53,25 @@ class EncoderDriver(LabNode):
                                       f'of a {p.baud} baud line')
         self.port = p.port or default_serial_link()
         self.parser = serial_frame.FrameParser()
-        self.lock = threading.Lock()
-        self.frames: list[tuple[float, np.ndarray]] = []      # last two (t, angles)
+        self.period_ns = int(round(1e9 / p.frame_rate_hz))
+        self.last: tuple[int, np.ndarray] | None = None     # (frame time ns, angles)
         self.seq: int | None = None
+        self.n_frames = 0
         self.gaps = 0
         self.connected = False
         self.open_errors = 0
         self.last_error = ''
-        self.last_change = np.full(6, time.monotonic())
+        self.last_change = np.zeros(6)
         self.stuck = np.zeros(6, dtype=bool)
-        self.initial = np.array(p.initial_rad)
-        self.pub = self.create_publisher(JointState, 'actuators/measured_js', qos.STREAM)
+        self.msg = JointState(name=list(ACTUATORS))
+        self.pub = self.create_publisher(JointState, 'actuators/measured_js', self.qos_stream)
+        self.loop = self.create_sample_loop('frames', p.frame_rate_hz / p.publish_every)
+        # the reader thread must get the interpreter within a fraction of a frame period when
+        # a frame arrives, not after CPython's default 5 ms switch interval
+        sys.setswitchinterval(min(sys.getswitchinterval(), 2e-4))
         self.running = True
         self.reader = threading.Thread(target=self.read_loop, daemon=True)
         self.reader.start()
-        self.create_loop('publish', p.control_rate_hz, self.publish)
         self.add_status('serial', self.status)
 
     # ------------------------------------------------------------------ reader thread
@@ -86,7 +84,7 @@ class EncoderDriver(LabNode):
                     while self.running:
                         data = ser.read(ser.in_waiting or serial_frame.FRAME_LEN)
                         if data:
-                            self.on_bytes(data, time.monotonic())
+                            self.on_bytes(data, self.now_ns())
             except (serial.SerialException, OSError) as err:
                 if not self.running or not rclpy.ok():
                     return
@@ -99,46 +97,53 @@ class EncoderDriver(LabNode):
                                           f'{self.p.retry_s:g} s', throttle_duration_sec=10.0)
                 time.sleep(self.p.retry_s)
 
-    def on_bytes(self, data: bytes, t_rx: float) -> None:
-        period = 1.0 / self.p.frame_rate_hz
+    def on_bytes(self, data: bytes, t_rx_ns: int) -> None:
         for seq, counts in self.parser.feed(data):
             n = 1 if self.seq is None else (seq - self.seq) & 0xFF
             if self.seq is not None and n != 1:
                 self.gaps += 1
             self.seq = seq
             q = counts_to_angle(np.array(counts))
-            with self.lock:
-                # frame time on the board's clock (sequence number x period), re-anchored
-                # to the arrival time when they drift apart: frames read in one burst are
-                # still one period apart, so the velocity stays sane
-                t = t_rx if not self.frames else self.frames[-1][0] + max(n, 1) * period
-                if abs(t - t_rx) > period:
-                    t = t_rx
-                if self.frames:
-                    changed = q != self.frames[-1][1]
-                    self.last_change[changed] = t
-                    frozen = t - self.last_change > self.p.stuck_s
-                    self.stuck = frozen & (~frozen).any()
-                self.frames = (self.frames + [(t, q)])[-2:]
+            t = self.frame_time(seq, max(n, 1), t_rx_ns)
+            if self.last is not None:
+                changed = q != self.last[1]
+                self.last_change[changed] = t * 1e-9
+                frozen = t * 1e-9 - self.last_change > self.p.stuck_s
+                self.stuck = frozen & (~frozen).any()
+            else:
+                self.last_change[:] = t * 1e-9
+            vel = np.zeros(6) if self.last is None or t <= self.last[0] else \
+                (q - self.last[1]) / ((t - self.last[0]) * 1e-9)
+            self.last = (t, q)
+            self.n_frames += 1
+            # decimated by the frame's index (its time / period): under lockstep the mock
+            # expects the answers to the same frames
+            ex = self.executor
+            if ex is not None and (t // self.period_ns) % self.p.publish_every == 0:
+                # published from the executor's thread (in a container its in-process
+                # subscribers run there, with the rest of their node); none before it spins
+                ex.create_task(self.publish, t, q, vel)
 
-    # ------------------------------------------------------------------ publisher
-    def publish(self) -> None:
-        now = time.monotonic()
-        with self.lock:
-            frames = list(self.frames)
-        stamp = self.get_clock().now().to_msg()
-        if not frames:
-            self.pub.publish(joint_state(ACTUATORS, self.initial, stamp, np.zeros(6)))
-            return
-        t1, q1 = frames[-1]
-        if now - t1 > self.p.stale_s:
-            return                          # no data: say nothing rather than guess
-        vel = np.zeros(6)
-        if len(frames) == 2 and t1 > frames[0][0]:
-            vel = (q1 - frames[0][1]) / (t1 - frames[0][0])
-        ahead = min(now - t1, self.p.max_extrapolation_s)
-        self.pub.publish(joint_state(ACTUATORS, q1 + vel * ahead, stamp, vel))
-        self.count('actuators/measured_js')
+    def frame_time(self, seq: int, n: int, t_rx_ns: int) -> int:
+        """The frame's time, ns."""
+        period = self.period_ns
+        if self.sim_time:          # lockstep: frame k is sent at k * period, seq = k mod 256
+            k_est = self.now_ns() // period
+            k = k_est + ((seq - k_est + 128) & 0xFF) - 128
+            return k * period
+        # real time: the board's clock (sequence number x period), re-anchored to the
+        # arrival when they drift apart: frames read in one burst are still a period apart
+        t = t_rx_ns if self.last is None else self.last[0] + n * period
+        return t_rx_ns if abs(t - t_rx_ns) > period else t
+
+    def publish(self, t_ns: int, q: np.ndarray, vel: np.ndarray) -> None:
+        with self.loop.tick(t_ns):
+            msg = self.msg
+            msg.header.stamp = stamp_from_ns(t_ns)
+            msg.position = q.tolist()
+            msg.velocity = vel.tolist()
+            self.pub.publish(msg)
+            self.count('actuators/measured_js')
 
     def status(self):
         vals = {'port': self.port, 'connected': self.connected, 'frames': self.parser.frames,

@@ -1,8 +1,8 @@
 """fk: ``actuators/measured_js`` -> ``measured_cp`` (platform pose, PoseStamped in m), online.
 
 Newton on the six closure equations, warm-started from the last pose (kinematics.
-ForwardKinematics). Runs at most at ``rate_hz`` (the encoder rate; the driver publishes
-faster, extrapolated). A failed solve publishes nothing, is counted on /diagnostics and
+ForwardKinematics), on receipt of an encoder sample at most every 1 / ``rate_hz`` of the
+samples' own time (their stamps), stamped with the sample's stamp. A failed solve publishes nothing, is counted on /diagnostics and
 restarts the next solve from the last good pose.
 """
 from __future__ import annotations
@@ -16,9 +16,8 @@ from delta_robot.kinematics import FKError, ForwardKinematics
 from delta_robot.parameters import ACTUATORS, GEOMETRY, geometry
 from delta_robot.pose import pose_msg
 from delta_robot.trajectories import NOMINAL
-from nodekit import qos
 from nodekit.conversions import finite_joint_values
-from nodekit.node import WARN, LabNode, run_node
+from nodekit.node import WARN, LabNode, run_node, stamp_ns
 from nodekit.params import Param
 from nodekit.period_stats import SampleWindow
 
@@ -34,10 +33,13 @@ class Fk(LabNode):
         self.failures = 0
         self.rejected = 0
         self.solve_time = SampleWindow()
-        self.min_dt = 1.0 / self.p.rate_hz
-        self.last_t = 0.0
-        self.pub = self.create_publisher(PoseStamped, 'measured_cp', qos.STREAM)
-        self.create_subscription(JointState, 'actuators/measured_js', self.on_js, qos.STREAM)
+        self.min_dt_ns = int(0.9e9 / self.p.rate_hz)
+        self.last_t = -self.min_dt_ns
+        self.pub = self.create_publisher(PoseStamped, 'measured_cp', self.qos_stream)
+        self.out = PoseStamped()
+        self.out.header.frame_id = 'delta_base'
+        self.create_subscription(JointState, 'actuators/measured_js', self.on_js,
+                                 self.qos_stream)
 
         def status():
             pct = self.solve_time.percentiles([50.0, 99.0])
@@ -48,10 +50,10 @@ class Fk(LabNode):
         self.add_status('fk', status)
 
     def on_js(self, msg: JointState) -> None:
-        now = time.monotonic()
-        if now - self.last_t < 0.9 * self.min_dt:
+        t = stamp_ns(msg.header.stamp)
+        if t - self.last_t < self.min_dt_ns:
             return
-        self.last_t = now
+        self.last_t = t
         q = finite_joint_values(msg, ACTUATORS)
         if q is None:
             self.rejected += 1
@@ -62,11 +64,11 @@ class Fk(LabNode):
         except FKError as err:
             self.failures += 1
             self.fk.reset(self.good)
-            self.get_logger().warning(f'FK failed: {err}', throttle_duration_sec=1.0)
+            self.report_recurring('fk', f'FK failed: {err}')
             return
         self.solve_time.add(time.perf_counter() - t0)
         self.good = p
-        self.pub.publish(pose_msg(p, msg.header.stamp))
+        self.pub.publish(pose_msg(p, msg.header.stamp, msg=self.out))
         self.count('measured_cp')
 
 

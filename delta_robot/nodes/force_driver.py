@@ -1,18 +1,18 @@
 """force_driver: strain-gauge signals -> ``muscles/measured_force`` (JointState, one entry per
 muscle, effort = tension in N), each the mean of the last ``window`` samples (the seed
 samples the analog inputs 40 times per control period and averages them against
-interference). In: ``force_sensors/raw`` (Float32MultiArray, samples x 12 volts).
-Malformed or non-finite blocks are rejected.
+interference), on receipt of each block and with its stamp. In: ``force_sensors/raw``
+(lab_robots_msgs/AnalogBlock, samples x 12 volts). Malformed or non-finite blocks are
+rejected.
 """
 from __future__ import annotations
 
 import numpy as np
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float32MultiArray
+from lab_robots_msgs.msg import AnalogBlock
 
 from delta_robot.devices.sensors import ForceSensorParams, volts_to_force
 from delta_robot.parameters import MUSCLES
-from nodekit import qos
 from nodekit.conversions import joint_state
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
@@ -31,15 +31,15 @@ class ForceDriver(LabNode):
         self.buf = np.zeros((self.p.window, 12))
         self.filled = 0
         self.rejected = 0
-        self.pub = self.create_publisher(JointState, 'muscles/measured_force', qos.STREAM)
-        self.create_subscription(Float32MultiArray, 'force_sensors/raw', self.on_raw,
-                                 qos.STREAM)
+        self.pub = self.create_publisher(JointState, 'muscles/measured_force', self.qos_stream)
+        self.create_subscription(AnalogBlock, 'force_sensors/raw', self.on_raw, self.qos_stream)
         self.add_status('forces', lambda: (WARN if self.rejected else 0, 'averaging',
                                            {'rejected_blocks': self.rejected}))
 
-    def on_raw(self, msg: Float32MultiArray) -> None:
+    def on_raw(self, msg: AnalogBlock) -> None:
         data = np.asarray(msg.data, dtype=float)
-        if data.size == 0 or data.size % 12 or not np.all(np.isfinite(data)):
+        if msg.channels != 12 or data.size == 0 or data.size % 12 or \
+                not np.all(np.isfinite(data)):
             self.rejected += 1
             return
         block = data.reshape(-1, 12)[-self.p.window:]
@@ -48,7 +48,7 @@ class ForceDriver(LabNode):
         self.buf[-n:] = block
         self.filled = min(self.filled + n, self.p.window)
         mean = self.buf[-self.filled:].mean(axis=0)
-        self.pub.publish(joint_state(MUSCLES, [], self.get_clock().now().to_msg(),
+        self.pub.publish(joint_state(MUSCLES, [], msg.header.stamp,
                                      effort=volts_to_force(self.sensor, mean)))
 
 

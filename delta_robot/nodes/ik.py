@@ -14,7 +14,6 @@ from sensor_msgs.msg import JointState
 from delta_robot.kinematics import ik
 from delta_robot.parameters import ACTUATORS, GEOMETRY, geometry
 from delta_robot.pose import pose_from_msg
-from nodekit import qos
 from nodekit.conversions import joint_state
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
@@ -33,15 +32,15 @@ class Ik(LabNode):
         self.last: tuple[float, np.ndarray] | None = None
         self.vel = np.zeros(6)
         self.refused = {'non_finite': 0, 'unreachable': 0, 'limits': 0}
-        self.pub = self.create_publisher(JointState, 'actuators/setpoint_js', qos.STREAM)
-        self.create_subscription(PoseStamped, 'setpoint_cp', self.on_setpoint, qos.STREAM)
+        self.pub = self.create_publisher(JointState, 'actuators/setpoint_js', self.qos_stream)
+        self.create_subscription(PoseStamped, 'setpoint_cp', self.on_setpoint, self.qos_stream)
         self.add_status('ik', lambda: (WARN if any(self.refused.values()) else 0, 'solving',
                                        dict(self.refused)))
 
     def refuse(self, why: str, msg: PoseStamped) -> None:
         self.refused[why] += 1
-        self.get_logger().warning(f'setpoint_cp refused ({why}); holding the last reachable '
-                                  'setpoint', throttle_duration_sec=1.0)
+        self.report_recurring(why, f'setpoint_cp refused ({why}); holding the last reachable '
+                              'setpoint')
         if self.last is not None:
             self.vel[:] = 0.0
             self.pub.publish(joint_state(ACTUATORS, self.last[1], msg.header.stamp, self.vel))

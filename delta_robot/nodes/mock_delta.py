@@ -1,23 +1,32 @@
 """mock_delta: the hardware: valves, muscles, belt drives, arms, platform and payload, the
 converter board (encoder frames into a pseudo-terminal) and the strain-gauge force sensors.
 
-In: ``valves/command`` (JointState, one entry per muscle, effort = valve voltage, V). Out: the
-converter's serial frames at ``rate_hz`` on the pty linked at ``serial_link``;
-``force_sensors/raw`` (Float32MultiArray, ``force_samples`` x 12 volts per tick: the
-analog inputs sampled 40 times per control period). Physics at ``rate_hz * substeps``, caught
-up on the wall clock. Non-finite commands are rejected (the last valid one holds); commands
-outside 0-10 V are clipped by the valves and counted; when the command stream stops the
-valves keep their last voltage, as real ones do (reported by the watchdog). The robot starts
-at the home pose with the voltages that hold it there. Every non-ideality is a parameter
-(config/delta.yaml).
+In: ``valves/command`` (JointState, one entry per muscle, effort = valve voltage, V, stamped
+with the encoder frame it answers). Out: the converter's serial frames at ``rate_hz`` on the
+pty linked at ``serial_link`` (the hardware's clock: frame k goes out at k / rate_hz);
+``force_sensors/raw`` (lab_robots_msgs/AnalogBlock: ``force_samples`` x 12 volts per frame,
+one block every ``force_every`` frames, stamped with its last frame's time: the analog inputs
+sampled 40 times per control period). Physics at ``rate_hz * substeps``.
+
+``clock: realtime`` runs on the wall clock. ``clock: lockstep`` makes this node the clock
+master (nodekit.lockstep): /clock, and frame k + 1 only once the valve command answering
+frame k (every ``answer_every``-th frame: the encoder driver's decimation) has arrived.
+
+Non-finite commands are rejected (the last valid one holds); commands outside 0-10 V are
+clipped by the valves and counted. The valve controller's communication watchdog: when the
+last command answered a frame older than ``command_timeout_s`` (device time), both valves of
+each drive go to the mean of their pair (no net torque, the co-contraction kept) until
+commands come again. The robot starts at the home pose with the voltages that hold it
+there. Every non-ideality is a parameter (config/delta.yaml).
 """
 from __future__ import annotations
 
+import array
 import os
 
 import numpy as np
+from lab_robots_msgs.msg import AnalogBlock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float32MultiArray, MultiArrayDimension
 
 from delta_robot.devices.converter import ConverterParams, MockConverter
 from delta_robot.devices.muscle import MuscleParams
@@ -27,10 +36,9 @@ from delta_robot.devices.valve import ValveParams
 from delta_robot.kinematics import ik
 from delta_robot.parameters import DRIVE, GEOMETRY, MUSCLES, geometry
 from delta_robot.trajectories import NOMINAL
-from nodekit import qos
-from nodekit.node import LabNode, run_node
+from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
+from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param
-from nodekit.sim_clock import SimClock
 
 
 def default_serial_link() -> str:
@@ -41,8 +49,12 @@ class MockDelta(LabNode):
     PARAMS = {
         **GEOMETRY,
         **DRIVE,
-        'rate_hz': Param(500.0, 'hardware tick = converter frame rate', range=(10.0, 2000.0)),
-        'substeps': Param(2, 'physics steps per tick', range=(1, 50)),
+        **CLOCK_PARAMS,
+        'rate_hz': Param(500.0, 'converter frame rate (the hardware\'s clock)',
+                         range=(10.0, 2000.0), read_only=True),
+        'substeps': Param(2, 'physics steps per frame', range=(1, 50), read_only=True),
+        'answer_every': Param(1, 'lockstep: frames per valve command (the encoder driver\'s '
+                              'decimation)', range=(1, 100), read_only=True),
         'serial_link': Param('', 'symlink to the pty of the converter (empty: per domain)'),
         'payload_kg': Param(0.0, 'mass on the platform (the seed: 1.1 kg disc)',
                             range=(0.0, 5.0)),
@@ -62,7 +74,9 @@ class MockDelta(LabNode):
                                     range=(0.0, 1.0)),
         'frame_truncate_prob': Param(0.0, 'probability a frame is cut short', range=(0.0, 1.0)),
         'stuck_channel': Param(-1, 'encoder that stops updating (-1: none)', range=(-1, 5)),
-        'command_timeout_s': Param(0.1, 'valves/command watchdog', range=(0.001, 10.0)),
+        'command_timeout_s': Param(0.02, 'the valve controller relaxes each pair to its mean '
+                                   'when the last command answered a frame older than this',
+                                   range=(0.001, 10.0)),
         'seed': Param(0, 'random seed of the noise', range=(0, 1 << 30)),
     }
 
@@ -86,29 +100,28 @@ class MockDelta(LabNode):
         self.force = ForceSensorParams(noise_v=p.force_noise_v)
         # switched on at the home pose, where the drives have been holding it
         self.u = self.plant.holding_voltages()
+        self.cmd_stamp: int | None = None     # the frame the last command answered
+        self.relaxed = False
+        self.relaxations = 0
         self.rejected = 0
-        self._ticks = 0
+        self._frames = 0
         self._force_block = np.zeros((p.force_every * p.force_samples, 12), dtype=np.float32)
         self.converter = MockConverter(p.serial_link or default_serial_link(),
                                        ConverterParams(p.frame_corrupt_prob,
                                                        p.frame_truncate_prob, p.stuck_channel),
                                        self.rng)
-        self.force_pub = self.create_publisher(Float32MultiArray, 'force_sensors/raw',
-                                               qos.STREAM)
-        self.force_msg = Float32MultiArray()
-        self.force_msg.layout.dim = [
-            MultiArrayDimension(label='sample', size=p.force_samples * p.force_every,
-                                stride=12 * p.force_samples * p.force_every),
-            MultiArrayDimension(label='channel', size=12, stride=12)]
-        self.create_subscription(JointState, 'valves/command', self.on_command, qos.STREAM)
-        # like the real valves, the last analog voltage stays when the controller is silent
-        self.create_watchdog('valves/command', p.command_timeout_s, 'hold')
+        self.force_pub = self.create_publisher(AnalogBlock, 'force_sensors/raw',
+                                               self.qos_stream)
+        self.force_msg = AnalogBlock(sample_rate_hz=p.rate_hz * p.force_samples, channels=12)
+        self.create_subscription(JointState, 'valves/command', self.on_command,
+                                 self.qos_stream)
         self.setup_operating_state('ENABLED')
-        self.sim_clock = SimClock(self.dt, 20 * p.substeps)
-        self.create_loop('physics', p.rate_hz, self.tick)
+        self.period_ns = int(round(1e9 / p.rate_hz))
+        self.last_ns: int | None = None
+        self.clock = ClockMaster.of(self, self.tick)
         self.add_status('hardware', lambda: (0, 'simulating', {
             'q_rad': np.array2string(self.plant.q, precision=4),
-            'rejected_commands': self.rejected,
+            'rejected_commands': self.rejected, 'watchdog_relaxations': self.relaxations,
             'clipped_commands': self.plant.clipped_commands,
             'serial_link': str(self.converter.link),
             'frames_sent': self.converter.sent, 'frames_dropped': self.converter.dropped,
@@ -125,23 +138,53 @@ class MockDelta(LabNode):
         u = np.array(msg.effort)
         if not np.all(np.isfinite(u)):
             self.rejected += 1
-            self.get_logger().warning('non-finite valve command rejected',
-                                      throttle_duration_sec=1.0)
+            self.report_recurring('nan', 'non-finite valve command rejected')
             return
+        t = stamp_ns(msg.header.stamp)
+        if not self.lockstep:
+            self.record_latency(msg.header.stamp, 'frame_to_command')
         self.u = u                       # the valves clip to 0-10 V (counted by the plant)
+        self.cmd_stamp = t
+        self.clock.answer('valves/command', t)
 
-    def tick(self) -> None:
+    def _watchdog(self, t_ns: int) -> None:
+        """The valve controller's communication watchdog, on device time."""
+        fresh = self.cmd_stamp is not None and \
+            t_ns - self.cmd_stamp <= self.p.command_timeout_s * 1e9
+        if not fresh and not self.relaxed and self.cmd_stamp is not None:
+            self.relaxations += 1
+            self.u = np.repeat(np.clip(self.u, 0.0, 10.0).reshape(6, 2).mean(axis=1), 2)
+            self.report_recurring('watchdog', f'no valve command for '
+                                  f'{self.p.command_timeout_s:g} s of device time: every pair '
+                                  'relaxed to its mean')
+        self.relaxed = not fresh
+
+    def tick(self, t_ns: int) -> None:
+        """One converter frame ending at t_ns: the frame out, physics, force samples."""
+        if self.last_ns is None:
+            self.last_ns = t_ns - self.period_ns
+        self._watchdog(t_ns)
         # the frame carries the angles sampled at the start of the tick: the board's latency
+        if self.lockstep:          # frame k, sent at k / rate_hz, carries k mod 256
+            self.converter.seq = (t_ns // self.period_ns) & 0xFF
         self.converter.send(encoder_counts(self.plant.q))
-        steps = self.sim_clock.steps()
+        if (t_ns // self.period_ns) % self.p.answer_every == 0:    # the driver's decimation
+            self.clock.expect('valves/command')
+        # the time that really elapsed (a late tick does not slow the hardware), at most
+        # 20 steps, in steps of dt
+        steps = min(max(int(round((t_ns - self.last_ns) * 1e-9 / self.dt)), 1),
+                    20 * self.p.substeps)
+        self.last_ns = t_ns
         for _ in range(steps):
             self.plant.step(self.u)
-        n, k = self.p.force_samples, self._ticks % self.p.force_every
+        n, k = self.p.force_samples, self._frames % self.p.force_every
         self._force_block[k * n:(k + 1) * n] = force_to_volts(self.force, self.plant.tension,
                                                               self.rng, n)
-        self._ticks += 1
+        self._frames += 1
         if k == self.p.force_every - 1:
-            self.force_msg.data = self._force_block.ravel()
+            self.force_msg.header.stamp = stamp_from_ns(t_ns)
+            # array.array: rosidl copies a numpy array element by element (150 us here)
+            self.force_msg.data = array.array('f', self._force_block.tobytes())
             self.force_pub.publish(self.force_msg)
 
     def on_shutdown(self) -> None:

@@ -1,22 +1,27 @@
-"""servo_drive: the six muscle servo drives (delta_robot.servo) at the control rate.
+"""servo_drive: the six muscle servo drives (delta_robot.servo), clocked by the encoder frames.
 
-In: ``actuators/setpoint_js`` (prescribed angles + velocities, from ik, extrapolated between
-setpoints), ``actuators/measured_js`` (from encoder_driver: one control step per message, so
-the loop runs at the driver's control rate), ``muscles/measured_force``. Out:
-``valves/command`` (JointState per muscle, effort = valve voltage, clamped to 0-10 V).
+In: ``actuators/measured_js`` (from encoder_driver, one per converter frame it forwards: each
+is one control step, answered at once), ``actuators/setpoint_js`` (prescribed angles +
+velocities, from ik), ``muscles/measured_force`` (tensions, N). Out: ``valves/command``
+(JointState per muscle, effort = valve voltage, clamped to 0-10 V), stamped with the frame it
+answers. The prescribed angle is evaluated at the frame's stamp, extrapolated from the
+setpoint's own stamp (the trajectory's time, which ik passes on), so the trajectory -> ik ->
+here delay is not a lag; it is rate limited from the measured angle (no jump at start).
 
-Safety: a non-finite setpoint is rejected (the last holds); a silent setpoint stream holds
-the last setpoint at zero velocity; silent encoders stop the control (the valves keep the
-last command, so the arm stays where it was) and reset the integrators; silent force sensors
-switch the tension feedback off; a tracking error above ``fault_error_rad`` for
-``fault_time_s`` (a stuck encoder drives the arm into its stop) moves the drive to FAULT,
-where both valves of each drive get the mean of their last pair (no differential torque)
-until re-enabled (``state_command`` enable). The prescribed angle is rate limited from the
-measured one (delta_robot.servo), so a start away from the setpoint never jumps.
+Under sim time (lockstep) the answer to the frame at t uses the setpoint stamped at or before
+``t - setpoint_delay_s`` and the tensions stamped at or before ``t - force_delay_s``, and
+waits until both streams have reached those instants (nodekit.lockstep.Gate).
+
+Safety, decided from the stamps (the same frame in every run): a non-finite setpoint is
+rejected (the last holds); a setpoint older than ``setpoint_timeout_s`` holds at zero
+velocity; a gap between frames longer than ``encoder_timeout_s`` restarts the integrators;
+tensions older than ``force_timeout_s`` switch the tension feedback off; a tracking error
+above ``fault_error_rad`` for ``fault_time_s`` (a stuck encoder drives the arm into its stop)
+moves the drive to FAULT, where both valves of each drive get the mean of their last pair (no
+differential torque) until re-enabled (``state_command`` enable). Silent encoders stop the
+commands (the valve controller's watchdog then relaxes the pairs).
 """
 from __future__ import annotations
-
-import time
 
 import numpy as np
 from sensor_msgs.msg import JointState
@@ -25,12 +30,11 @@ from delta_robot.devices.muscle import MuscleParams
 from delta_robot.parameters import ACTUATORS, DRIVE, MUSCLES
 from delta_robot.servo import ServoDrive as ServoCore
 from delta_robot.servo import ServoParams
-from nodekit import qos
-from nodekit.conversions import finite_joint_values, joint_state
-from nodekit.node import LabNode, run_node
+from nodekit.conversions import finite_joint_values
+from nodekit.lockstep import Gate, Join
+from nodekit.node import LabNode, run_node, stamp_ns
 from nodekit.operating_state import ENABLED
 from nodekit.params import Param
-from nodekit.stamps import stamp_to_s
 
 _SP = ServoParams()
 _MP = MuscleParams()
@@ -68,12 +72,21 @@ class ServoDrive(LabNode):
         'setpoint_timeout_s': Param(0.25, 'hold the last setpoint after', range=(0.001, 10.0)),
         'max_extrapolation_s': Param(0.05, 'extrapolate a setpoint at most this far past its stamp',
                                      range=(0.0, 1.0)),
-        'encoder_timeout_s': Param(0.1, 'safe voltages after', range=(0.001, 10.0)),
+        'encoder_timeout_s': Param(0.1, 'a gap between frames longer than this restarts the '
+                                   'integrators', range=(0.001, 10.0)),
         'force_timeout_s': Param(0.1, 'tension feedback off after', range=(0.001, 10.0)),
         'fault_error_rad': Param(0.15, 'tracking-error fault threshold', range=(0.001, 3.0)),
         'fault_time_s': Param(0.5, 'tracking-error fault delay', range=(0.0, 60.0)),
         'safe_voltage': Param(5.0, 'both valves before the first command', range=(0.0, 10.0)),
         'max_dt_s': Param(0.01, 'longest control step integrated', range=(1e-4, 1.0)),
+        'frame_rate_hz': Param(500.0, 'nominal rate of the encoder samples (statistics)',
+                               range=(1.0, 5000.0)),
+        'setpoint_delay_s': Param(0.01, 'lockstep: the frame at t uses the setpoint of t - '
+                                  'this, at least one trajectory period', range=(0.0, 1.0),
+                                  read_only=True),
+        'force_delay_s': Param(0.004, 'lockstep: the frame at t uses the tensions of t - this, '
+                               'at least one force block period', range=(0.0, 1.0),
+                               read_only=True),
     }
 
     def __init__(self) -> None:
@@ -93,31 +106,30 @@ class ServoDrive(LabNode):
                               friction_per_bar=p.model_friction_per_bar,
                               dahl_stiffness_n_per_m=p.model_dahl_stiffness)
         self.core = ServoCore(self.params, muscle)
-        # (stamp of the prescribed pose, q, v): the trajectory's time, which ik passes on
-        self.setpoint: tuple[float, np.ndarray, np.ndarray] | None = None
-        self.sp_stamp = None
-        self.sp_fresh = False
-        self.tension = np.full(12, 0.5 * p.cocontraction_n)
-        self.t_last: float | None = None
-        self.error_since: float | None = None
+        self.tension0 = np.full(12, 0.5 * p.cocontraction_n)
+        self.t_last: int | None = None                 # the last frame answered, ns
+        self.error_since: int | None = None
+        self.sp_used: int | None = None
         self.rejected = 0
-        self.pub = self.create_publisher(JointState, 'valves/command', qos.STREAM)
-        self.create_subscription(JointState, 'actuators/setpoint_js', self.on_setpoint,
-                                 qos.STREAM)
-        self.create_subscription(JointState, 'actuators/measured_js', self.on_measured,
-                                 qos.STREAM)
-        self.create_subscription(JointState, 'muscles/measured_force', self.on_force,
-                                 qos.STREAM)
-        self.wd_sp = self.create_watchdog('actuators/setpoint_js', p.setpoint_timeout_s, 'hold',
-                                          stale_cb=lambda _: self.hold_setpoint())
+        self.sp_gate = Gate(self.sim_time, p.setpoint_delay_s)
+        self.force_gate = Gate(self.sim_time, p.force_delay_s)
+        self.join = Join([self.sp_gate, self.force_gate], self.answer)
+        self.loop = self.create_sample_loop('control', p.frame_rate_hz)
+        self.out = JointState(name=list(MUSCLES))
+        self.pub = self.create_publisher(JointState, 'valves/command', self.qos_stream)
+        qs = self.qos_stream
+        self.create_subscription(JointState, 'actuators/setpoint_js', self.on_setpoint, qs)
+        self.create_subscription(JointState, 'actuators/measured_js', self.on_measured, qs)
+        self.create_subscription(JointState, 'muscles/measured_force', self.on_force, qs)
+        # reports only: what they stand for is decided from the stamps, in answer()
+        self.wd_sp = self.create_watchdog('actuators/setpoint_js', p.setpoint_timeout_s, 'hold')
         self.wd_enc = self.create_watchdog('actuators/measured_js', p.encoder_timeout_s, 'hold',
-                                           stale_cb=lambda _: self.go_safe())
+                                           action='no control (the valves relax)')
         self.wd_force = self.create_watchdog('muscles/measured_force', p.force_timeout_s,
-                                             'hold', stale_cb=lambda _: self.force_off(),
-                                             fresh_cb=lambda _: self.force_on())
+                                             'hold', action='tension feedback off')
         self.setup_operating_state('ENABLED', self.on_state)
         self.add_status('servo', lambda: (0, 'running', {
-            'rejected_setpoints': self.rejected,
+            'rejected_setpoints': self.rejected, 'lockstep_waits': self.join.waits,
             'u_v': np.array2string(self.core.u, precision=2),
             'saturated_drives': int(self.core.saturated.sum())}))
 
@@ -127,16 +139,11 @@ class ServoDrive(LabNode):
         v = np.array(msg.velocity) if len(msg.velocity) == 6 else np.zeros(6)
         if q is None or not np.all(np.isfinite(v)):
             self.rejected += 1
-            self.get_logger().warning('non-finite setpoint rejected', throttle_duration_sec=1.0)
+            self.report_recurring('setpoint', 'non-finite setpoint rejected')
             return
         self.wd_sp.feed()
-        self.setpoint = (stamp_to_s(msg.header.stamp), q, v)
-        self.sp_stamp = msg.header.stamp
-        self.sp_fresh = True
-
-    def hold_setpoint(self) -> None:
-        if self.setpoint is not None:
-            self.setpoint = (self.setpoint[0], self.setpoint[1], np.zeros(6))
+        self.sp_gate.put(stamp_ns(msg.header.stamp), (q, v, msg.header.stamp))
+        self.join.retry()
 
     def on_force(self, msg: JointState) -> None:
         if list(msg.name) != MUSCLES or len(msg.effort) != 12:
@@ -144,50 +151,61 @@ class ServoDrive(LabNode):
         f = np.array(msg.effort)
         if np.all(np.isfinite(f)):
             self.wd_force.feed()
-            self.tension = f
-
-    def force_off(self) -> None:
-        self.core.p.force_gain_pa_per_n = 0.0
-
-    def force_on(self) -> None:
-        self.core.p.force_gain_pa_per_n = self.p.force_gain_pa_per_n
+            self.force_gate.put(stamp_ns(msg.header.stamp), f)
+            self.join.retry()
 
     def on_measured(self, msg: JointState) -> None:
         self.count('actuators/measured_js')
         q = finite_joint_values(msg, ACTUATORS)
-        if q is None:
+        t = stamp_ns(msg.header.stamp)
+        if q is None or (self.t_last is not None and t <= self.t_last):
             return
         self.wd_enc.feed()
-        now = time.monotonic()
-        stamp = stamp_to_s(msg.header.stamp)
-        if self.setpoint is None or self.device_state.state != ENABLED:
-            self.t_last = None
-            return self.publish(self.relaxed(), msg)
-        # dt from the driver's stamps (its publication clock), not from arrival: messages
-        # that arrive in a burst are still one control period apart
-        dt = 0.0 if self.t_last is None else min(max(stamp - self.t_last, 0.0), self.p.max_dt_s)
-        self.t_last = stamp
         q_dot = np.array(msg.velocity) if len(msg.velocity) == 6 else None
         if q_dot is not None and not np.all(np.isfinite(q_dot)):
             q_dot = None
-        # the prescribed angle at the time of this measurement: extrapolated from the
-        # setpoint's own stamp, so the delay of trajectory -> ik -> here is not a lag
-        t_sp, q_sp, v_sp = self.setpoint
-        ahead = min(max(stamp - t_sp, 0.0), self.p.max_extrapolation_s)
-        q_d = q_sp + v_sp * ahead
-        u = self.core.step(dt, q, q_d, self.tension, v_sp, q_dot)
-        err = float(np.abs(self.core.q_cmd - q).max())    # against the rate-limited command
-        if err > self.p.fault_error_rad:
-            self.error_since = self.error_since or now
-            if now - self.error_since >= self.p.fault_time_s:
-                self.fault(f'tracking error {err:.3f} rad for {self.p.fault_time_s:g} s')
-                return self.publish(self.relaxed(), msg)
-        else:
-            self.error_since = None
-        if self.sp_fresh:
-            self.record_latency(self.sp_stamp)           # setpoint -> first valve command
-            self.sp_fresh = False
-        self.publish(u, msg)
+        self.join.trigger(t, q, q_dot, msg.header.stamp)
+
+    # ------------------------------------------------------------------ the loop
+    def answer(self, t: int, q: np.ndarray, q_dot: np.ndarray | None, stamp) -> None:
+        """One control step: the valve command answering the frame stamped t (ns)."""
+        with self.loop.tick(t):
+            p = self.p
+            sp = self.sp_gate.at(t)
+            if sp is None or self.device_state.state != ENABLED:
+                self.t_last = t
+                return self.publish(self.relaxed(), stamp)
+            # a gap in the frames restarts the integrators (the arm may have moved freely)
+            if self.t_last is None or t - self.t_last > p.encoder_timeout_s * 1e9:
+                if self.t_last is not None:
+                    self.core.reset()
+                dt = 0.0
+            else:
+                dt = min((t - self.t_last) * 1e-9, p.max_dt_s)
+            self.t_last = t
+            t_sp, (q_sp, v_sp, sp_stamp) = sp
+            if t - t_sp > p.setpoint_timeout_s * 1e9:
+                v_sp = np.zeros(6)                      # a silent setpoint stream: hold
+            force = self.force_gate.at(t)
+            fresh = force is not None and t - force[0] <= p.force_timeout_s * 1e9
+            self.core.p.force_gain_pa_per_n = p.force_gain_pa_per_n if fresh else 0.0
+            tension = force[1] if fresh else self.tension0
+            # the prescribed angle at this frame: extrapolated from the setpoint's own stamp,
+            # so the delay of trajectory -> ik -> here is not a lag
+            ahead = min(max((t - t_sp) * 1e-9, 0.0), p.max_extrapolation_s)
+            u = self.core.step(dt, q, q_sp + v_sp * ahead, tension, v_sp, q_dot)
+            err = float(np.abs(self.core.q_cmd - q).max())  # against the rate-limited command
+            if err > p.fault_error_rad:
+                self.error_since = self.error_since if self.error_since is not None else t
+                if t - self.error_since >= p.fault_time_s * 1e9:
+                    self.fault(f'tracking error {err:.3f} rad for {p.fault_time_s:g} s')
+                    return self.publish(self.relaxed(), stamp)
+            else:
+                self.error_since = None
+            if t_sp != self.sp_used:
+                self.sp_used = t_sp
+                self.record_latency(sp_stamp, 'setpoint_to_command')
+            self.publish(u, stamp)
 
     def relaxed(self) -> np.ndarray:
         """Both valves of each drive at the mean of its last pair: no differential torque,
@@ -197,22 +215,16 @@ class ServoDrive(LabNode):
             return np.full(12, self.p.safe_voltage)
         return np.repeat(u.mean(axis=1), 2)
 
-    def go_safe(self) -> None:
-        """Encoders silent: the valves keep the last command (the arm stays where it was),
-        the integrators restart when the encoders are back."""
-        self.core.reset()
-        self.t_last = None
-
     def on_state(self, old: str, new: str) -> None:
         self.core.reset()
         self.error_since = None
-        if new != ENABLED:
-            self.publish(self.relaxed(), None)
 
-    def publish(self, u: np.ndarray, src: JointState | None) -> None:
+    def publish(self, u: np.ndarray, stamp) -> None:
         self.count('valves/command')
-        self.pub.publish(joint_state(MUSCLES, [], self.get_clock().now().to_msg(),
-                                     effort=np.clip(u, 0.0, 10.0)))
+        out = self.out
+        out.header.stamp = stamp
+        out.effort = np.clip(u, 0.0, self.core.p.u_max_v).tolist()
+        self.pub.publish(out)
 
 
 def main() -> None:

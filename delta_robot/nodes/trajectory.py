@@ -1,5 +1,6 @@
 """trajectory: the prescribed platform pose on ``setpoint_cp`` (PoseStamped, m; orientation
-from the XYZ Euler angles) at ``rate_hz``.
+from the XYZ Euler angles) at ``rate_hz`` on the node's clock (simulated under lockstep: the
+samples land on the grid k / rate_hz, the program's time is the sample's).
 
 Sources (``mode``): ``tracking`` plays the named trajectories of Tables 2-4 in turn (a move
 to each start pose, a settle, ``periods`` periods); ``repeatability`` the five points of
@@ -14,8 +15,6 @@ parts. With ``exit_when_done`` the node exits when the program ends.
 """
 from __future__ import annotations
 
-import time
-
 from geometry_msgs.msg import PoseStamped
 from lab_robots_msgs.msg import StringStamped
 from sensor_msgs.msg import Joy
@@ -26,7 +25,8 @@ from delta_robot.pose import pose_msg
 from delta_robot.teleop import PlatformTeleop, PlatformTeleopConfig
 from nodekit import qos
 from nodekit.conversions import pose_to_np, pressed
-from nodekit.node import LabNode, run_node
+from nodekit.lockstep import Gate, Join, Sampler
+from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param, ParameterError
 
 _TC = PlatformTeleopConfig()
@@ -42,7 +42,7 @@ class Trajectory(LabNode):
         'move_s': Param(3.0, 'tracking: move to each start pose', range=(0.1, 60.0)),
         'settle_s': Param(2.0, 'tracking: hold at the start pose', range=(0.0, 60.0)),
         'cycles': Param(117, 'repeatability: cycles through P1..P5', range=(1, 10000)),
-        'rate_hz': Param(100.0, 'setpoint rate', range=(1.0, 2000.0)),
+        'rate_hz': Param(100.0, 'setpoint rate', range=(1.0, 2000.0), read_only=True),
         'start_s': Param(3.0, 'hold the nominal pose this long first', range=(0.0, 600.0)),
         'exit_when_done': Param(False, 'exit when the program has been played'),
         'hand': Param('left', 'teleop: the Omega.7 that drives the platform',
@@ -53,6 +53,9 @@ class Trajectory(LabNode):
         'tremor_cutoff_hz': Param(_TC.tremor_cutoff_hz, 'teleop: master low-pass',
                                   range=(0.5, 40.0)),
         'console_timeout_s': Param(0.1, 'teleop: hold the platform after', range=(0.001, 10.0)),
+        'console_delay_s': Param(0.01, 'lockstep, teleop: the sample at t uses the console '
+                                 'sample of t - this, at least one console period',
+                                 range=(0.0, 1.0), read_only=True),
     }
 
     def __init__(self) -> None:
@@ -71,12 +74,14 @@ class Trajectory(LabNode):
         self.teleop = None
         if p.mode == 'teleop':
             self.setup_teleop()
-        self.pub = self.create_publisher(PoseStamped, 'setpoint_cp', qos.STREAM)
+        self.pub = self.create_publisher(PoseStamped, 'setpoint_cp', self.qos_stream)
+        self.out = PoseStamped()
+        self.out.header.frame_id = 'delta_base'
         self.seg_pub = self.create_publisher(StringStamped, 'trajectory/segment', qos.STATE)
         self.segment = -1
-        self.t0 = time.monotonic() + p.start_s
+        self.t0_ns: int | None = None
         self.done = False
-        self.create_loop('setpoint', p.rate_hz, self.tick)
+        self.sampler = Sampler(self, 'setpoint', p.rate_hz, self.sample)
         self.add_status('program', lambda: (0, self._segment_name(), {
             'duration_s': f'{self.program.duration:.1f}', 'segment': self.segment}))
 
@@ -84,11 +89,12 @@ class Trajectory(LabNode):
         p = self.p
         cfg = PlatformTeleopConfig(p.teleop_scale, p.rotation_scale, p.tremor_cutoff_hz, p.rate_hz)
         self.teleop = PlatformTeleop(cfg, geometry(p), tj.NOMINAL)
-        self.master = None
         self.clutch = False
         self.present = False
+        self.console = Gate(self.sim_time, p.console_delay_s)
+        self.join = Join([self.console], lambda t: self.tick(t))
         self.create_subscription(PoseStamped, f'console/{p.hand}/measured_cp', self.on_master,
-                                 qos.STREAM)
+                                 self.qos_stream)
         self.create_subscription(Joy, 'console/clutch', self.on_clutch, qos.STATE)
         self.create_subscription(Joy, 'console/operator_present', self.on_present, qos.STATE)
         self.wd_master = self.create_watchdog(f'console/{p.hand}/measured_cp',
@@ -103,7 +109,9 @@ class Trajectory(LabNode):
             self.teleop.rejected += 1
             return
         self.wd_master.feed()
-        self.master = parsed          # (position mm, rotation): the ESD console publishes mm
+        # the core in mm, the topic in m
+        self.console.put(stamp_ns(msg.header.stamp), (parsed[0] * 1e3, parsed[1]))
+        self.join.retry()
 
     def on_clutch(self, msg: Joy) -> None:
         self.clutch = pressed(msg)
@@ -111,25 +119,34 @@ class Trajectory(LabNode):
     def on_present(self, msg: Joy) -> None:
         self.present = pressed(msg)
 
-    def teleop_tick(self, stamp) -> None:
-        if self.master is not None:
-            fresh = self.wd_master.age() <= self.p.console_timeout_s
-            out = self.teleop.update(*self.master, self.present and fresh, self.clutch)
+    def teleop_tick(self, t_ns: int, stamp) -> None:
+        got = self.console.at(t_ns)
+        if got is not None:
+            t_m, master = got
+            fresh = t_ns - t_m <= self.p.console_timeout_s * 1e9      # by the stamps
+            out = self.teleop.update(*master, self.present and fresh, self.clutch)
             if out.at_boundary:
-                self.get_logger().warning('teleop: pose unreachable, platform held',
-                                          throttle_duration_sec=1.0)
-        self.pub.publish(pose_msg(self.teleop.pose, stamp))
+                self.report_recurring('boundary', 'teleop: pose unreachable, platform held')
+        self.pub.publish(pose_msg(self.teleop.pose, stamp, msg=self.out))
 
     def _segment_name(self) -> str:
         if self.segment < 0:
             return 'start'
         return self.program.segments[self.segment].name
 
-    def tick(self) -> None:
-        t = time.monotonic() - self.t0
-        stamp = self.get_clock().now().to_msg()
+    def sample(self, t_ns: int) -> None:
+        if self.teleop is not None:
+            self.join.trigger(t_ns)        # under lockstep: once the console has reached t
+        else:
+            self.tick(t_ns)
+
+    def tick(self, t_ns: int) -> None:
+        if self.t0_ns is None:
+            self.t0_ns = t_ns + int(self.p.start_s * 1e9)
+        t = (t_ns - self.t0_ns) * 1e-9
+        stamp = stamp_from_ns(t_ns)
         if t < 0:
-            self.pub.publish(pose_msg(tj.NOMINAL, stamp))
+            self.pub.publish(pose_msg(tj.NOMINAL, stamp, msg=self.out))
             return
         if t > self.program.duration:
             if not self.done:
@@ -142,12 +159,12 @@ class Trajectory(LabNode):
             if self.segment < 0:
                 self.segment = 0
                 self._publish_segment('teleop', stamp)
-            return self.teleop_tick(stamp)
+            return self.teleop_tick(t_ns, stamp)
         p, i, _ = self.program.at(min(t, self.program.duration))
         if i != self.segment and not self.done:
             self.segment = i
             self._publish_segment(self.program.segments[i].name, stamp)
-        self.pub.publish(pose_msg(p, stamp))
+        self.pub.publish(pose_msg(p, stamp, msg=self.out))
 
     def _publish_segment(self, name: str, stamp) -> None:
         msg = StringStamped(string=name)

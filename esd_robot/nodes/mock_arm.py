@@ -120,10 +120,7 @@ class MockArm(LabNode):
         self.period_ns = int(round(1e9 / p.rate_hz))
         self.t0_ns: int | None = None
         self.last_ns: int | None = None
-        self.clock = ClockMaster(self, p.rate_hz, self.tick, mode=p.clock,
-                                 real_time_factor=p.real_time_factor,
-                                 timeout_s=p.lockstep_timeout_s, on_fault=self.fault,
-                                 nodes=p.lockstep_nodes, clock_publish_hz=p.clock_publish_hz)
+        self.clock = ClockMaster.of(self, self.tick)
         self.add_status('hardware', lambda: (0, 'simulating', {
             'rejected_commands': self.rejected, 'watchdog_holds': self.holds,
             **{f'{a}_theta_rad': np.array2string(m.theta, precision=4)

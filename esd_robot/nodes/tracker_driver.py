@@ -13,7 +13,7 @@ from geometry_msgs.msg import PoseArray, PoseStamped
 
 from esd_robot.arm_model import ARMS
 from esd_robot import tracker as trk
-from nodekit.conversions import np_to_pose_stamped
+from nodekit.conversions import fill_pose
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 
@@ -37,6 +37,9 @@ class TrackerDriver(LabNode):
         self.frames = {a: 0 for a in ARMS}
         self.pub = {a: self.create_publisher(PoseStamped, f'{a}/measured_cp', self.qos_stream)
                     for a in ARMS}
+        self.out = {a: PoseStamped() for a in ARMS}
+        for a, m in self.out.items():
+            m.header.frame_id = f'{a}_base'
         self.wd = {}
         for a in ARMS:
             self.create_subscription(PoseArray, f'{a}/tracker/markers',
@@ -50,7 +53,7 @@ class TrackerDriver(LabNode):
     def on_markers(self, arm: str, msg: PoseArray) -> None:
         self.wd[arm].feed()
         self.frames[arm] += 1
-        pts = np.array([[p.position.x, p.position.y, p.position.z] for p in msg.poses]) / MM
+        pts = np.array([(p.position.x, p.position.y, p.position.z) for p in msg.poses]) / MM
         if pts.shape != self.layout.shape:
             self.garbage[arm] += 1
             return
@@ -62,9 +65,8 @@ class TrackerDriver(LabNode):
             self.garbage[arm] += 1
             self.report_recurring(f'{arm} frame', f'{arm}: marker frame rejected (bad geometry)')
             return
-        rot, p_tip, _ = fit
-        self.pub[arm].publish(np_to_pose_stamped(p_tip * MM, rot, msg.header.stamp,
-                                                 f'{arm}_base'))
+        quat, p_tip, _ = fit
+        self.pub[arm].publish(fill_pose(self.out[arm], p_tip * MM, quat, msg.header.stamp))
 
 
 def main() -> None:

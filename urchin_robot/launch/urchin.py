@@ -3,13 +3,18 @@ controller, encoder driver and the mock hardware, each its own process.
 
     python -m urchin_robot.launch.urchin [--controller pid|stiffness] [--console keyboard]
         [--script "10 0.004 0" ...] [--record BAG] [--until-console-done] [--duration S]
+        [--clock realtime|lockstep] [--real-time-factor F] [--no-compose]
+
+The scripted console runs in lockstep by default (mock_urchin the clock master), the
+keyboard console in real time.
 """
 from __future__ import annotations
 
+import argparse
 import sys
 
-from nodekit.launcher import (NodeSpec, config_path, launch_argparser, launch_main,
-                              node_factory, recorder)
+from nodekit.launcher import (NodeSpec, apply_clock, config_path, container,
+                              launch_argparser, launch_main, node_factory, recorder)
 
 NS = '/urchin'
 
@@ -20,12 +25,18 @@ def graph(args) -> list[NodeSpec]:
     console = {'source': args.console, 'exit_when_done': args.until_console_done}
     if args.script:
         console['script'] = args.script
-    nodes = [node('mock_urchin'), node('encoder_driver'),
-             node('controller', params={'mode': args.controller}), node('ik'), node('gait'),
-             node('master_console', params=console, terminal=args.console == 'keyboard',
-                  exit_ends_graph=args.until_console_done or args.console == 'keyboard')]
+    control = [node('encoder_driver'), node('controller', params={'mode': args.controller}),
+               node('ik'), node('gait')]
+    nodes = [node('mock_urchin', clock_master=True)]
+    # the sensors' and the walk's consumers in one process (in-process delivery between
+    # them, each still its own node): the CPU budget (README, Rates)
+    nodes += [container('control', control)] if args.compose else control
+    nodes.append(node('master_console', params=console, terminal=args.console == 'keyboard',
+                      exit_ends_graph=args.until_console_done or args.console == 'keyboard'))
     if args.record:
         nodes.append(recorder(NS, args.record, args.record_regex))
+    apply_clock(nodes, args.clock or ('realtime' if args.console == 'keyboard' else 'lockstep'),
+                args.real_time_factor)
     return nodes
 
 
@@ -37,6 +48,9 @@ def parser():
     p.add_argument('--record', default=None)
     p.add_argument('--record-regex', default=f'^{NS}/(cmd_vel|setpoint_js|measured_js|odom)$')
     p.add_argument('--until-console-done', action='store_true')
+    p.add_argument('--compose', action=argparse.BooleanOptionalAction, default=True,
+                   help='encoder_driver, controller, ik and gait in one process (default; '
+                   '--no-compose: each its own)')
     return p
 
 

@@ -1,25 +1,25 @@
 """controller: ``setpoint_js`` + ``measured_js`` -> ``servo_jf`` (JointState, effort = joint
-torques N m / cylinder forces N), one control step per measurement.
+torques N m / cylinder forces N), one control step per measurement, answered at once and
+stamped with the measurement's stamp (the sensor bus clocks the loop).
 
 ``mode: pid`` (Table 5.1 gains, anti-windup) or ``stiffness`` (Salisbury, eq. 5.2, low
-stiffness along y), urchin_robot.controllers. The setpoint is extrapolated with its
-velocity between setpoints. Non-finite setpoints are rejected (the last holds); a silent
-setpoint stream holds the last one at zero velocity; silent sensors stop the commands
-(the controller does not act on stale data; the hardware's watchdog brakes the joints); outputs are clamped to the
-actuator limits.
+stiffness along y), urchin_robot.controllers. The setpoint is extrapolated with its velocity
+from its own stamp to the measurement's. Until the first setpoint the controller holds the
+joints where the first measurement found them. Non-finite setpoints are rejected (the last
+holds); a setpoint older than ``setpoint_timeout_s`` holds at zero velocity (by the stamps);
+silent sensors stop the commands (the hardware's watchdog then brakes the joints); outputs
+are clamped to the actuator limits. Under sim time (lockstep) the step at t uses the
+setpoint stamped at or before ``t - setpoint_delay_s`` and waits for the stream to reach it.
 """
 from __future__ import annotations
-
-import time
 
 import numpy as np
 from sensor_msgs.msg import JointState
 
-from nodekit import qos
-from nodekit.conversions import finite_joint_values, joint_state
-from nodekit.node import LabNode, run_node
+from nodekit.conversions import finite_joint_values
+from nodekit.lockstep import Gate, Join
+from nodekit.node import LabNode, run_node, stamp_ns
 from nodekit.params import Param
-from nodekit.stamps import stamp_to_s
 from urchin_robot.controllers import Pid, PidGains, Stiffness, StiffnessGains
 from urchin_robot.parameters import GEOMETRY, JOINTS
 
@@ -42,6 +42,11 @@ class Controller(LabNode):
         'effort_limit': Param([5.0, 5.0, 200.0], 'actuator limits', range=GAIN, length=3),
         'setpoint_timeout_s': Param(0.5, 'hold the last setpoint after', range=(0.001, 60.0)),
         'max_dt_s': Param(0.02, 'longest control step integrated', range=(1e-4, 1.0)),
+        'sensor_rate_hz': Param(250.0, 'nominal rate of the measurements (statistics)',
+                                range=(1.0, 5000.0)),
+        'setpoint_delay_s': Param(0.02, 'lockstep: the step at t uses the setpoint of t - '
+                                  'this, at least one gait period', range=(0.0, 1.0),
+                                  read_only=True),
     }
 
     def __init__(self) -> None:
@@ -55,58 +60,71 @@ class Controller(LabNode):
             self.law = Stiffness(StiffnessGains(np.array(p.k_px), np.array(p.k_v),
                                                 p.gravity_compensation), limit,
                                  p.contact_offset_m, p.prism_length_m)
-        self.setpoint: tuple[float, np.ndarray, np.ndarray] | None = None
-        self.t_last: float | None = None
+        self.hold_q: np.ndarray | None = None     # the first measurement: held until a setpoint
+        self.t_last: int | None = None
         self.rejected = 0
-        self.pub = self.create_publisher(JointState, 'servo_jf', qos.STREAM)
-        self.create_subscription(JointState, 'setpoint_js', self.on_setpoint, qos.STREAM)
-        self.create_subscription(JointState, 'measured_js', self.on_measured, qos.STREAM)
-        self.wd_sp = self.create_watchdog('setpoint_js', p.setpoint_timeout_s, 'hold',
-                                          stale_cb=lambda _: self.hold())
+        self.gate = Gate(self.sim_time, p.setpoint_delay_s)
+        self.join = Join([self.gate], self.answer)
+        self.loop = self.create_sample_loop('control', p.sensor_rate_hz)
+        self.out = JointState(name=list(JOINTS))
+        self.zero = np.zeros((12, 3))
+        self.pub = self.create_publisher(JointState, 'servo_jf', self.qos_stream)
+        self.create_subscription(JointState, 'setpoint_js', self.on_setpoint, self.qos_stream)
+        self.create_subscription(JointState, 'measured_js', self.on_measured, self.qos_stream)
+        self.wd_sp = self.create_watchdog('setpoint_js', p.setpoint_timeout_s, 'hold')
         self.wd_meas = self.create_watchdog('measured_js', 0.25, 'stop',
-                                            stale_cb=lambda _: self.limp())
-        self.add_status('controller', lambda: (0, p.mode, {'rejected_setpoints': self.rejected}))
+                                            action='no commands: the brakes hold')
+        self.add_status('controller', lambda: (0, p.mode, {
+            'rejected_setpoints': self.rejected, 'lockstep_waits': self.join.waits}))
 
     def on_setpoint(self, msg: JointState) -> None:
         q = finite_joint_values(msg, JOINTS)
         v = np.array(msg.velocity) if len(msg.velocity) == 36 else np.zeros(36)
         if q is None or not np.all(np.isfinite(v)):
             self.rejected += 1
-            self.get_logger().warning('non-finite or incomplete setpoint rejected',
-                                      throttle_duration_sec=1.0)
+            self.report_recurring('setpoint', 'non-finite or incomplete setpoint rejected')
             return
         self.wd_sp.feed()
-        self.setpoint = (time.monotonic(), q.reshape(12, 3), v.reshape(12, 3))
-
-    def hold(self) -> None:
-        if self.setpoint is not None:
-            self.setpoint = (self.setpoint[0], self.setpoint[1], np.zeros((12, 3)))
-
-    def limp(self) -> None:
-        """Sensors silent: stop commanding (no effort is computed from stale data); the
-        hardware's command watchdog engages its brakes. Zero efforts would release them
-        and let the spikes fall."""
-        self.law.reset()
-        self.t_last = None
+        self.gate.put(stamp_ns(msg.header.stamp), (q.reshape(12, 3), v.reshape(12, 3)))
+        self.join.retry()
 
     def on_measured(self, msg: JointState) -> None:
         self.count('measured_js')
         q = finite_joint_values(msg, JOINTS)
-        if q is None:
+        t = stamp_ns(msg.header.stamp)
+        if q is None or (self.t_last is not None and t <= self.t_last):
             return
         self.wd_meas.feed()
-        if self.setpoint is None or self.wd_meas.stale:
-            return
-        qd = np.array(msg.velocity).reshape(12, 3) if len(msg.velocity) == 36 else \
-            np.zeros((12, 3))
-        t = stamp_to_s(msg.header.stamp)
-        dt = 0.0 if self.t_last is None else min(max(t - self.t_last, 0.0), self.p.max_dt_s)
-        self.t_last = t
-        t_sp, q_sp, v_sp = self.setpoint
-        ahead = min(time.monotonic() - t_sp, 0.1)
-        tau = self.law(dt, q_sp + v_sp * ahead, v_sp, q.reshape(12, 3), qd)
-        self.pub.publish(joint_state(JOINTS, [], msg.header.stamp, effort=tau.ravel()))
-        self.count('servo_jf')
+        qd = np.array(msg.velocity).reshape(12, 3) if len(msg.velocity) == 36 else self.zero
+        self.join.trigger(t, q.reshape(12, 3), qd, msg.header.stamp)
+
+    def answer(self, t: int, q: np.ndarray, qd: np.ndarray, stamp) -> None:
+        """One control step: the efforts answering the measurement stamped t (ns)."""
+        with self.loop.tick(t):
+            p = self.p
+            # a gap in the measurements restarts the law (no integration over stale data)
+            if self.t_last is None or t - self.t_last > 0.25e9:
+                self.law.reset()
+                dt = 0.0
+            else:
+                dt = min((t - self.t_last) * 1e-9, p.max_dt_s)
+            self.t_last = t
+            sp = self.gate.at(t)
+            if sp is None:
+                if self.hold_q is None:
+                    self.hold_q = q.copy()
+                q_sp, v_sp, ahead = self.hold_q, self.zero, 0.0
+            else:
+                t_sp, (q_sp, v_sp) = sp
+                if t - t_sp > p.setpoint_timeout_s * 1e9:
+                    v_sp = self.zero                      # a silent setpoint stream: hold
+                ahead = min(max((t - t_sp) * 1e-9, 0.0), 0.1)
+            tau = self.law(dt, q_sp + v_sp * ahead, v_sp, q, qd)
+            out = self.out
+            out.header.stamp = stamp
+            out.effort = tau.ravel().tolist()
+            self.pub.publish(out)
+            self.count('servo_jf')
 
 
 def main() -> None:

@@ -11,8 +11,6 @@ from __future__ import annotations
 import numpy as np
 from sensor_msgs.msg import JointState
 
-from nodekit import qos
-from nodekit.conversions import joint_state
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 from nodekit.stamps import stamp_to_s
@@ -38,8 +36,9 @@ class EncoderDriver(LabNode):
         self.t_last = 0.0
         self.glitches = 0
         self.max_step = np.tile(self.p.max_step, 12)
-        self.pub = self.create_publisher(JointState, 'measured_js', qos.STREAM)
-        self.create_subscription(JointState, 'joint_sensors/raw', self.on_raw, qos.STREAM)
+        self.pub = self.create_publisher(JointState, 'measured_js', self.qos_stream)
+        self.out = JointState(name=list(JOINTS))
+        self.create_subscription(JointState, 'joint_sensors/raw', self.on_raw, self.qos_stream)
         self.add_status('sensors', lambda: (WARN if self.glitches else 0, 'reading',
                                             {'dropped_readings': self.glitches}))
 
@@ -68,7 +67,10 @@ class EncoderDriver(LabNode):
         elif not np.all(np.isfinite(q)):
             return
         self.q, self.t_last = q, t
-        self.pub.publish(joint_state(JOINTS, q, msg.header.stamp, self.vel))
+        out = self.out
+        out.header.stamp = msg.header.stamp
+        out.position, out.velocity = q.tolist(), self.vel.tolist()
+        self.pub.publish(out)
         self.count('measured_js')
 
 

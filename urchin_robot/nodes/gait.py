@@ -1,6 +1,8 @@
-"""gait: ``cmd_vel`` -> ``foot_targets`` (geometry_msgs/PoseArray, frame ``urchin_spikes``:
+"""gait: ``cmd_vel`` (TwistStamped) -> ``foot_targets`` (geometry_msgs/PoseArray, frame ``urchin_spikes``:
 pose i is spike i's contact-point target in its own spike frame, m; spikes 0-5 lower,
-6-11 upper) at ``rate_hz``.
+6-11 upper) at ``rate_hz`` on the node's clock (a source: simulated under lockstep, the
+samples on the grid k / rate_hz; the sample at t then uses the walk command stamped at or
+before ``t - cmd_delay_s``, and waits for the console to reach it).
 
 urchin_robot.gait: quintic transfer phases, constant-velocity stance, a wave gait with at
 least three lower spikes in stance at every instant. Non-finite commands are rejected; a
@@ -11,13 +13,12 @@ in a kick (``kick_s``) while standing.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
-from geometry_msgs.msg import Pose, PoseArray, Twist
+from geometry_msgs.msg import Pose, PoseArray, TwistStamped
 
-from nodekit import qos
-from nodekit.node import LabNode, run_node
+from nodekit.lockstep import Gate, Join, Sampler
+from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param, ParameterError
 from urchin_robot.gait import FootCycle, GaitScheduler
 from urchin_robot.parameters import GEOMETRY
@@ -42,6 +43,9 @@ class Gait(LabNode):
         'max_speed': Param(0.01, 'walking speed limit, m/s', range=(0.0, 1.0)),
         'cmd_timeout_s': Param(0.5, 'stop when cmd_vel is older', range=(0.01, 60.0)),
         'kick_s': Param(0.5, 'duration of a rolling kick', range=(0.05, 10.0)),
+        'cmd_delay_s': Param(0.05, 'lockstep: the sample at t uses the walk command of t - '
+                             'this, at least one console period', range=(0.0, 10.0),
+                             read_only=True),
     }
 
     def __init__(self) -> None:
@@ -55,51 +59,61 @@ class Gait(LabNode):
         except ValueError as err:
             raise ParameterError('t_transfer_s', p.t_transfer_s, str(err)) from err
         self.speed, self.heading = 0.0, 0.0
-        self.kick_until = 0.0
+        self.kick_until = 0
         self.rejected = 0
-        self.pub = self.create_publisher(PoseArray, 'foot_targets', qos.STREAM)
-        self.create_subscription(Twist, 'cmd_vel', self.on_cmd, qos.STREAM)
-        self.wd = self.create_watchdog('cmd_vel', p.cmd_timeout_s, 'stop',
-                                       stale_cb=lambda _: self.stop())
+        self.cmd = Gate(self.sim_time, p.cmd_delay_s)
+        self.join = Join([self.cmd], self.tick)
+        self.pub = self.create_publisher(PoseArray, 'foot_targets', self.qos_stream)
+        self.create_subscription(TwistStamped, 'cmd_vel', self.on_cmd, self.qos_stream)
+        self.wd = self.create_watchdog('cmd_vel', p.cmd_timeout_s, 'stop')
         self.msg = PoseArray()
         self.msg.header.frame_id = 'urchin_spikes'
         self.msg.poses = [Pose() for _ in range(12)]
-        self.last = time.monotonic()
-        self.create_loop('targets', p.rate_hz, self.tick)
+        self.last: int | None = None
+        self.sampler = Sampler(self, 'targets', p.rate_hz, self.join.trigger)
         self.add_status('gait', lambda: (0, 'walking' if self.speed > 0 else 'standing', {
             'speed_m_s': f'{self.speed:.4f}', 'heading_deg': f'{math.degrees(self.heading):.1f}',
             'in_stance': int(self.stance[:6].sum()) if hasattr(self, 'stance') else 6,
             'rejected_commands': self.rejected}))
 
-    def stop(self) -> None:
-        self.speed = 0.0
-
-    def on_cmd(self, msg: Twist) -> None:
-        v = (msg.linear.x, msg.linear.y, msg.angular.y)
+    def on_cmd(self, msg: TwistStamped) -> None:
+        t = msg.twist
+        v = (t.linear.x, t.linear.y, t.angular.y)
         if not all(math.isfinite(x) for x in v):
             self.rejected += 1
-            self.get_logger().warning('non-finite cmd_vel rejected', throttle_duration_sec=1.0)
+            self.report_recurring('nan', 'non-finite cmd_vel rejected')
             return
         self.wd.feed()
-        self.speed = min(math.hypot(v[0], v[1]), self.p.max_speed)
+        self.cmd.put(stamp_ns(msg.header.stamp), v)
+        self.join.retry()
+
+    def apply(self, t_ns: int) -> None:
+        """The walk command in force at t (latest by the gate), and a kick it asks for."""
+        got = self.cmd.at(t_ns)
+        if got is None or t_ns - got[0] > self.p.cmd_timeout_s * 1e9:
+            self.speed = 0.0                            # a silent console stops the walk
+            return
+        vx, vy, roll = got[1]
+        self.speed = min(math.hypot(vx, vy), self.p.max_speed)
         if self.speed > 0:
-            self.heading = math.atan2(v[1], v[0])
-        if v[2] > 0 and self.speed == 0 and time.monotonic() > self.kick_until:
-            self.kick_until = time.monotonic() + self.p.kick_s
+            self.heading = math.atan2(vy, vx)
+        if roll > 0 and self.speed == 0 and t_ns > self.kick_until:
+            self.kick_until = t_ns + int(self.p.kick_s * 1e9)
             self.get_logger().info('rolling kick')
 
-    def tick(self) -> None:
-        now = time.monotonic()
-        dt, self.last = now - self.last, now
+    def tick(self, t_ns: int) -> None:
+        dt = 0.0 if self.last is None else (t_ns - self.last) * 1e-9
+        self.last = t_ns
+        self.apply(t_ns)
         targets, _, self.stance = self.gait.step(dt, self.speed, self.heading)
-        if now < self.kick_until:
+        if t_ns < self.kick_until:
             # the lower spike opposite to the heading extends: its contact point moves out
             # along the spike axis by the d_3 stroke (IK clamps to the limit)
             rear = int(np.argmin(self.gait.frames[:6, 0, 0] * math.cos(self.heading)
                                  + self.gait.frames[:6, 1, 0] * math.sin(self.heading)))
             t = targets[rear]
             targets[rear] = t * (1.0 + 0.04 / max(np.linalg.norm(t), 1e-9))
-        self.msg.header.stamp = self.get_clock().now().to_msg()
+        self.msg.header.stamp = stamp_from_ns(t_ns)
         for pose, x in zip(self.msg.poses, targets):
             pose.position.x, pose.position.y, pose.position.z = (float(v) for v in x)
             pose.orientation.w = 1.0

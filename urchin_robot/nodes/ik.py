@@ -1,5 +1,6 @@
 """ik: ``foot_targets`` -> ``setpoint_js`` (one JointState, 36 joints ``<spike>_theta_1``,
-``_theta_2``, ``_d_3``; rad and m; velocities by finite difference, low-passed).
+``_theta_2``, ``_d_3``; rad and m; velocities by finite difference, low-passed), on receipt,
+with the targets' stamp.
 
 Eqs. 1.8-1.10 with the limits of d_3. A spike whose target is unreachable or not finite
 keeps its last setpoint (counted on /diagnostics); the others are solved.
@@ -10,8 +11,6 @@ import numpy as np
 from geometry_msgs.msg import PoseArray
 from sensor_msgs.msg import JointState
 
-from nodekit import qos
-from nodekit.conversions import joint_state
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 from nodekit.stamps import stamp_to_s
@@ -29,8 +28,9 @@ class Ik(LabNode):
         self.vel = np.zeros((12, 3))
         self.t_last = None
         self.refused = 0
-        self.pub = self.create_publisher(JointState, 'setpoint_js', qos.STREAM)
-        self.create_subscription(PoseArray, 'foot_targets', self.on_targets, qos.STREAM)
+        self.pub = self.create_publisher(JointState, 'setpoint_js', self.qos_stream)
+        self.out = JointState(name=list(JOINTS))
+        self.create_subscription(PoseArray, 'foot_targets', self.on_targets, self.qos_stream)
         self.add_status('ik', lambda: (WARN if self.refused else 0, 'solving',
                                        {'refused_targets': self.refused}))
 
@@ -38,23 +38,25 @@ class Ik(LabNode):
         if len(msg.poses) != 12:
             self.refused += 12
             return
-        x = np.array([[p.position.x, p.position.y, p.position.z] for p in msg.poses])
+        x = np.array([(p.position.x, p.position.y, p.position.z) for p in msg.poses])
         q, ok = ik(x, self.p.contact_offset_m, self.p.prism_length_m)
         ok &= np.all(np.isfinite(x), axis=1)
         if not ok.all():
             self.refused += int((~ok).sum())
-            self.get_logger().warning(f'unreachable foot targets for spikes '
-                                      f'{np.flatnonzero(~ok).tolist()}: holding them',
-                                      throttle_duration_sec=1.0)
+            self.report_recurring('unreachable', f'unreachable foot targets for spikes '
+                                  f'{np.flatnonzero(~ok).tolist()}: holding them')
             if self.q is None:
-                return
+                q = np.where(ok[:, None], q, 0.0)   # none held yet: answer all the same
             q = np.where(ok[:, None], q, self.q)
         t = stamp_to_s(msg.header.stamp)
         if self.q is not None and self.t_last is not None and t > self.t_last:
             a = self.p.velocity_filter
             self.vel = (1 - a) * self.vel + a * (q - self.q) / (t - self.t_last)
         self.q, self.t_last = q, t
-        self.pub.publish(joint_state(JOINTS, q.ravel(), msg.header.stamp, self.vel.ravel()))
+        out = self.out
+        out.header.stamp = msg.header.stamp
+        out.position, out.velocity = q.ravel().tolist(), self.vel.ravel().tolist()
+        self.pub.publish(out)
 
 
 def main() -> None:

@@ -1,6 +1,7 @@
-"""master_console: the operator's walk command ``cmd_vel`` (geometry_msgs/Twist, body frame:
-linear.x/y = walking velocity, i.e. speed and heading; all zero = stop; angular.y > 0 =
-a rolling kick) at ``rate_hz``.
+"""master_console: the operator's walk command ``cmd_vel`` (geometry_msgs/TwistStamped, the
+ROS 2 Jazzy convention; body frame: linear.x/y = walking velocity, i.e. speed and heading;
+all zero = stop; angular.y > 0 = a rolling kick) at ``rate_hz`` on the node's clock
+(simulated under lockstep: the samples on the grid k / rate_hz, stamped with it).
 
 ``source: scripted`` plays ``script``: a list of "duration speed heading_deg" segments
 (speed in m/s; the word ``roll`` for a kick), then stops (and exits with
@@ -10,13 +11,12 @@ heading by 15 deg, space stop, r roll, q quit.
 from __future__ import annotations
 
 import math
-import time
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
 
-from nodekit import qos
 from nodekit.keyboard import KeyReader
-from nodekit.node import LabNode, run_node
+from nodekit.lockstep import Sampler
+from nodekit.node import LabNode, run_node, stamp_from_ns
 from nodekit.params import Param, ParameterError
 
 
@@ -45,7 +45,7 @@ class MasterConsole(LabNode):
     PARAMS = {
         'source': Param('scripted', 'scripted or keyboard', choices=('scripted', 'keyboard')),
         'script': Param(['3 0 0', '40 0.004 0', '5 0 0'], 'segments "duration speed heading"'),
-        'rate_hz': Param(20.0, 'publication rate', range=(1.0, 1000.0)),
+        'rate_hz': Param(20.0, 'publication rate', range=(1.0, 1000.0), read_only=True),
         'max_speed': Param(0.01, 'speed limit, m/s', range=(0.0, 1.0)),
         'exit_when_done': Param(False, 'exit at the end of the script'),
     }
@@ -53,8 +53,8 @@ class MasterConsole(LabNode):
     def __init__(self) -> None:
         super().__init__('master_console')
         self.script = parse_script(self.p.script)
-        self.pub = self.create_publisher(Twist, 'cmd_vel', qos.STREAM)
-        self.t0 = time.monotonic()
+        self.pub = self.create_publisher(TwistStamped, 'cmd_vel', self.qos_stream)
+        self.t0: int | None = None
         self.speed, self.heading, self.roll = 0.0, 0.0, False
         self.keyboard: KeyReader | None = None
         if self.p.source == 'keyboard':
@@ -63,10 +63,12 @@ class MasterConsole(LabNode):
                 raise ParameterError('source', 'keyboard', 'a terminal on stdin (start the '
                                      'launch script from a terminal)')
             self.get_logger().info(f'keyboard: {KEY_HELP}')
-        self.create_loop('cmd_vel', self.p.rate_hz, self.tick)
+        self.sampler = Sampler(self, 'cmd_vel', self.p.rate_hz, self.tick)
 
-    def scripted(self) -> bool:
-        t = time.monotonic() - self.t0
+    def scripted(self, t_ns: int) -> bool:
+        if self.t0 is None:
+            self.t0 = t_ns
+        t = (t_ns - self.t0) * 1e-9
         for d, v, h, roll in self.script:
             if t < d:
                 self.speed, self.heading, self.roll = v, h, roll
@@ -96,22 +98,25 @@ class MasterConsole(LabNode):
         if self.keyboard.lost:
             self.speed = 0.0                          # the operator is gone: stop walking
 
-    def tick(self) -> None:
+    def tick(self, t_ns: int) -> None:
         if self.p.source == 'scripted':
-            running = self.scripted()
+            running = self.scripted(t_ns)
             if not running and self.p.exit_when_done:
-                self.publish()
+                self.publish(t_ns)
                 self.request_exit(0, 'script done')
                 return
         else:
             self.read_keys()
-        self.publish()
+        self.publish(t_ns)
 
-    def publish(self) -> None:
+    def publish(self, t_ns: int) -> None:
         v = min(max(self.speed, 0.0), self.p.max_speed)
-        msg = Twist()
-        msg.linear.x, msg.linear.y = v * math.cos(self.heading), v * math.sin(self.heading)
-        msg.angular.y = 1.0 if self.roll else 0.0
+        msg = TwistStamped()
+        msg.header.stamp = stamp_from_ns(t_ns)
+        msg.header.frame_id = 'urchin_body'
+        tw = msg.twist
+        tw.linear.x, tw.linear.y = v * math.cos(self.heading), v * math.sin(self.heading)
+        tw.angular.y = 1.0 if self.roll else 0.0
         self.pub.publish(msg)
 
     def on_shutdown(self) -> None:

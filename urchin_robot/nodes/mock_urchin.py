@@ -1,11 +1,16 @@
 """mock_urchin: the twelve spikes' dynamics (urchin_robot.plant) driven by ``servo_jf``, on
 a ground plane, with the joint sensors and the body odometry.
 
-In: ``servo_jf`` (JointState, 36 efforts). Out: ``joint_sensors/raw`` (JointState, position =
-raw sensor readings: revolute encoders in counts of ``counts_per_rev`` with ``zero_counts``
-offset, the d_3 potentiometers in counts of ``linear_resolution_m``, noise added before
-quantisation) every tick; ``odom`` (nav_msgs/Odometry, the body's planar pose from the
-stance feet) at ``odom_rate_hz``. Physics at ``rate_hz * substeps``. Non-finite commands are
+In: ``servo_jf`` (JointState, 36 efforts, stamped with the sensor sample it answers). Out:
+``joint_sensors/raw`` (JointState, position = raw sensor readings: revolute encoders in
+counts of ``counts_per_rev`` with ``zero_counts`` offset, the d_3 potentiometers in counts of
+``linear_resolution_m``, noise added before quantisation) every tick of the sensor bus
+(``rate_hz``, the hardware's clock); ``odom`` (nav_msgs/Odometry, the body's planar pose from
+the stance feet) at ``odom_rate_hz``. Physics at ``rate_hz * substeps``.
+
+``clock: realtime`` runs on the wall clock; ``clock: lockstep`` makes this node the clock
+master (nodekit.lockstep): /clock, and the next tick only once the controller's efforts
+answering this one have arrived. Non-finite commands are
 rejected (the last valid one holds); commands beyond the actuator limits are clipped (and
 counted); the joints' brakes hold them until the first command and whenever the command
 stream goes silent. The drives apply a command for at most ``command_timeout_s`` of
@@ -20,11 +25,9 @@ import numpy as np
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from nodekit import qos
-from nodekit.conversions import joint_state
-from nodekit.node import LabNode, run_node
+from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
+from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param
-from nodekit.sim_clock import SimClock
 from urchin_robot.kinematics import ik
 from urchin_robot.parameters import GEOMETRY, JOINTS
 from urchin_robot.plant import PlantParams, SpikePlant
@@ -35,8 +38,10 @@ POS = (0.0, 1e6)
 class MockUrchin(LabNode):
     PARAMS = {
         **GEOMETRY,
-        'rate_hz': Param(250.0, 'sensor tick', range=(10.0, 5000.0)),
-        'substeps': Param(4, 'physics steps per tick', range=(1, 100)),
+        **CLOCK_PARAMS,
+        'rate_hz': Param(250.0, 'sensor bus rate (the hardware\'s clock)', range=(10.0, 5000.0),
+                         read_only=True),
+        'substeps': Param(4, 'physics steps per tick', range=(1, 100), read_only=True),
         'odom_rate_hz': Param(20.0, 'odometry rate', range=(0.1, 1000.0)),
         'actuator_inertia': Param([0.2, 0.2, 1.0], 'reflected inertia (kg m^2, kg)',
                                   range=(1e-6, 1e3), length=3),
@@ -80,21 +85,23 @@ class MockUrchin(LabNode):
         self.command_age = 0.0           # simulated time the present command has driven
         self.brakings = 0
         self.rejected = 0
-        self.raw_pub = self.create_publisher(JointState, 'joint_sensors/raw', qos.STREAM)
-        self.odom_pub = self.create_publisher(Odometry, 'odom', qos.STREAM)
-        self.create_subscription(JointState, 'servo_jf', self.on_command, qos.STREAM)
-        # diagnostics only (log, trips): the drives' timeout is checked per physics step in
-        # tick(); the watchdog's 20 Hz check is too coarse for it, so at least 0.1 s here
+        self.raw_msg = JointState(name=list(JOINTS))
+        self.raw_pub = self.create_publisher(JointState, 'joint_sensors/raw', self.qos_stream)
+        self.odom_pub = self.create_publisher(Odometry, 'odom', self.qos_stream)
+        self.create_subscription(JointState, 'servo_jf', self.on_command, self.qos_stream)
+        # diagnostics only (log, trips): the drives' timeout is counted per physics step in
+        # tick(), in simulated time
         self.create_watchdog('servo_jf', max(p.command_timeout_s, 0.1), 'hold')
         self.setup_operating_state('ENABLED')
-        self.sim_clock = SimClock(self.dt, 20 * p.substeps)
-        self.create_loop('physics', p.rate_hz, self.tick)
-        self.create_timer(1.0 / p.odom_rate_hz, self.publish_odom)
+        self.period_ns = int(round(1e9 / p.rate_hz))
+        self.odom_period_ns = int(round(1e9 / p.odom_rate_hz))
+        self.last_ns: int | None = None
+        self.clock = ClockMaster.of(self, self.tick)
         self.add_status('hardware', lambda: (0, 'simulating', {
             'braked': self.braked, 'brakings': self.brakings,
             'rejected_commands': self.rejected, 'clipped_commands': self.plant.clipped,
             'odometry_m': np.array2string(self.plant.odometry, precision=4),
-            'feet_on_ground': int((~np.isnan(self.plant.anchor[:6, 0])).sum())}))
+            'feet_on_ground': int(self.plant.in_contact[:6].sum())}))
 
     def brake(self) -> None:
         if not self.braked:
@@ -110,33 +117,53 @@ class MockUrchin(LabNode):
         tau = np.array(msg.effort)
         if not np.all(np.isfinite(tau)):
             self.rejected += 1
-            self.get_logger().warning('non-finite servo_jf rejected', throttle_duration_sec=1.0)
+            self.report_recurring('nan', 'non-finite servo_jf rejected')
             return
+        if not self.lockstep:
+            self.record_latency(msg.header.stamp, 'sample_to_command')
         self.tau = tau.reshape(12, 3)
         self.braked = False
         self.command_age = 0.0
+        self.clock.answer('servo_jf', stamp_ns(msg.header.stamp))
 
-    def tick(self) -> None:
-        for _ in range(self.sim_clock.steps()):
+    def tick(self, t_ns: int) -> None:
+        """One tick of the sensor bus ending at t_ns: physics, the sensors, the odometry."""
+        p = self.p
+        if self.last_ns is None:
+            self.last_ns = t_ns - self.period_ns
+        # the time that really elapsed (a late tick does not slow the hardware), at most 20
+        # ticks' worth, in physics steps of dt; the drives' timeout counted per step
+        steps = min(max(int(round((t_ns - self.last_ns) * 1e-9 / self.dt)), 1),
+                    20 * p.substeps)
+        crossed_odom = t_ns // self.odom_period_ns != self.last_ns // self.odom_period_ns
+        self.last_ns = t_ns
+        for _ in range(steps):
             if self.braked:
                 break
-            if self.command_age > self.p.command_timeout_s:
+            if self.command_age > p.command_timeout_s:
                 self.brake()
                 break
             self.plant.step(self.tau)
             self.command_age += self.dt
         q = self.plant.q
-        p = self.p
         ang = q[:, :2] + self.rng.normal(0.0, p.angle_noise_rad, (12, 2))
         lin = q[:, 2] + self.rng.normal(0.0, p.linear_noise_m, 12)
         raw = np.empty((12, 3))
         raw[:, :2] = np.round(ang / (2 * np.pi) * p.counts_per_rev) + p.zero_counts
         raw[:, 2] = np.round(lin / p.linear_resolution_m)
-        self.raw_pub.publish(joint_state(JOINTS, raw.ravel(), self.get_clock().now().to_msg()))
+        stamp = stamp_from_ns(t_ns)
+        msg = self.raw_msg
+        msg.header.stamp = stamp
+        msg.position = raw.ravel().tolist()
+        self.raw_pub.publish(msg)
+        self.count('joint_sensors/raw')
+        self.clock.expect('servo_jf')
+        if crossed_odom:
+            self.publish_odom(stamp)
 
-    def publish_odom(self) -> None:
+    def publish_odom(self, stamp) -> None:
         msg = Odometry()
-        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.stamp = stamp
         msg.header.frame_id, msg.child_frame_id = 'odom', 'urchin_body'
         msg.pose.pose.position.x, msg.pose.pose.position.y = (float(v) for v in
                                                               self.plant.odometry)

@@ -41,13 +41,17 @@ def isolate_dds(seed: int | None = None) -> int:
 
 def spawn(module: str, *ros_args: str, args: Sequence[str] = (),
           env: dict[str, str] | None = None) -> subprocess.Popen:
-    """Start ``python -m module args --ros-args ros_args`` in its own process group."""
+    """Start ``python -m module args --ros-args ros_args`` in its own process group, bound
+    to this process's life as a launcher binds its nodes (nodekit.lifeline): a test run that
+    is killed leaves no node behind. Spawn from a thread that outlives the node (the kernel's
+    parent-death signal follows the spawning thread)."""
+    from .lifeline import ENV
     cmd = [sys.executable, '-m', module, *args]
     if ros_args:
         cmd += ['--ros-args', *ros_args]
+    env = dict(os.environ, **{ENV: str(os.getpid())}, **(env or {}))
     return subprocess.Popen(cmd, cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            stdin=subprocess.DEVNULL, env=dict(os.environ, **(env or {})),
-                            start_new_session=True, text=True)
+                            stdin=subprocess.DEVNULL, env=env, start_new_session=True, text=True)
 
 
 def stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 10.0

@@ -19,7 +19,7 @@ from delta_robot import experiment
 from delta_robot.kinematics import Q1_LIMITS
 from delta_robot.launch.delta import graph, parser
 from delta_robot.pose import pose_msg
-from delta_robot.trajectories import NOMINAL, TRAJECTORIES
+from delta_robot.trajectories import NOMINAL
 from nodekit import qos
 from nodekit.testing import graph_running, spawn, spin_until, stop
 
@@ -50,7 +50,7 @@ class Diagnostics:
 def delta_graph():
     """The graph without its trajectory node (the test plays it), frames with faults; one
     graph at a time in the test domain: it is stopped when the test ends."""
-    with graph_running(nodes(['--mode', 'hold'], drop=('trajectory',),
+    with graph_running(nodes(['--mode', 'hold', '--clock', 'realtime'], drop=('trajectory',),
                              params={'mock_delta': {'frame_corrupt_prob': 0.02,
                                                     'frame_truncate_prob': 0.01}})) as g:
         yield g
@@ -170,13 +170,10 @@ def test_tracking_experiment_short_run(tmp_path):
     (row,) = data['trajectories']
     assert row['name'] == '1d_z_gamma' and row['load_kg'] == 0.0
     assert set(row['e_mm']) == {'x', 'y', 'z'} and set(row['e_rad']) == {'alpha', 'beta', 'gamma'}
-    # the graph tracks: l well inside the motion itself (standing still at the nominal pose
-    # would measure its mean excursion, 38 mm here). The seed's 1.1 mm bar stays with `make
-    # experiment-delta-tracking`: a CPU-starved runner (one CI run: 5.8 mm) cannot carry it
-    tr = TRAJECTORIES['1d_z_gamma']
-    still = np.linalg.norm(np.abs(tr(np.linspace(0.0, 2 * np.pi, 1000))[:, :3]
-                                  - NOMINAL[:3]).mean(axis=0))
-    assert row['l_mm'] < 0.25 * still, (row['l_mm'], still)
+    # lockstep (the experiment's default): the graph cannot fall behind the simulated
+    # robot on a loaded runner, so the seed's bar holds here too (1-D without load: 1.1 mm)
+    assert data['runs'][str(tmp_path / 'bags' / 'delta_tracking_0kg')]['clock'] == 'lockstep'
+    assert row['l_mm'] < 1.1, row['l_mm']
     assert os.path.exists(tmp_path / 'results' / 'delta_tracking.png')
 
 
@@ -191,7 +188,8 @@ def test_teleop_from_the_esd_console_moves_the_platform(node):
                              lambda m: measured.append(pose_from_msg(m)), qos.STREAM)
     diag = Diagnostics(node)
     hand = node.create_publisher(PoseStamped, f'{NS}/console/left/measured_cp', qos.STREAM)
-    with graph_running(nodes(['--mode', 'teleop'])):
+    # real time: the test injects a NaN hand sample at its own pace (best effort)
+    with graph_running(nodes(['--mode', 'teleop', '--clock', 'realtime'])):
         moved = lambda: setpoints and np.abs(setpoints[-1][:3] - NOMINAL[:3]).max() > 3.0  # noqa
         assert spin_until(node, moved, 60.0), 'the console never moved the platform'
         bad = PoseStamped()

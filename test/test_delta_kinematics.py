@@ -373,3 +373,37 @@ def test_friction_model_beats_a_constant_friction_torque():
         friction_model=0.0, friction_ff=0.6))[:3])
     print(f'l with the friction model {model:.3f} mm, with a constant torque {constant:.3f} mm')
     assert model < 0.8 * constant
+
+
+def test_the_compiled_drive_step_is_the_models_step():
+    """delta_robot.devices.drive_step (compiled) against the device models' numpy functions:
+    ValveBank, static_force, DahlFriction and the arm dynamics, step by step."""
+    from delta_robot.devices.muscle import DahlFriction
+    from delta_robot.devices.valve import ValveBank
+    p = PlantParams(payload_kg=1.1, load_update_s=1e9)       # M, g fixed: one refresh
+    plant = DeltaPlant(G, p, 1e-3, ik(G, tj.NOMINAL).q1, tj.NOMINAL)
+    u0 = plant.holding_voltages()
+    plant.step(u0, 1)                                         # the one refresh of M, g
+    valves = ValveBank(12, p.valve, 1e-3)
+    valves.pressure[:] = plant.valves.pressure
+    oldest_first = np.roll(plant._ring, -plant._head, axis=0)           # noqa: SLF001
+    valves._queue = type(valves._queue)(list(oldest_first))             # noqa: SLF001
+    friction = DahlFriction(12, p.muscle)
+    friction.force[:] = plant.friction.force
+    q, qd = plant.q.copy(), plant.qd.copy()
+    side = plant._side                                        # noqa: SLF001
+    for k in range(2000):
+        u = u0 + 2.0 * np.sin(0.004 * k + np.arange(12))
+        plant.step(u, 1)
+        pressure = valves.step(u)
+        eps = plant._eps_offset - side * np.repeat(q, 2)       # noqa: SLF001
+        v = plant._side_rp * np.repeat(qd, 2)                  # noqa: SLF001
+        tension = static_force(p.muscle, pressure, eps) + friction.step(1e-3, v, pressure)
+        tau = p.r_p * (tension[0::2] - tension[1::2])
+        qd = qd + 1e-3 * (plant._minv @ (tau + plant._gq - p.viscous * qd))   # noqa: SLF001
+        q = q + 1e-3 * qd
+        lo, hi = plant.stops
+        hit = (q < lo) | (q > hi)
+        q, qd[hit] = np.clip(q, lo, hi), 0.0
+        assert np.allclose(plant.tension, tension, rtol=1e-12, atol=1e-9), k
+        assert np.allclose(plant.q, q, rtol=0, atol=1e-12), k

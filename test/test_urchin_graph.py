@@ -22,7 +22,10 @@ LIMIT = np.tile([5.0, 5.0, 200.0], 12)
 
 @pytest.fixture
 def urchin_graph():
-    with graph_running([n for n in graph(parser().parse_args([]))
+    # real time, each node its own process: the test plays the console and injects foot
+    # targets mid-chain at its own pace
+    with graph_running([n for n in graph(parser().parse_args(['--clock', 'realtime',
+                                                              '--no-compose']))
                         if n.name != 'master_console']) as g:
         yield g
 

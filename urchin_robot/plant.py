@@ -68,6 +68,10 @@ class SpikePlant:
         self.sink = 0.0                                # body height change (m, down > 0)
         self.body_velocity = np.zeros(2)
         self.clipped = 0
+        # compile (or load the compiled) step now, on copies: not in the first physics step
+        spike_step(self._q.copy(), self._qd.copy(), np.zeros((3, N_SPIKES)),
+                   self.anchor_x.copy(), self.anchor_z.copy(), self.in_contact.copy(),
+                   self.force.copy(), self.lower, self._rot, dt, 0.0, self._consts)
 
     @property
     def q(self) -> np.ndarray:

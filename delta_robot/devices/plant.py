@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from delta_robot.devices.muscle import (DahlFriction, MuscleParams, pressure_for_force,
-                                        static_force)
+from delta_robot.devices.drive_step import drive_steps
+from delta_robot.devices.muscle import DahlFriction, MuscleParams, pressure_for_force
 from delta_robot.devices.valve import ValveBank, ValveParams
 from delta_robot.kinematics import FKError, ForwardKinematics, Geometry, actuator_jacobian
 
@@ -79,6 +79,18 @@ class DeltaPlant:
         self._eps_offset = p.eps0 + self._side * p.q_mid
         # pressures that hold q0 at rest with equal co-contraction: start from equilibrium
         self.valves.pressure[:] = 0.5 * p.valve.p_max_pa
+        # the valves' dead time as a ring buffer (ValveBank's queue), for the compiled step
+        self._ring = np.array(self.valves._queue)                  # noqa: SLF001
+        self._head = 0
+        m = p.muscle
+        self._consts = np.array([p.valve.u_max_v, p.valve.p_max_pa,
+                                 dt / (p.valve.time_constant_s + dt), m.area, m.a, m.b, m.k,
+                                 m.friction_n, m.friction_per_bar, m.dahl_stiffness_n_per_m,
+                                 p.r_p, p.viscous, self.stops[0], self.stops[1]])
+        drive_steps(0, dt, np.zeros(12), self._ring.copy(), 0, self.valves.pressure.copy(),
+                    self.q.copy(), self.qd.copy(), self.friction.force.copy(),
+                    self.tension.copy(), self._minv, self._gq, self._consts, self._side,
+                    self._side_rp, self._eps_offset)        # compiled (or loaded) now
 
     def holding_voltages(self, cocontraction_n: float = 900.0) -> np.ndarray:
         """Valve voltages that hold the present angles against the load (the state the robot
@@ -89,6 +101,7 @@ class DeltaPlant:
         tension = np.column_stack((t1, t2)).ravel()
         pressure = pressure_for_force(self.p.muscle, tension, self.contraction(self.q))
         self.valves.pressure[:] = pressure
+        self._ring[:] = pressure                    # and the commands in the valves' dead time
         return pressure / self.p.valve.p_max_pa * self.p.valve.u_max_v
 
     def contraction(self, q: np.ndarray) -> np.ndarray:
@@ -124,28 +137,23 @@ class DeltaPlant:
         self._gq = jinv.T @ weight + p.arm_mass_kg * (gvec[0] * dr * c + gvec[1] * dr * s
                                                        + gvec[2] * dz)
 
-    def step(self, u_v: np.ndarray) -> None:
-        """Advance by dt with the twelve valve voltages (clipped to 0-10 V)."""
+    def step(self, u_v: np.ndarray, n: int = 1) -> None:
+        """Advance by n steps of dt with the twelve valve voltages (clipped to 0-10 V): the
+        compiled drive_steps between the refreshes of M(q) and g(q)."""
         p = self.p
         if u_v.min() < 0.0 or u_v.max() > p.valve.u_max_v:
             self.clipped_commands += 1
-        self._since_update += self.dt
-        if self._since_update >= p.load_update_s:
-            self._update_load()
-            self._since_update = 0.0
-        pressure = self.valves.step(u_v)
-        q2 = np.repeat(self.q, 2)
-        eps = self._eps_offset - self._side * q2            # contraction of each muscle
-        # lengthening velocity of each muscle: muscle 1 shortens as q grows
-        v = self._side_rp * np.repeat(self.qd, 2)
-        self.tension = static_force(p.muscle, pressure, eps) + \
-            self.friction.step(self.dt, v, pressure)
-        tau = p.r_p * (self.tension[0::2] - self.tension[1::2])
-        acc = self._minv @ (tau + self._gq - p.viscous * self.qd)
-        self.qd += self.dt * acc
-        self.q += self.dt * self.qd
-        lo, hi = self.stops
-        hit = (self.q < lo) | (self.q > hi)
-        if hit.any():
-            self.q = np.clip(self.q, lo, hi)
-            self.qd[hit] = 0.0
+        u = np.ascontiguousarray(u_v, dtype=float)
+        while n > 0:
+            if self._since_update >= p.load_update_s:
+                self._update_load()
+                self._since_update = 0.0
+            k = min(n, max(1, int(math.ceil((p.load_update_s - self._since_update) / self.dt
+                                            - 1e-9))))
+            self._head = drive_steps(k, self.dt, u, self._ring, self._head,
+                                     self.valves.pressure, self.q, self.qd,
+                                     self.friction.force, self.tension, self._minv,
+                                     self._gq, self._consts, self._side, self._side_rp,
+                                     self._eps_offset)
+            self._since_update += k * self.dt
+            n -= k

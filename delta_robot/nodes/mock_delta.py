@@ -175,8 +175,7 @@ class MockDelta(LabNode):
         steps = min(max(int(round((t_ns - self.last_ns) * 1e-9 / self.dt)), 1),
                     20 * self.p.substeps)
         self.last_ns = t_ns
-        for _ in range(steps):
-            self.plant.step(self.u)
+        self.plant.step(self.u, steps)
         n, k = self.p.force_samples, self._frames % self.p.force_every
         self._force_block[k * n:(k + 1) * n] = force_to_volts(self.force, self.plant.tension,
                                                               self.rng, n)

@@ -1,0 +1,55 @@
+"""Lockstep: the result of a simulated run does not depend on how busy the machine is.
+
+The ESD graph in lockstep (mock_arm the clock master), closed loop, a short circle: run
+twice on a quiet machine and once with two busy loops beside it; every tracker measurement
+the feedback controller used (lifter/measured_cp) and every configuration setpoint is the
+same, bit for bit, at every common stamp, and the experiment's error is the same.
+"""
+import subprocess
+import sys
+
+import numpy as np
+
+from esd_robot.experiment import errors, run_mode
+from nodekit.bags.report import decoded
+from nodekit.node import stamp_ns
+
+TOPICS = ['/esd/lifter/measured_cp', '/esd/lifter/configuration/setpoint_js']
+
+
+def _series(bag):
+    s = decoded(bag, TOPICS)
+    out = {}
+    for t in TOPICS:
+        d = {}
+        for _, m in s[t]:
+            if hasattr(m, 'pose'):
+                p, o = m.pose.position, m.pose.orientation
+                d[stamp_ns(m.header.stamp)] = (p.x, p.y, p.z, o.x, o.y, o.z, o.w)
+            else:
+                d[stamp_ns(m.header.stamp)] = tuple(m.position) + tuple(m.velocity)
+        out[t] = d
+    return out
+
+
+def _busy_loops(n=2):
+    return [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(n)]
+
+
+def test_a_lockstep_run_is_the_same_on_a_busy_machine(tmp_path):
+    bags = [tmp_path / f'run{i}' for i in range(3)]
+    for i, bag in enumerate(bags):
+        busy = _busy_loops() if i == 2 else []
+        try:
+            assert run_mode('closed_loop', bag, 0.3) == 0
+        finally:
+            for b in busy:
+                b.kill()
+    runs = [_series(b) for b in bags]
+    for t in TOPICS:
+        common = set(runs[0][t]) & set(runs[1][t]) & set(runs[2][t])
+        assert len(common) > 0.9 * len(runs[0][t]) > 100, t
+        for stamp in sorted(common):
+            assert runs[0][t][stamp] == runs[1][t][stamp] == runs[2][t][stamp], (t, stamp)
+    e = [errors(b, 0.6)[1] for b in bags]
+    assert np.array_equal(e[0], e[1]) and np.array_equal(e[0], e[2])

@@ -17,6 +17,8 @@ export PYTHONUNBUFFERED := 1
 DEPS_STAMP := $(VENV)/.stamp-deps
 MSGS_STAMP := $(VENV)/.stamp-msgs
 PKG_STAMP := $(VENV)/.stamp-package
+KERNEL_STAMP := $(VENV)/.stamp-kernels
+KERNELS := delta_robot/closure_newton.py delta_robot/devices/drive_step.py urchin_robot/spike_step.py
 MSG_SOURCES := $(wildcard msgs/msg/*.msg msgs/srv/*.srv) msgs/CMakeLists.txt msgs/package.xml
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
 
@@ -24,7 +26,7 @@ PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots
         experiment-delta-repeatability experiment-delta-sensitivity experiment-urchin \
         clean distclean
 all: env
-env: $(PKG_STAMP)
+env: $(KERNEL_STAMP)
 
 $(DEPS_STAMP): requirements.txt
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -44,6 +46,11 @@ $(MSGS_STAMP): $(DEPS_STAMP) $(MSG_SOURCES)
 $(PKG_STAMP): $(MSGS_STAMP) $(PKG_SOURCES)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	$(PY) tools/ament_install.py --prefix $(PREFIX)
+	@touch $@
+
+# the numba kernels compiled into their caches once, not by the first nodes that start
+$(KERNEL_STAMP): $(PKG_STAMP) $(KERNELS) tools/precompile.py
+	$(PY) tools/precompile.py
 	@touch $@
 
 $(BUILD):
@@ -99,6 +106,6 @@ experiment-urchin: env
 	$(PY) -m urchin_robot.experiment
 
 clean:
-	rm -rf $(BUILD) $(MSGS_STAMP) $(PKG_STAMP)
+	rm -rf $(BUILD) $(MSGS_STAMP) $(PKG_STAMP) $(KERNEL_STAMP)
 distclean: clean
 	rm -rf $(VENV)

@@ -58,14 +58,14 @@ def kinematics() -> dict:
 BARS = {'loop_pct': 99.0, 'loss_pct': 0.5, 'p99_ms': 3.0}
 
 
-def graph(seconds: float, publish_every: int | None, executor: str, warmup: float = 8.0
-          ) -> dict:
+def graph(seconds: float, publish_every: int | None, executor: str, warmup: float = 8.0,
+          rt_priority: int = 0) -> dict:
     """The graph in real time while tracking: loop rates, loss per hop, the latency from an
     encoder frame to its valve command (at the mock, from the stamps) and from a setpoint to
     its first valve command (at the servo), CPU per process."""
     import os
     from delta_robot.launch.delta import graph as delta_graph, parser
-    from graph_probe import counter, hop_table, loop_stats, measure_graph
+    from graph_probe import counter, hop_table, latencies, loop_stats, measure_graph
     os.environ['LAB_EXECUTOR'] = executor
     names = list(tj.TRAJECTORIES)
     nodes = delta_graph(parser().parse_args(['--mode', 'tracking', '--clock', 'realtime',
@@ -75,6 +75,9 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
         leaves['encoder_driver'].params['publish_every'] = publish_every
         leaves['servo_drive'].params['frame_rate_hz'] = 500.0 / publish_every
         leaves['fk'].params['rate_hz'] = 500.0 / publish_every
+    if rt_priority:     # the drive chain: the mock's hardware, the composed drive process
+        for name in ('mock_delta', 'encoder_driver', 'servo_drive'):
+            leaves[name].params['rt_priority'] = rt_priority
     control_hz = 500.0 / leaves['encoder_driver'].params.get('publish_every', 2)
     before, after, cpu, lines = measure_graph(nodes, seconds, warmup)
     hops = hop_table(before, after, NS, {
@@ -97,6 +100,7 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
         'servo_drive (control)': ('servo_drive', 'control'),
         'trajectory': ('trajectory', 'setpoint')}.items()}
     r = {'executor': executor, 'seconds': seconds, 'control_rate_hz': control_hz,
+         'rt_priority': rt_priority,
          'loops': loops,
          'fk_rate_hz': (counter(after, f'{NS}/fk', 'measured_cp')
                         - counter(before, f'{NS}/fk', 'measured_cp')) / seconds,
@@ -106,6 +110,7 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
              'frame_to_command_p99': float(mock.get('frame_to_command_p99_ms', 'nan')),
              'setpoint_to_command_p50': float(servo.get('setpoint_to_command_p50_ms', 'nan')),
              'setpoint_to_command_p99': float(servo.get('setpoint_to_command_p99_ms', 'nan'))},
+         'latency_by_hop_ms': latencies(after, NS),
          'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
          'died': [line for line in lines if 'died' in line]}
     nominal = {'mock_delta (frames)': 500.0, 'encoder_driver (published frames)': control_hz,
@@ -120,7 +125,8 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
 def summary(r: dict) -> str:
     worst = max(r['hops'].items(), key=lambda kv: kv[1]['loss_pct'])
     lat = r['latency_ms']
-    return (f"{r['executor']:6s} control {r['control_rate_hz']:.0f} Hz: loops "
+    rt = f" SCHED_FIFO {r['rt_priority']}" if r.get('rt_priority') else ''
+    return (f"{r['executor']:6s}{rt} control {r['control_rate_hz']:.0f} Hz: loops "
             + ' / '.join(f"{l['rate_hz']:.1f}" for l in r['loops'].values())
             + f" Hz, worst loss {worst[1]['loss_pct']:.2f} % ({worst[0]}), frame->command p50 "
             f"{lat['frame_to_command_p50']:.2f} / p99 {lat['frame_to_command_p99']:.2f} ms, "
@@ -136,6 +142,9 @@ def main() -> None:
                     help='encoder frames per control step (1: 500 Hz, 2: 250 Hz control)')
     ap.add_argument('--executors', nargs='+', default=['events', 'single'],
                     choices=('events', 'lean', 'single'))
+    ap.add_argument('--rt-priority', type=int, nargs='+', default=[0],
+                    help='SCHED_FIFO priority of the drive chain (mock_delta, the drive '
+                         'process) per run; 0: normal scheduling')
     args = ap.parse_args()
     res = ROOT / 'bench' / 'results'
     (ROOT / 'results').mkdir(exist_ok=True)
@@ -148,9 +157,10 @@ def main() -> None:
     runs = []
     for every in args.publish_every:
         for ex in args.executors:
-            r = graph(args.seconds, every, ex)
-            runs.append(r)
-            print(summary(r), flush=True)
+            for prio in (args.rt_priority if ex == args.executors[0] else [0]):
+                r = graph(args.seconds, every, ex, rt_priority=prio)
+                runs.append(r)
+                print(summary(r), flush=True)
     base = {r['control_rate_hz']: r for r in runs if r['executor'] == 'single'}
     for r in runs:
         b = base.get(r['control_rate_hz'])

@@ -114,3 +114,16 @@ def hop_table(before: dict, after: dict, ns: str, hops: dict[str, tuple[str, str
         out[name] = {'sent': s, 'received': r, 'rate_hz': s / seconds,
                      'loss_pct': 100.0 * (1 - r / s) if s else float('nan')}
     return out
+
+
+def latencies(snap: dict, ns: str) -> dict[str, float]:
+    """Every named latency the nodes of ``ns`` publish (``<node> <name>_p50/_p99``, ms): the
+    hop-by-hop breakdown of the chains' end-to-end figures."""
+    out = {}
+    for status, values in sorted(snap.items()):
+        if status.startswith(f'{ns}/') and status.endswith(': traffic'):
+            node = status[len(ns) + 1:-len(': traffic')]
+            for key, val in values.items():
+                if key.endswith(('_p50_ms', '_p99_ms')):
+                    out[f'{node} {key[:-3]}'] = float(val)
+    return out

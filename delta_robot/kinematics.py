@@ -17,7 +17,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import lapack
+
+from delta_robot.closure_newton import (NO_CONVERGENCE, NOT_FINITE, SINGULAR, closure_newton,
+                                        elbows_into)
 
 Q1_LIMITS = (-math.pi / 2, math.pi / 6)        # eq. 21
 Q3_LIMITS = (-math.pi / 9, math.pi / 9)        # eq. 21
@@ -186,8 +188,8 @@ class ForwardKinematics:
     w_beta = Rx(alpha) y, w_gamma = Rx(alpha) Ry(beta) z (the derivatives of eq. 1).
 
     ``solve(q1)`` returns p (6,) or raises :class:`FKError`. It is written for one pose at
-    the control rate: six unknowns, so numpy's per-call overhead dominates and the loop
-    uses few, small array operations.
+    the control rate: six unknowns, where numpy's per-call overhead would dominate, so the
+    iteration itself is compiled (closure_newton).
 
     The closure equations have other solutions for the same angles: the platform turned by
     about pi (about z, at z ~ 305 mm instead of 500 mm for the home angles; or flipped about
@@ -213,95 +215,46 @@ class ForwardKinematics:
         self.predict_mm, self.predict_rad = predict_mm, predict_rad
         self.iterations = 0
         self._cold = True
-        self._s = g.platform_points.copy()                 # (6, 3)
-        self._base = g.base_points
-        self._dir = np.stack([np.cos(g.zeta), np.sin(g.zeta)], axis=1)
+        self._s = np.ascontiguousarray(g.platform_points, dtype=float)      # (6, 3)
+        self._base = np.ascontiguousarray(g.base_points, dtype=float)
+        self._dir = np.ascontiguousarray(np.stack([np.cos(g.zeta), np.sin(g.zeta)], axis=1))
         self._l2sq = g.l2 * g.l2
-        self._jac = np.empty((6, 6))
         self._elbow = np.empty((6, 3))
-        self._cross = np.empty((6, 3))
-        self._v = np.empty((6, 3))
+        self._work = np.empty((23, 6))                     # the compiled iteration's scratch
+        self._piv = np.empty(6, dtype=np.int64)
+        # compiled (or loaded from numba's cache) now, not at the first sample
+        elbows_into(np.zeros(6), self._base, self._dir, g.l1, g.b, self._elbow)
+        closure_newton(self.p.copy(), self._elbow, self._s, self._l2sq, 0.0, 0, 0.0,
+                       self._work, self._piv)
 
     def reset(self, p0: np.ndarray) -> None:
         self.p[:] = p0
         self._dp[:] = 0.0
         self._cold = True
 
-    def _elbows(self, q1: np.ndarray) -> np.ndarray:
-        g, e = self.g, self._elbow
-        cq, sq = np.cos(q1), np.sin(q1)
-        radial = g.l1 * cq + g.b * sq
-        np.multiply(radial[:, None], self._dir, out=e[:, :2])
-        np.multiply(g.b, cq, out=e[:, 2])
-        e[:, 2] -= g.l1 * sq
-        e += self._base
-        return e
-
-    @staticmethod
-    def _rot(a: float, b: float, c: float) -> np.ndarray:
-        ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
-        cg, sg = math.cos(c), math.sin(c)
-        return np.array([[cb * cg, -cb * sg, sb],
-                         [sa * sb * cg + ca * sg, ca * cg - sa * sb * sg, -sa * cb],
-                         [sa * sg - ca * sb * cg, ca * sb * sg + sa * cg, ca * cb]])
-
-    def _jacobian_lu(self, p: np.ndarray, rot: np.ndarray, rs: np.ndarray,
-                     v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """LU factors (LAPACK getrf) of the closure Jacobian (rows v_i, w_k . (rs_i x v_i))."""
-        ca, sa = math.cos(p[3]), math.sin(p[3])
-        w = np.array([[1.0, 0.0, 0.0], [0.0, ca, sa], rot[:, 2]])
-        jac = self._jac
-        jac[:, :3] = v                                  # half of df/dp: the 2 is in the step
-        # v . (w_k x rs) = w_k . (rs x v), the cross product column by column
-        c = self._cross
-        c[:, 0] = rs[:, 1] * v[:, 2] - rs[:, 2] * v[:, 1]
-        c[:, 1] = rs[:, 2] * v[:, 0] - rs[:, 0] * v[:, 2]
-        c[:, 2] = rs[:, 0] * v[:, 1] - rs[:, 1] * v[:, 0]
-        jac[:, 3:] = c @ w.T
-        lu, piv, info = lapack.dgetrf(jac)
-        if info != 0:
-            raise FKError(f'singular closure Jacobian at p = {p}')
-        return lu, piv
-
     def solve(self, q1: np.ndarray) -> np.ndarray:
-        q1 = np.asarray(q1, dtype=float)
-        elbow = self._elbows(q1)
+        q1 = np.ascontiguousarray(q1, dtype=float)
+        if q1.shape != (6,):
+            raise ValueError(f'six actuator angles expected, got shape {q1.shape}')
+        g = self.g
+        elbows_into(q1, self._base, self._dir, g.l1, g.b, self._elbow)
         # warm start: the last pose moved on by its last change (samples at a steady rate
         # differ by a second-order term, so one Newton step fewer than from the last pose)
         p = self.p + self._dp
-        tol_res = 2.0 * self.g.l2 * self.tol            # |f| ~ 2 l2 |dp|
-        lu = None
-        last = math.inf
-        v = self._v
-        for it in range(self.max_iter + 1):
-            rot = self._rot(*p[3:].tolist())
-            rs = self._s @ rot.T                        # R s_i, (6, 3)
-            np.add(rs, p[:3], out=v)                    # link vectors
-            v -= elbow
-            res = np.einsum('ij,ij->i', v, v)
-            res -= self._l2sq
-            worst = _max_abs(res)
-            if worst < tol_res:
-                break
-            if not math.isfinite(worst):
-                raise FKError('closure residual not finite')
-            # Newton with the Jacobian of the first iterate, refreshed when the simplified
-            # (chord) iteration stops contracting fast
-            if lu is None or worst > 0.01 * last:
-                lu = self._jacobian_lu(p, rot, rs, v)
-            last = worst
-            step = lapack.dgetrs(lu[0], lu[1], 0.5 * res)[0]
-            n = float(np.abs(step).max())
-            if n > self.max_step:
-                step *= self.max_step / n
-            p -= step
-        else:
+        it, worst = closure_newton(p, self._elbow, self._s, self._l2sq,
+                                   2.0 * g.l2 * self.tol,            # |f| ~ 2 l2 |dp|
+                                   self.max_iter, self.max_step, self._work, self._piv)
+        if it == NOT_FINITE:
+            raise FKError('closure residual not finite')
+        if it == SINGULAR:
+            raise FKError(f'singular closure Jacobian at p = {p}')
+        if it == NO_CONVERGENCE:
             raise FKError(f'no convergence in {self.max_iter} iterations '
                           f'(closure residual {worst:.3g} mm^2)')
         self.iterations = it
         turn = _max_abs(p[3:])
         if turn > self.max_angle:
-            p[3:] = euler_from_matrix(self._rot(*p[3:].tolist()))   # the same rotation (eq. 19)
+            p[3:] = euler_from_matrix(rotation(p[3:]))   # the same rotation (eq. 19)
             turn = _max_abs(p[3:])
             if turn > self.max_angle:
                 raise FKError(f'converged to a pose of another assembly mode (turned by '

@@ -17,7 +17,7 @@ __all__ = ['emit', 'record_run', 'set_params']      # emit: the report's output,
 def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
                timeout_s: float, label: str) -> int:
     """Run ``nodes`` plus a recorder of ``regex`` into ``bag`` (replaced) until the graph
-    ends or ``timeout_s``; only ERROR lines of the nodes are shown. The recorder also keeps
+    ends (exit 1 if it has not after ``timeout_s``); only ERROR lines of the nodes are shown. The recorder also keeps
     /clock and /diagnostics (how the graph ran: nodekit.bags.report.run_health). Returns
     the exit code."""
     if bag.exists():
@@ -29,7 +29,7 @@ def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
         rec.params['use_sim_time'] = True
         rec.params['lockstep_nodes'] = [*masters[0].params['lockstep_nodes'], masters[0].fqn]
         masters[0].params['lockstep_nodes'] = [*masters[0].params['lockstep_nodes'], rec.fqn]
-    return Launcher([*nodes, rec], duration_s=timeout_s,
+    return Launcher([*nodes, rec], duration_s=timeout_s, duration_is_error=True,
                     out=lambda line: print(line, flush=True) if 'ERROR' in line
                     or 'invalid parameter' in line else None).run()
 

@@ -137,7 +137,10 @@ class Launcher:
     """Runs a graph; ``run()`` returns the exit code."""
 
     def __init__(self, nodes: Sequence[NodeSpec], duration_s: float | None = None,
-                 grace_s: float = 5.0, out: Callable[[str], None] | None = None) -> None:
+                 grace_s: float = 5.0, out: Callable[[str], None] | None = None,
+                 duration_is_error: bool = False) -> None:
+        """``duration_is_error``: the graph should have ended by itself (an experiment whose
+        console exits when done); reaching ``duration_s`` is then a failure (exit 1)."""
         names = [n.name for n in nodes]
         if len(set(names)) != len(names):
             raise ValueError(f'duplicate node names in graph: {names}')
@@ -148,6 +151,7 @@ class Launcher:
         self._out = out or self._print
         self.procs = [_Proc(n, self._out) for n in nodes]
         self.duration_s = duration_s
+        self.duration_is_error = duration_is_error
         self.grace_s = grace_s
         self._stop = threading.Event()
         self.reason = ''
@@ -211,6 +215,10 @@ class Launcher:
         while not self._stop.is_set():
             if t_end is not None and time.monotonic() >= t_end:
                 self.reason = f'duration {self.duration_s:g} s elapsed'
+                if self.duration_is_error:
+                    self.reason += ' before the graph finished'
+                    self._out(f'[launch] ERROR: {self.reason}')
+                    code = 1
                 break
             for p in self.procs:
                 rc = p.popen.poll()

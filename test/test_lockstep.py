@@ -8,8 +8,6 @@ same, bit for bit, at every common stamp, and the experiment's error is the same
 import subprocess
 import sys
 
-import numpy as np
-
 from esd_robot.experiment import errors, run_mode
 from nodekit.bags.report import decoded
 from nodekit.node import stamp_ns
@@ -51,5 +49,10 @@ def test_a_lockstep_run_is_the_same_on_a_busy_machine(tmp_path):
         assert len(common) > 0.9 * len(runs[0][t]) > 100, t
         for stamp in sorted(common):
             assert runs[0][t][stamp] == runs[1][t][stamp] == runs[2][t][stamp], (t, stamp)
-    e = [errors(b, 0.6)[1] for b in bags]
-    assert np.array_equal(e[0], e[1]) and np.array_equal(e[0], e[2])
+    # the same error at every tracker sample the three recordings share (each recording
+    # stops at its own wall-clock moment, so the last few samples differ in number)
+    e = [dict(zip(*errors(b, 0.6)[:2])) for b in bags]
+    shared = sorted(set(e[0]) & set(e[1]) & set(e[2]))
+    assert len(shared) > 0.9 * min(len(x) for x in e) > 50
+    for t in shared:
+        assert e[0][t] == e[1][t] == e[2][t], t

@@ -142,6 +142,7 @@ class EncoderDriver(LabNode):
             msg.header.stamp = stamp_from_ns(t_ns)
             msg.position = q.tolist()
             msg.velocity = vel.tolist()
+            self.record_latency(msg.header.stamp, 'frame_to_publish')
             self.pub.publish(msg)
             self.count('actuators/measured_js')
 

@@ -156,6 +156,7 @@ class ServoDrive(LabNode):
 
     def on_measured(self, msg: JointState) -> None:
         self.count('actuators/measured_js')
+        self.record_latency(msg.header.stamp, 'frame_to_servo')
         q = finite_joint_values(msg, ACTUATORS)
         t = stamp_ns(msg.header.stamp)
         if q is None or (self.t_last is not None and t <= self.t_last):

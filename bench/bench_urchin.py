@@ -3,7 +3,7 @@
 graph at its default rates while walking (loop rates, loss on sensors -> controller and
 controller -> hardware, CPU per node).
 
-    python bench/bench_urchin.py [--seconds 20] [--skip-graph]
+    python bench/bench_urchin.py [--seconds 20] [--skip-graph] [--executors events single]
 Writes bench/results/urchin_dynamics.json and urchin_graph.json.
 """
 from __future__ import annotations
@@ -46,40 +46,76 @@ def dynamics(n: int = 20000) -> dict:
             'realtime_factor_at_1kHz': float(1e3 / np.median(dt))}
 
 
-def graph(seconds: float) -> dict:
+BARS = {'loop_pct': 99.0, 'loss_pct': 0.5, 'cpu_cores': 0.6}
+
+
+def graph(seconds: float, executor: str, warmup: float = 8.0) -> dict:
+    """The graph in real time while walking: loop rates and overruns, loss per hop, the
+    latency from a sensor sample to its torque command (at the mock, from the stamps), CPU
+    per process."""
+    import os
     from urchin_robot.launch.urchin import graph as urchin_graph, parser
-    from graph_probe import hop_table, loop_rate, measure_graph
-    nodes = urchin_graph(parser().parse_args(['--script', '1000 0.004 0']))
-    before, after, cpu, lines = measure_graph(nodes, seconds)
+    from graph_probe import hop_table, latencies, loop_stats, measure_graph
+    os.environ['LAB_EXECUTOR'] = executor
+    nodes = urchin_graph(parser().parse_args(['--clock', 'realtime',
+                                              '--script', '1000 0.004 0']))
+    rates = {leaf.name: leaf.params for n in nodes for leaf in n.leaves()}
+    before, after, cpu, lines = measure_graph(nodes, seconds, warmup)
     hops = hop_table(before, after, NS, {
+        'mock_urchin->encoder_driver': ('mock_urchin', 'joint_sensors/raw',
+                                        'encoder_driver', 'joint_sensors/raw'),
         'encoder_driver->controller': ('encoder_driver', 'measured_js',
                                        'controller', 'measured_js'),
         'controller->mock_urchin': ('controller', 'servo_jf', 'mock_urchin', 'servo_jf')},
         seconds)
-    return {
-        'seconds': seconds,
-        'loop_rate_hz': {'mock_urchin': loop_rate(after, f'{NS}/mock_urchin', 'physics'),
-                         'gait': loop_rate(after, f'{NS}/gait', 'targets'),
-                         'master_console': loop_rate(after, f'{NS}/master_console', 'cmd_vel')},
-        'hops': hops,
-        'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
-        'died': [line for line in lines if 'died' in line],
-    }
+    loops = {name: loop_stats(after, before, f'{NS}/{node}', loop) for name, (node, loop) in {
+        'mock_urchin (hardware)': ('mock_urchin', 'hardware'),
+        'controller (control)': ('controller', 'control'),
+        'gait (targets)': ('gait', 'targets'),
+        'master_console (cmd_vel)': ('master_console', 'cmd_vel')}.items()}
+    mock = after.get(f'{NS}/mock_urchin: traffic', {})
+    r = {'executor': executor, 'seconds': seconds, 'loops': loops, 'hops': hops,
+         'latency_ms': {k: float(mock.get(f'{k}_ms', 'nan'))
+                        for k in ('sample_to_command_p50', 'sample_to_command_p99')},
+         'latency_by_hop_ms': latencies(after, NS),
+         'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
+         'died': [line for line in lines if 'died' in line]}
+    r['meets_bars'] = (all(h['loss_pct'] < BARS['loss_pct'] for h in hops.values())
+                       and r['cpu_total_pct'] < 100.0 * BARS['cpu_cores'])
+    return r
+
+
+def summary(r: dict) -> str:
+    worst = max(r['hops'].items(), key=lambda kv: kv[1]['loss_pct'])
+    return (f"{r['executor']:6s}: loops " + ' / '.join(f"{l['rate_hz']:.1f}"
+                                                      for l in r['loops'].values())
+            + f" Hz, worst loss {worst[1]['loss_pct']:.2f} % ({worst[0]}), CPU "
+            f"{r['cpu_total_pct']:.0f} %, bars {'met' if r['meets_bars'] else 'NOT met'}")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seconds', type=float, default=20.0)
     ap.add_argument('--skip-graph', action='store_true')
+    ap.add_argument('--executors', nargs='+', default=['events', 'single'],
+                    choices=('events', 'lean', 'single'))
     args = ap.parse_args()
     res = ROOT / 'bench' / 'results'
     d = dynamics()
     (res / 'urchin_dynamics.json').write_text(json.dumps(d, indent=2) + '\n')
     print(json.dumps(d, indent=2))
     if not args.skip_graph:
-        gr = graph(args.seconds)
-        (res / 'urchin_graph.json').write_text(json.dumps(gr, indent=2) + '\n')
-        print(json.dumps(gr, indent=2))
+        runs = []
+        for ex in args.executors:
+            runs.append(graph(args.seconds, ex))
+            print(summary(runs[-1]), flush=True)
+        base = next((r for r in runs if r['executor'] == 'single'), None)
+        for r in runs:
+            if base is not None and r is not base:
+                r['cpu_ratio_to_single'] = r['cpu_total_pct'] / base['cpu_total_pct']
+                print(f"{r['executor']} / single: CPU x{r['cpu_ratio_to_single']:.2f}")
+        (res / 'urchin_graph.json').write_text(
+            json.dumps({'bars': BARS, 'runs': runs}, indent=2) + '\n')
 
 
 if __name__ == '__main__':

@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""Every topic of a running graph: its type, rate, subscribers and DDS deliveries a second.
+
+The graph runs in real time at its defaults; a probe node subscribes (raw, best effort) to
+every topic of the graph's namespace for ``--seconds`` and counts, and asks the middleware
+how many subscriptions each topic has besides its own. Deliveries a second = rate x those
+subscriptions: what the topic costs the graph in DDS takes (a topic a composed process
+delivers in-process has no DDS subscription and costs none; while the probe listens, the
+composed publisher also writes it on DDS, so its rate is still measured). The probe's own
+takes are not counted.
+
+    python bench/topic_rates.py esd|delta|urchin [--seconds 10] [--warmup 8]
+Writes bench/results/<graph>_topics.json and prints a markdown table for the README.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import threading
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+from nodekit.testing import isolate_dds  # noqa: E402
+
+isolate_dds()
+
+import rclpy  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+
+from nodekit.bags.types import message_class  # noqa: E402
+from nodekit.launcher import Launcher  # noqa: E402
+
+GRAPHS = {
+    'esd': ('esd_robot.launch.esd', '/esd', ['--clock', 'realtime', '--cycles', '1000']),
+    'delta': ('delta_robot.launch.delta', '/delta',
+              ['--clock', 'realtime', '--mode', 'tracking', '--trajectories', '1d_x_alpha']),
+    'urchin': ('urchin_robot.launch.urchin', '/urchin',
+               ['--clock', 'realtime', '--script', '1000 0.004 0']),
+}
+
+
+def measure(name: str, seconds: float, warmup: float) -> list[dict]:
+    import importlib
+    module, ns, args = GRAPHS[name]
+    launch = importlib.import_module(module)
+    launcher = Launcher(launch.graph(launch.parser().parse_args(args)), out=lambda _l: None)
+    thread = threading.Thread(target=launcher.run, daemon=True)
+    thread.start()
+    rclpy.init()
+    node = rclpy.create_node('topic_rates_probe')
+    ex = SingleThreadedExecutor()
+    ex.add_node(node)
+    counts: dict[str, int] = {}
+    types: dict[str, str] = {}
+    counting = [False]
+
+    def spin(t: float) -> None:
+        end = time.monotonic() + t
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.05)
+
+    def subscribe() -> None:
+        for topic, tps in node.get_topic_names_and_types():
+            if topic in counts or not (topic.startswith(ns + '/') or topic in
+                                       ('/clock', '/diagnostics', '/tf')):
+                continue
+            counts[topic], types[topic] = 0, tps[0]
+
+            def cb(_data: bytes, topic: str = topic) -> None:
+                if counting[0]:
+                    counts[topic] += 1
+            node.create_subscription(message_class(tps[0]), topic, cb,
+                                     QoSProfile(depth=100,
+                                                reliability=ReliabilityPolicy.BEST_EFFORT),
+                                     raw=True)
+
+    try:
+        spin(warmup / 2)
+        subscribe()
+        spin(warmup / 2)
+        subscribe()
+        counting[0] = True
+        spin(seconds)
+        counting[0] = False
+        rows = []
+        for topic in sorted(counts):
+            subs = [i for i in node.get_subscriptions_info_by_topic(topic)
+                    if i.node_name != 'topic_rates_probe']
+            pubs = node.get_publishers_info_by_topic(topic)
+            rate = counts[topic] / seconds
+            rows.append({'topic': topic, 'type': types[topic], 'rate_hz': rate,
+                         'publishers': sorted({p.node_name for p in pubs}),
+                         'dds_subscribers': sorted(s.node_name for s in subs),
+                         'deliveries_per_s': rate * len(subs)})
+        return rows
+    finally:
+        launcher.request_stop()
+        thread.join(timeout=30)
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def table(rows: list[dict]) -> str:
+    out = ['| topic | type | rate Hz | DDS subscribers | deliveries/s |', '|---|---|---|---|---|']
+    for r in rows:
+        out.append(f"| `{r['topic']}` | {r['type'].split('/')[-1]} | {r['rate_hz']:.1f} | "
+                   f"{', '.join(r['dds_subscribers']) or '-'} | {r['deliveries_per_s']:.0f} |")
+    total = sum(r['deliveries_per_s'] for r in rows)
+    out.append(f'| **all** | | | | **{total:.0f}** |')
+    return '\n'.join(out)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('graph', choices=sorted(GRAPHS))
+    ap.add_argument('--seconds', type=float, default=10.0)
+    ap.add_argument('--warmup', type=float, default=8.0)
+    args = ap.parse_args()
+    rows = measure(args.graph, args.seconds, args.warmup)
+    res = ROOT / 'bench' / 'results' / f'{args.graph}_topics.json'
+    res.write_text(json.dumps({'seconds': args.seconds, 'topics': rows,
+                               'deliveries_per_s': sum(r['deliveries_per_s'] for r in rows)},
+                              indent=2) + '\n')
+    print(table(rows))
+
+
+if __name__ == '__main__':
+    main()

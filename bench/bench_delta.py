@@ -65,7 +65,7 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
     its first valve command (at the servo), CPU per process."""
     import os
     from delta_robot.launch.delta import graph as delta_graph, parser
-    from graph_probe import counter, hop_table, latencies, loop_stats, measure_graph
+    from graph_probe import counter, deaths, hop_table, latencies, loop_stats, measure_graph
     os.environ['LAB_EXECUTOR'] = executor
     names = list(tj.TRAJECTORIES)
     nodes = delta_graph(parser().parse_args(['--mode', 'tracking', '--clock', 'realtime',
@@ -112,7 +112,7 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
              'setpoint_to_command_p99': float(servo.get('setpoint_to_command_p99_ms', 'nan'))},
          'latency_by_hop_ms': latencies(after, NS),
          'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
-         'died': [line for line in lines if 'died' in line]}
+         'died': deaths(lines)}
     nominal = {'mock_delta (frames)': 500.0, 'encoder_driver (published frames)': control_hz,
                'servo_drive (control)': control_hz, 'trajectory': 100.0}
     r['meets_bars'] = (all(l['rate_hz'] >= BARS['loop_pct'] / 100 * nominal[k]

@@ -55,7 +55,7 @@ def graph(seconds: float, executor: str, warmup: float = 8.0) -> dict:
     per process."""
     import os
     from urchin_robot.launch.urchin import graph as urchin_graph, parser
-    from graph_probe import hop_table, latencies, loop_stats, measure_graph
+    from graph_probe import deaths, hop_table, latencies, loop_stats, measure_graph
     os.environ['LAB_EXECUTOR'] = executor
     nodes = urchin_graph(parser().parse_args(['--clock', 'realtime',
                                               '--script', '1000 0.004 0']))
@@ -79,7 +79,7 @@ def graph(seconds: float, executor: str, warmup: float = 8.0) -> dict:
                         for k in ('sample_to_command_p50', 'sample_to_command_p99')},
          'latency_by_hop_ms': latencies(after, NS),
          'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
-         'died': [line for line in lines if 'died' in line]}
+         'died': deaths(lines)}
     r['meets_bars'] = (all(h['loss_pct'] < BARS['loss_pct'] for h in hops.values())
                        and r['cpu_total_pct'] < 100.0 * BARS['cpu_cores'])
     return r

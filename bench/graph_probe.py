@@ -127,3 +127,16 @@ def latencies(snap: dict, ns: str) -> dict[str, float]:
                 if key.endswith(('_p50_ms', '_p99_ms')):
                     out[f'{node} {key[:-3]}'] = float(val)
     return out
+
+
+def deaths(lines: list[str]) -> list[str]:
+    """The launcher's lines about a node that died, and every traceback and ERROR line of
+    the nodes: why a run of a benchmark has no figures."""
+    out, in_tb = [], 0
+    for line in lines:
+        if 'Traceback' in line:
+            in_tb = 40
+        if in_tb or 'died' in line or 'ERROR' in line:
+            out.append(line)
+        in_tb = max(in_tb - 1, 0)
+    return out

@@ -2,7 +2,12 @@
 """Every topic of a running graph: its type, rate, subscribers and DDS deliveries a second.
 
 The graph runs in real time at its defaults; a probe node subscribes (raw, best effort) to
-every topic of the graph's namespace for ``--seconds`` and counts, and asks the middleware
+every topic of the graph's namespace that some other process reads, for ``--seconds``
+(a topic read only inside its publisher's process, or by nobody, costs no DDS delivery
+and is listed without a rate: subscribing to it would make a composed publisher write it
+on DDS and load the graph the table describes); a topic's rate is its writer's
+publication sequence numbers over the writer's source timestamps (so a sample the probe
+misses does not lower it; a topic with several writers: the count), and the probe asks the middleware
 how many subscriptions each topic has besides its own. Deliveries a second = rate x those
 subscriptions: what the topic costs the graph in DDS takes (a topic a composed process
 delivers in-process has no DDS subscription and costs none; while the probe listens, the
@@ -56,6 +61,8 @@ def measure(name: str, seconds: float, warmup: float) -> list[dict]:
     ex.add_node(node)
     counts: dict[str, int] = {}
     types: dict[str, str] = {}
+    seqs: dict[str, list[tuple[int, int]]] = {}
+    probed: set[str] = set()
     counting = [False]
 
     def spin(t: float) -> None:
@@ -63,17 +70,29 @@ def measure(name: str, seconds: float, warmup: float) -> list[dict]:
         while time.monotonic() < end:
             ex.spin_once(timeout_sec=0.05)
 
+    def counter(topic: str):
+        def cb(_data: bytes, info: dict) -> None:     # two parameters: with MessageInfo
+            if counting[0]:
+                counts[topic] += 1
+                seqs[topic].append((info['source_timestamp'],
+                                    info['publication_sequence_number']))
+        return cb
+
     def subscribe() -> None:
         for topic, tps in node.get_topic_names_and_types():
             if topic in counts or not (topic.startswith(ns + '/') or topic in
                                        ('/clock', '/diagnostics', '/tf')):
                 continue
-            counts[topic], types[topic] = 0, tps[0]
+            others = [i for i in node.get_subscriptions_info_by_topic(topic)
+                      if i.node_name != 'topic_rates_probe']
+            counts[topic], types[topic], seqs[topic] = 0, tps[0], []
+            if not others:
+                # nobody outside the publisher's process listens: in-process or unused; a
+                # probe subscription would make a composed publisher write it on DDS
+                continue
 
-            def cb(_data: bytes, topic: str = topic) -> None:
-                if counting[0]:
-                    counts[topic] += 1
-            node.create_subscription(message_class(tps[0]), topic, cb,
+            probed.add(topic)
+            node.create_subscription(message_class(tps[0]), topic, counter(topic),
                                      QoSProfile(depth=100,
                                                 reliability=ReliabilityPolicy.BEST_EFFORT),
                                      raw=True)
@@ -91,7 +110,18 @@ def measure(name: str, seconds: float, warmup: float) -> list[dict]:
             subs = [i for i in node.get_subscriptions_info_by_topic(topic)
                     if i.node_name != 'topic_rates_probe']
             pubs = node.get_publishers_info_by_topic(topic)
+            if topic not in probed:
+                rows.append({'topic': topic, 'type': types[topic], 'rate_hz': None,
+                             'publishers': sorted({p.node_name for p in pubs}),
+                             'dds_subscribers': [], 'deliveries_per_s': 0.0})
+                continue
             rate = counts[topic] / seconds
+            if len(pubs) == 1 and len(seqs[topic]) > 2:
+                # the writer's own sequence numbers over its own timestamps: its rate, also
+                # where this probe (a busy single process) missed samples
+                (t0, n0), (t1, n1) = seqs[topic][0], seqs[topic][-1]
+                if t1 > t0:
+                    rate = (n1 - n0) / ((t1 - t0) * 1e-9)
             rows.append({'topic': topic, 'type': types[topic], 'rate_hz': rate,
                          'publishers': sorted({p.node_name for p in pubs}),
                          'dds_subscribers': sorted(s.node_name for s in subs),
@@ -107,7 +137,8 @@ def measure(name: str, seconds: float, warmup: float) -> list[dict]:
 def table(rows: list[dict]) -> str:
     out = ['| topic | type | rate Hz | DDS subscribers | deliveries/s |', '|---|---|---|---|---|']
     for r in rows:
-        out.append(f"| `{r['topic']}` | {r['type'].split('/')[-1]} | {r['rate_hz']:.1f} | "
+        rate = '(no DDS reader)' if r['rate_hz'] is None else f"{r['rate_hz']:.1f}"
+        out.append(f"| `{r['topic']}` | {r['type'].split('/')[-1]} | {rate} | "
                    f"{', '.join(r['dds_subscribers']) or '-'} | {r['deliveries_per_s']:.0f} |")
     total = sum(r['deliveries_per_s'] for r in rows)
     out.append(f'| **all** | | | | **{total:.0f}** |')

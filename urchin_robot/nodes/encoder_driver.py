@@ -43,6 +43,7 @@ class EncoderDriver(LabNode):
                                             {'dropped_readings': self.glitches}))
 
     def on_raw(self, msg: JointState) -> None:
+        self.count('joint_sensors/raw')
         if list(msg.name) != JOINTS or len(msg.position) != 36:
             self.glitches += 36
             return

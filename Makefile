@@ -69,10 +69,12 @@ test: env
 	$(PY) -m pytest -q test
 
 bench: env
+	$(PY) bench/bench_node_cost.py
 	$(PY) bench/bench_replay.py
 	$(PY) bench/bench_esd_graph.py
 	$(PY) bench/bench_delta.py
 	$(PY) bench/bench_urchin.py
+	for g in esd delta urchin; do $(PY) bench/topic_rates.py $$g || exit 1; done
 
 experiment-esd: env
 	$(PY) -m esd_robot.experiment --cycles 2
@@ -81,7 +83,7 @@ experiment-esd: env
 experiment-delta-tracking: env
 	$(PY) -m delta_robot.experiment tracking
 
-# Tables 5-6: CYCLES cycles through P1..P5, 50 s each (the seed: 117, about 98 min)
+# Tables 5-6: CYCLES cycles through P1..P5, 50 s each (the seed: 117; about 67 min in lockstep, estimated)
 CYCLES ?= 117
 experiment-delta-repeatability: env
 	$(PY) -m delta_robot.experiment repeatability --loads 0 --cycles $(CYCLES)

@@ -161,13 +161,8 @@ def main() -> None:
                 r = graph(args.seconds, every, ex, rt_priority=prio)
                 runs.append(r)
                 print(summary(r), flush=True)
-    base = {r['control_rate_hz']: r for r in runs if r['executor'] == 'single'}
-    for r in runs:
-        b = base.get(r['control_rate_hz'])
-        if b is not None and r is not b:
-            r['cpu_ratio_to_single'] = r['cpu_total_pct'] / b['cpu_total_pct']
-            print(f"{r['executor']} / single at {r['control_rate_hz']:g} Hz control: CPU x"
-                  f"{r['cpu_ratio_to_single']:.2f}")
+    from graph_probe import cpu_ratios
+    cpu_ratios(runs, 'control_rate_hz', 'Hz control')
     met = [r['control_rate_hz'] for r in runs if r['meets_bars']
            and r['executor'] == args.executors[0]]
     out = {'bars': BARS, 'runs': runs, 'highest_control_rate_meeting_bars_hz':

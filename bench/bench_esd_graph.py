@@ -34,7 +34,7 @@ from nodekit.testing import isolate_dds  # noqa: E402
 isolate_dds()
 
 from esd_robot.launch.esd import graph, parser  # noqa: E402
-from graph_probe import GraphProbe, deaths, hop_table, loop_stats  # noqa: E402
+from graph_probe import GraphProbe, cpu_ratios, deaths, hop_table, loop_stats  # noqa: E402
 
 NS = '/esd'
 ARMS, HANDS = ('lifter', 'dissector'), ('left', 'right')
@@ -130,13 +130,7 @@ def main() -> None:
             runs.append(r)
             print(summary(r), flush=True)
     result = {'bars': BARS, 'runs': runs, 'load_before_after': os.getloadavg()}
-    base = {r['rate_hz']: r for r in runs if r['executor'] == 'single'}
-    for r in runs:
-        b = base.get(r['rate_hz'])
-        if b is not None and r is not b:
-            r['cpu_ratio_to_single'] = r['cpu_total_pct'] / b['cpu_total_pct']
-            print(f"{r['executor']} / single at {r['rate_hz']:g} Hz: CPU x"
-                  f"{r['cpu_ratio_to_single']:.2f}")
+    cpu_ratios(runs, 'rate_hz')
     met = [r['rate_hz'] for r in runs if r['meets_bars'] and r['executor'] == args.executors[0]]
     result['highest_rate_meeting_bars_hz'] = max(met) if met else None
     Path(args.out).write_text(json.dumps(result, indent=2) + '\n')

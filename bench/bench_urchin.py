@@ -109,11 +109,8 @@ def main() -> None:
         for ex in args.executors:
             runs.append(graph(args.seconds, ex))
             print(summary(runs[-1]), flush=True)
-        base = next((r for r in runs if r['executor'] == 'single'), None)
-        for r in runs:
-            if base is not None and r is not base:
-                r['cpu_ratio_to_single'] = r['cpu_total_pct'] / base['cpu_total_pct']
-                print(f"{r['executor']} / single: CPU x{r['cpu_ratio_to_single']:.2f}")
+        from graph_probe import cpu_ratios
+        cpu_ratios(runs)
         (res / 'urchin_graph.json').write_text(
             json.dumps({'bars': BARS, 'runs': runs}, indent=2) + '\n')
 

@@ -16,7 +16,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 
 from nodekit import qos
-from nodekit.launcher import Launcher, NodeSpec
+from nodekit.launcher import Launcher, NodeSpec, failure_lines as deaths  # noqa: F401
 
 
 class GraphProbe:
@@ -129,14 +129,13 @@ def latencies(snap: dict, ns: str) -> dict[str, float]:
     return out
 
 
-def deaths(lines: list[str]) -> list[str]:
-    """The launcher's lines about a node that died, and every traceback and ERROR line of
-    the nodes: why a run of a benchmark has no figures."""
-    out, in_tb = [], 0
-    for line in lines:
-        if 'Traceback' in line:
-            in_tb = 40
-        if in_tb or 'died' in line or 'ERROR' in line:
-            out.append(line)
-        in_tb = max(in_tb - 1, 0)
-    return out
+def cpu_ratios(runs: list[dict], key: str | None = None, unit: str = 'Hz') -> None:
+    """Each run's CPU against the SingleThreadedExecutor run of the same ``key`` (a rate;
+    None: the only one) of the same invocation, into ``cpu_ratio_to_single``, printed."""
+    base = {r.get(key) if key else None: r for r in runs if r['executor'] == 'single'}
+    for r in runs:
+        b = base.get(r.get(key) if key else None)
+        if b is not None and r is not b:
+            r['cpu_ratio_to_single'] = r['cpu_total_pct'] / b['cpu_total_pct']
+            at = f" at {r[key]:g} {unit}" if key else ''
+            print(f"{r['executor']} / single{at}: CPU x{r['cpu_ratio_to_single']:.2f}")

@@ -54,7 +54,7 @@ def series(bag: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[fl
     s = decoded(bag, [SETPOINT, MEASURED, SEGMENT, STATE])
     for topic in (SETPOINT, MEASURED, SEGMENT):
         if not s[topic]:
-            raise ValueError(f'{bag}: no {topic} messages')
+            raise RunRefused(f'{bag}: no {topic} messages')
     sp = sorted((stamp_to_s(m.header.stamp), pose_from_msg(m)) for _, m in s[SETPOINT])
     ts = np.array([t for t, _ in sp])
     ps = np.array([p for _, p in sp])
@@ -174,7 +174,7 @@ def repeatability_report(bags: list[Path]) -> Report:
             points.setdefault((name, load), []).append(err)
         cycles = max([cycles] + [len(v) for v in points.values()])
     if not points:
-        raise ValueError('no complete hold in the bags')
+        raise RunRefused('no complete hold in the bags')
     data, rows = [], []
     for (name, load), errs in sorted(points.items()):
         e = np.array(errs)

@@ -47,14 +47,14 @@ def errors(bag: Path, amplitude: float) -> tuple[np.ndarray, np.ndarray, np.ndar
     """(t, error, theta_d, theta_m) at the tracker measurements of the circle phase."""
     s = decoded(bag, [SETPOINT, MEASURED])
     if not s[SETPOINT] or not s[MEASURED]:
-        raise ValueError(f'{bag}: no {SETPOINT} or {MEASURED} messages')
+        raise RunRefused(f'{bag}: no {SETPOINT} or {MEASURED} messages')
     td = np.array([stamp_to_s(m.header.stamp) for _, m in s[SETPOINT]])
     qd = np.array([m.position[:2] for _, m in s[SETPOINT]])
     order = np.argsort(td)
     td, qd = td[order], qd[order]
     on_circle = np.linalg.norm(qd, axis=1) > 0.95 * amplitude
     if not on_circle.any():
-        raise ValueError(f'{bag}: the setpoint never reached the circle')
+        raise RunRefused(f'{bag}: the setpoint never reached the circle')
     t_start = td[np.argmax(on_circle)] + 0.5          # settled onto the circle
     t_end = td[len(on_circle) - 1 - np.argmax(on_circle[::-1])]
     rows = []

@@ -3,13 +3,14 @@ output (files and the Markdown table on stdout)."""
 from __future__ import annotations
 
 import shutil
+import sys
 from pathlib import Path
 from typing import Sequence
 
 import yaml
 
 from .bags.report import emit
-from .launcher import Launcher, NodeSpec, recorder
+from .launcher import Launcher, NodeSpec, failure_lines, recorder
 
 __all__ = ['emit', 'record_run', 'set_params']      # emit: the report's output, re-exported
 
@@ -17,7 +18,8 @@ __all__ = ['emit', 'record_run', 'set_params']      # emit: the report's output,
 def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
                timeout_s: float, label: str) -> int:
     """Run ``nodes`` plus a recorder of ``regex`` into ``bag`` (replaced) until the graph
-    ends (exit 1 if it has not after ``timeout_s``); only ERROR lines of the nodes are shown. The recorder also keeps
+    ends (exit 1 if it has not after ``timeout_s``); only ERROR lines of the nodes are shown,
+    and when the run fails, the tracebacks of the nodes that died. The recorder also keeps
     /clock and /diagnostics (how the graph ran: nodekit.bags.report.run_health). Returns
     the exit code."""
     if bag.exists():
@@ -29,9 +31,19 @@ def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
         rec.params['use_sim_time'] = True
         rec.params['lockstep_nodes'] = [*masters[0].params['lockstep_nodes'], masters[0].fqn]
         masters[0].params['lockstep_nodes'] = [*masters[0].params['lockstep_nodes'], rec.fqn]
-    return Launcher([*nodes, rec], duration_s=timeout_s, duration_is_error=True,
-                    out=lambda line: print(line, flush=True) if 'ERROR' in line
-                    or 'invalid parameter' in line else None).run()
+    lines: list[str] = []
+
+    def out(line: str) -> None:
+        lines.append(line)
+        if 'ERROR' in line or 'invalid parameter' in line:
+            print(line, flush=True)
+    code = Launcher([*nodes, rec], duration_s=timeout_s, duration_is_error=True,
+                    out=out).run()
+    if code:                  # why: the tracebacks of the nodes that died
+        tracebacks = [line for line in failure_lines(lines) if 'ERROR' not in line]
+        if tracebacks:
+            print('\n'.join(tracebacks), file=sys.stderr, flush=True)
+    return code
 
 
 def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:

@@ -133,6 +133,19 @@ class _Proc:
                 pass
 
 
+def failure_lines(lines: Sequence[str]) -> list[str]:
+    """Of a graph's output, what says why it failed: the launcher's lines about a node that
+    died, every ERROR line, and each traceback (up to 40 lines)."""
+    out, in_tb = [], 0
+    for line in lines:
+        if 'Traceback' in line:
+            in_tb = 40
+        if in_tb or 'died' in line or 'ERROR' in line:
+            out.append(line)
+        in_tb = max(in_tb - 1, 0)
+    return out
+
+
 class Launcher:
     """Runs a graph; ``run()`` returns the exit code."""
 

@@ -33,7 +33,6 @@ from typing import Any, Callable
 
 import rclpy
 from lab_robots_msgs.msg import StringStamped
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from . import qos
@@ -48,17 +47,6 @@ READY_TOPIC = '/lockstep/ready'
 TICK_TOPIC = '/lockstep/tick'       # every tick, for the sources' samplers (/clock is slower)
 SETTLE_S = 1.0          # after the last node is ready: the rest of discovery, the recorder
 _NS = 1_000_000_000
-# /lockstep/ready: each node's latest word is latched (depth 1 per writer); the master's
-# reader is deep, because a keep-last reader's depth is shared by all writers of a keyless
-# topic: at depth 10, the latched words of seven nodes joining at once overwrote one another
-# on a busy machine and the master waited for a node that had said it was ready (CI, an
-# urchin run that never started)
-READY_WRITER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                              reliability=ReliabilityPolicy.RELIABLE,
-                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
-READY_READER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                              reliability=ReliabilityPolicy.RELIABLE,
-                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _SKIP_INPUTS = ('/clock', '/parameter_events', ACK_TOPIC, READY_TOPIC, TICK_TOPIC)
 
 # the parameters of every mock (the clock master of its graph in lockstep)
@@ -94,7 +82,7 @@ class ReadyAnnouncer:
         self.node = node
         self.ready: bool | None = None
         self._n_subs = -1
-        self._pub = node.create_publisher(StringStamped, READY_TOPIC, READY_WRITER_QOS)
+        self._pub = node.create_publisher(StringStamped, READY_TOPIC, qos.READY_WRITER)
         self._checks = 0
         self._timer = node.create_timer(0.1, self._check,
                                         clock=RclClock(clock_type=ClockType.STEADY_TIME))
@@ -208,7 +196,7 @@ class ClockMaster:
         self.expected_nodes = {n for n in nodes if n}
         self.ready_nodes: set[str] = set()
         self._all_ready_at: float | None = None
-        node.create_subscription(StringStamped, READY_TOPIC, self._on_ready, READY_READER_QOS)
+        node.create_subscription(StringStamped, READY_TOPIC, self._on_ready, qos.READY_READER)
         self._startup = node.create_timer(0.1, self._start_when_ready)
         node.add_status('lockstep', self._status)
 

@@ -1,4 +1,4 @@
-"""The two QoS profiles of the project.
+"""The QoS profiles of the project.
 
 - ``STREAM``: streamed commands and feedback (setpoints, measured poses, joint states).
   Latest value wins: keep-last 1, best effort, volatile. A late or slow reader gets the
@@ -22,6 +22,18 @@ STREAM_LOCKSTEP = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=16,
 STATE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                    reliability=ReliabilityPolicy.RELIABLE,
                    durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+# /lockstep/ready (nodekit.lockstep): each node's latest word is latched (depth 1 per
+# writer) and the master's reader is deep, because a keep-last reader's depth is shared by
+# all writers of a keyless topic: at depth 10 the latched words of seven nodes joining at
+# once overwrote one another on a busy machine, and the master waited for a node that had
+# said it was ready (a CI run whose urchin graph never started)
+READY_WRITER = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+READY_READER = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                          reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 # Diagnostics as the ROS diagnostics stack publishes them (reliable, volatile).
 DIAGNOSTICS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,

@@ -50,7 +50,7 @@ def analyse(bag: Path) -> dict:
     s = decoded(bag, [SP, MEAS, ODOM, CMD])
     for topic in (SP, MEAS, ODOM, CMD):
         if not s[topic]:
-            raise ValueError(f'{bag}: no {topic} messages')
+            raise RunRefused(f'{bag}: no {topic} messages')
     tsp = np.array([stamp_to_s(m.header.stamp) for _, m in s[SP]])
     qsp = np.array([m.position for _, m in s[SP]])
     tm = np.array([stamp_to_s(m.header.stamp) for _, m in s[MEAS]])
@@ -60,7 +60,7 @@ def analyse(bag: Path) -> dict:
     speed = np.array([np.hypot(m.twist.linear.x, m.twist.linear.y) for _, m in s[CMD]])
     moving = speed > 0
     if not moving.any():
-        raise ValueError(f'{bag}: the console never commanded a walk')
+        raise RunRefused(f'{bag}: the console never commanded a walk')
     t0, t1 = tc[moving][0], tc[moving][-1]
     commanded = float(np.sum(speed[:-1] * np.diff(tc)))
     # every time here is a stamp: the sample times of the console, the gait and the sensors

@@ -65,7 +65,8 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
     its first valve command (at the servo), CPU per process."""
     import os
     from delta_robot.launch.delta import graph as delta_graph, parser
-    from graph_probe import counter, deaths, hop_table, latencies, loop_stats, measure_graph
+    from graph_probe import (counter, deaths, hop_table, latencies, loop_stats, measure_graph,
+                             status_rate)
     os.environ['LAB_EXECUTOR'] = executor
     names = list(tj.TRAJECTORIES)
     nodes = delta_graph(parser().parse_args(['--mode', 'tracking', '--clock', 'realtime',
@@ -85,12 +86,10 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
                                         'servo_drive', 'actuators/measured_js'),
         'servo_drive->mock_delta': ('servo_drive', 'valves/command',
                                     'mock_delta', 'valves/command')}, seconds)
-    sent = (int(after.get(f'{NS}/mock_delta: hardware', {}).get('frames_sent', 0))
-            - int(before.get(f'{NS}/mock_delta: hardware', {}).get('frames_sent', 0)))
-    got = (int(after.get(f'{NS}/encoder_driver: serial', {}).get('frames', 0))
-           - int(before.get(f'{NS}/encoder_driver: serial', {}).get('frames', 0)))
+    sent = status_rate(before, after, f'{NS}/mock_delta: hardware', 'frames_sent', seconds)
+    got = status_rate(before, after, f'{NS}/encoder_driver: serial', 'frames', seconds)
     hops['mock_delta->encoder_driver (serial frames)'] = {
-        'sent': sent, 'received': got, 'rate_hz': sent / seconds,
+        'sent': round(sent * seconds), 'received': round(got * seconds), 'rate_hz': sent,
         'loss_pct': 100.0 * (1 - got / sent) if sent else float('nan')}
     mock = after.get(f'{NS}/mock_delta: traffic', {})
     servo = after.get(f'{NS}/servo_drive: traffic', {})

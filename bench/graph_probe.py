@@ -34,9 +34,10 @@ class GraphProbe:
         self.executor.add_node(self.node)
 
     def _on_diag(self, msg: DiagnosticArray) -> None:
+        now = time.monotonic()          # when this node's counters were read (~1 Hz each)
         for st in msg.status:
             self.status[st.name] = {kv.key: kv.value for kv in st.values} | {
-                '_message': st.message}
+                '_message': st.message, '_t': now}
 
     def spin_for(self, seconds: float) -> None:
         t_end = time.monotonic() + seconds
@@ -103,15 +104,30 @@ def measure_graph(nodes, seconds: float, warmup_s: float = 8.0
     return before, after, cpu, probe.lines
 
 
+def status_rate(before: dict, after: dict, status: str, key: str, seconds: float) -> float:
+    """A counter's rate between two snapshots, over the time between the two reports it
+    came in (the window ``seconds`` if they carry no time)."""
+    a, b = after.get(status, {}), before.get(status, {})
+    dt = float(a.get('_t', 0.0)) - float(b.get('_t', 0.0))
+    n = int(a.get(key, 0)) - int(b.get(key, 0))
+    return n / dt if dt > 0 else n / seconds
+
+
 def hop_table(before: dict, after: dict, ns: str, hops: dict[str, tuple[str, str, str, str]],
               seconds: float) -> dict[str, dict[str, float]]:
     """Per hop (sender node, its counter, receiver node, its counter): sent, received, rate,
-    loss % over the window, from the nodes' traffic counters."""
+    loss % over the window, from the nodes' traffic counters. Each process reports its
+    counters once a second at its own phase, so each side's count is divided by the time
+    between its own two reports (else a hop between processes looks up to a second's worth
+    of messages lossy or, the other way, negative); sent and received are those rates over
+    ``seconds``."""
+    def rate(node: str, key: str) -> float:
+        return status_rate(before, after, f'{node}: traffic', key, seconds)
     out = {}
     for name, (src, src_key, dst, dst_key) in hops.items():
-        s = counter(after, f'{ns}/{src}', src_key) - counter(before, f'{ns}/{src}', src_key)
-        r = counter(after, f'{ns}/{dst}', dst_key) - counter(before, f'{ns}/{dst}', dst_key)
-        out[name] = {'sent': s, 'received': r, 'rate_hz': s / seconds,
+        s = rate(f'{ns}/{src}', src_key)
+        r = rate(f'{ns}/{dst}', dst_key)
+        out[name] = {'sent': round(s * seconds), 'received': round(r * seconds), 'rate_hz': s,
                      'loss_pct': 100.0 * (1 - r / s) if s else float('nan')}
     return out
 

@@ -131,10 +131,12 @@ class EncoderDriver(LabNode):
             k_est = self.now_ns() // period
             k = k_est + ((seq - k_est + 128) & 0xFF) - 128
             return k * period
-        # real time: the board's clock (sequence number x period), re-anchored to the
-        # arrival when they drift apart: frames read in one burst are still a period apart
+        # real time: the board's clock (sequence number x period), anchored to the earliest
+        # arrivals: a frame is never stamped after it arrived (the anchor moves to an arrival
+        # earlier than the clock says) and is re-anchored when the clock falls a period
+        # behind; frames read in one burst are still a period apart
         t = t_rx_ns if self.last is None else self.last[0] + n * period
-        return t_rx_ns if abs(t - t_rx_ns) > period else t
+        return t_rx_ns if t > t_rx_ns or t < t_rx_ns - period else t
 
     def publish(self, t_ns: int, q: np.ndarray, vel: np.ndarray) -> None:
         with self.loop.tick(t_ns):

@@ -298,6 +298,11 @@ class LabNode(Node):
     def record_latency(self, stamp: Time, name: str = 'latency') -> None:
         """Record now - ``stamp`` (the header stamp of the source sample a message came
         from) under ``name``: reported as ``<name>_p50_ms`` / ``_p99_ms``."""
+        if self.lockstep:
+            # under /clock a node's clock moves in steps (the master publishes it slower
+            # than it ticks), so now - stamp is not a latency (it came out -5 ms); in
+            # lockstep a hop's delay is the design's (nodekit.lockstep), not measured
+            return
         w = self._latency.get(name)
         if w is None:
             w = self._latency[name] = SampleWindow()

@@ -65,8 +65,8 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
     its first valve command (at the servo), CPU per process."""
     import os
     from delta_robot.launch.delta import graph as delta_graph, parser
-    from graph_probe import (counter, deaths, hop_table, latencies, loop_stats, measure_graph,
-                             status_rate)
+    from graph_probe import hop_table, latencies, loop_stats, measure_graph, status_rate
+    from nodekit.launcher import failure_lines
     os.environ['LAB_EXECUTOR'] = executor
     names = list(tj.TRAJECTORIES)
     nodes = delta_graph(parser().parse_args(['--mode', 'tracking', '--clock', 'realtime',
@@ -101,8 +101,8 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
     r = {'executor': executor, 'seconds': seconds, 'control_rate_hz': control_hz,
          'rt_priority': rt_priority,
          'loops': loops,
-         'fk_rate_hz': (counter(after, f'{NS}/fk', 'measured_cp')
-                        - counter(before, f'{NS}/fk', 'measured_cp')) / seconds,
+         'fk_rate_hz': status_rate(before, after, f'{NS}/fk: traffic', 'measured_cp',
+                                   seconds),
          'hops': hops,
          'latency_ms': {
              'frame_to_command_p50': float(mock.get('frame_to_command_p50_ms', 'nan')),
@@ -111,7 +111,7 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
              'setpoint_to_command_p99': float(servo.get('setpoint_to_command_p99_ms', 'nan'))},
          'latency_by_hop_ms': latencies(after, NS),
          'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
-         'died': deaths(lines)}
+         'died': failure_lines(lines)}
     nominal = {'mock_delta (frames)': 500.0, 'encoder_driver (published frames)': control_hz,
                'servo_drive (control)': control_hz, 'trajectory': 100.0}
     r['meets_bars'] = (all(l['rate_hz'] >= BARS['loop_pct'] / 100 * nominal[k]

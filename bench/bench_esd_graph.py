@@ -34,7 +34,8 @@ from nodekit.testing import isolate_dds  # noqa: E402
 isolate_dds()
 
 from esd_robot.launch.esd import graph, parser  # noqa: E402
-from graph_probe import GraphProbe, cpu_ratios, deaths, hop_table, loop_stats  # noqa: E402
+from graph_probe import GraphProbe, cpu_ratios, hop_table, loop_stats  # noqa: E402
+from nodekit.launcher import failure_lines  # noqa: E402
 
 NS = '/esd'
 ARMS, HANDS = ('lifter', 'dissector'), ('left', 'right')
@@ -73,7 +74,7 @@ def run(rate: float, seconds: float, warmup: float, executor: str) -> dict:
     probe.start(warmup)
     before, after, cpu = probe.measure(seconds)
     probe.stop()
-    died = deaths(probe.lines)
+    died = failure_lines(probe.lines)
     loops = {name: loop_stats(after, before, f'{NS}/{node}', loop) for name, (node, loop) in {
         'master_console': ('master_console', 'device'), 'mock_arm': ('mock_arm', 'hardware'),
         'servo_drive lifter': ('servo_drive', 'servo lifter'),

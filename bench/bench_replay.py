@@ -64,6 +64,12 @@ def cpu_times() -> tuple[int, int]:
     return v[7], sum(v)
 
 
+def steal_pct_since(t0: tuple[int, int]) -> float:
+    """The VM's steal time since ``t0`` (cpu_times()), % of all CPU time."""
+    t1 = cpu_times()
+    return 100.0 * (t1[0] - t0[0]) / max(t1[1] - t0[1], 1)
+
+
 WAKEUPS = """
 import os, sys, time, json
 rate, seconds, prio = float(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
@@ -88,12 +94,12 @@ def machine_wakeups(rate_hz: float, seconds: float, prio: int) -> dict:
     s0 = cpu_times()
     out = subprocess.run([sys.executable, '-c', WAKEUPS, str(rate_hz), str(seconds), str(prio)],
                          capture_output=True, text=True, check=True).stdout
-    s1 = cpu_times()
+    steal = steal_pct_since(s0)
     a = np.array(json.loads(out)) * 1e3
     return {'rate_hz': rate_hz, 'realtime_priority': prio,
             'lateness_ms': {'p50': float(np.percentile(a, 50)),
                             'p99': float(np.percentile(a, 99)), 'max': float(a.max())},
-            'steal_pct': 100.0 * (s1[0] - s0[0]) / max(s1[1] - s0[1], 1)}
+            'steal_pct': steal}
 
 
 def run(rate_hz: float, seconds: float, node, ex, tmp: Path, rt_prio: int = 0) -> dict:
@@ -119,7 +125,7 @@ def run(rate_hz: float, seconds: float, node, ex, tmp: Path, rt_prio: int = 0) -
             ex.spin_once(timeout_sec=0.05)
     finally:
         stop(player)
-    steal1 = cpu_times()
+    steal = steal_pct_since(steal0)
     node.destroy_subscription(sub)
     s = np.array(seq)
     ok = np.diff(s) == 1                         # consecutive pairs only
@@ -132,7 +138,7 @@ def run(rate_hz: float, seconds: float, node, ex, tmp: Path, rt_prio: int = 0) -
             'loss_pct': 100.0 * (1 - len(set(s.tolist())) / n),
             'interval_error_ms': interval_error(src_t),
             'receive_interval_error_ms': interval_error(recv_t),
-            'steal_pct': 100.0 * (steal1[0] - steal0[0]) / max(steal1[1] - steal0[1], 1)}
+            'steal_pct': steal}
 
 
 def main() -> None:

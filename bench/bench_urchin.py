@@ -46,7 +46,7 @@ def dynamics(n: int = 20000) -> dict:
             'realtime_factor_at_1kHz': float(1e3 / np.median(dt))}
 
 
-BARS = {'loop_pct': 99.0, 'loss_pct': 0.5, 'cpu_cores': 0.6}
+BARS = {'loss_pct': 0.5, 'cpu_cores': 0.6}
 
 
 def graph(seconds: float, executor: str, warmup: float = 8.0) -> dict:
@@ -55,11 +55,11 @@ def graph(seconds: float, executor: str, warmup: float = 8.0) -> dict:
     per process."""
     import os
     from urchin_robot.launch.urchin import graph as urchin_graph, parser
-    from graph_probe import deaths, hop_table, latencies, loop_stats, measure_graph
+    from graph_probe import hop_table, latencies, loop_stats, measure_graph
+    from nodekit.launcher import failure_lines
     os.environ['LAB_EXECUTOR'] = executor
     nodes = urchin_graph(parser().parse_args(['--clock', 'realtime',
                                               '--script', '1000 0.004 0']))
-    rates = {leaf.name: leaf.params for n in nodes for leaf in n.leaves()}
     before, after, cpu, lines = measure_graph(nodes, seconds, warmup)
     hops = hop_table(before, after, NS, {
         'mock_urchin->encoder_driver': ('mock_urchin', 'joint_sensors/raw',
@@ -79,7 +79,7 @@ def graph(seconds: float, executor: str, warmup: float = 8.0) -> dict:
                         for k in ('sample_to_command_p50', 'sample_to_command_p99')},
          'latency_by_hop_ms': latencies(after, NS),
          'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
-         'died': deaths(lines)}
+         'died': failure_lines(lines)}
     r['meets_bars'] = (all(h['loss_pct'] < BARS['loss_pct'] for h in hops.values())
                        and r['cpu_total_pct'] < 100.0 * BARS['cpu_cores'])
     return r

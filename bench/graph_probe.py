@@ -16,7 +16,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import SingleThreadedExecutor
 
 from nodekit import qos
-from nodekit.launcher import Launcher, NodeSpec, failure_lines as deaths  # noqa: F401
+from nodekit.launcher import Launcher, NodeSpec
 
 
 class GraphProbe:
@@ -70,14 +70,6 @@ class GraphProbe:
         self.launcher.request_stop()
         self.thread.join(timeout=30)
         self.node.destroy_node()
-
-
-def counter(snap: dict, node_fqn: str, key: str) -> int:
-    return int(snap.get(f'{node_fqn}: traffic', {}).get(key, 0))
-
-
-def loop_rate(snap: dict, node_fqn: str, loop: str) -> float:
-    return float(snap.get(f'{node_fqn}: loop {loop}', {}).get('rate_hz', 'nan'))
 
 
 def loop_stats(after: dict, before: dict, node_fqn: str, loop: str) -> dict[str, float]:

@@ -22,8 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import threading
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -33,11 +31,9 @@ from nodekit.testing import isolate_dds  # noqa: E402
 isolate_dds()
 
 import rclpy  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 
 from nodekit.bags.types import message_class  # noqa: E402
-from nodekit.launcher import Launcher  # noqa: E402
 
 GRAPHS = {
     'esd': ('esd_robot.launch.esd', '/esd', ['--clock', 'realtime', '--cycles', '1000']),
@@ -50,87 +46,74 @@ GRAPHS = {
 
 def measure(name: str, seconds: float, warmup: float) -> list[dict]:
     import importlib
+    from graph_probe import GraphProbe
     module, ns, args = GRAPHS[name]
     launch = importlib.import_module(module)
-    launcher = Launcher(launch.graph(launch.parser().parse_args(args)), out=lambda _l: None)
-    thread = threading.Thread(target=launcher.run, daemon=True)
-    thread.start()
-    rclpy.init()
-    node = rclpy.create_node('topic_rates_probe')
-    ex = SingleThreadedExecutor()
-    ex.add_node(node)
-    counts: dict[str, int] = {}
-    types: dict[str, str] = {}
-    seqs: dict[str, list[tuple[int, int]]] = {}
-    probed: set[str] = set()
+    probe = GraphProbe(launch.graph(launch.parser().parse_args(args)))
+    node, me = probe.node, probe.node.get_name()
+    types: dict[str, str] = {}                # every topic of the graph seen
+    counts: dict[str, int] = {}               # the probed ones: samples taken
+    first: dict[str, tuple[int, int]] = {}    # (source stamp, sequence number) of the
+    last: dict[str, tuple[int, int]] = {}     # first and the last sample counted
     counting = [False]
-
-    def spin(t: float) -> None:
-        end = time.monotonic() + t
-        while time.monotonic() < end:
-            ex.spin_once(timeout_sec=0.05)
 
     def counter(topic: str):
         def cb(_data: bytes, info: dict) -> None:     # two parameters: with MessageInfo
             if counting[0]:
                 counts[topic] += 1
-                seqs[topic].append((info['source_timestamp'],
-                                    info['publication_sequence_number']))
+                sample = (info['source_timestamp'], info['publication_sequence_number'])
+                first.setdefault(topic, sample)
+                last[topic] = sample
         return cb
+
+    def others(topic: str) -> list:
+        return [i for i in node.get_subscriptions_info_by_topic(topic) if i.node_name != me]
 
     def subscribe() -> None:
         for topic, tps in node.get_topic_names_and_types():
-            if topic in counts or not (topic.startswith(ns + '/') or topic in
-                                       ('/clock', '/diagnostics', '/tf')):
+            if topic in types or not (topic.startswith(ns + '/') or topic in
+                                      ('/clock', '/diagnostics', '/tf')):
                 continue
-            others = [i for i in node.get_subscriptions_info_by_topic(topic)
-                      if i.node_name != 'topic_rates_probe']
-            counts[topic], types[topic], seqs[topic] = 0, tps[0], []
-            if not others:
+            types[topic] = tps[0]
+            if not others(topic):
                 # nobody outside the publisher's process listens: in-process or unused; a
                 # probe subscription would make a composed publisher write it on DDS
                 continue
-
-            probed.add(topic)
+            counts[topic] = 0
             node.create_subscription(message_class(tps[0]), topic, counter(topic),
                                      QoSProfile(depth=100,
                                                 reliability=ReliabilityPolicy.BEST_EFFORT),
                                      raw=True)
 
     try:
-        spin(warmup / 2)
+        probe.start(warmup / 2)
         subscribe()
-        spin(warmup / 2)
+        probe.spin_for(warmup / 2)
         subscribe()
         counting[0] = True
-        spin(seconds)
+        probe.spin_for(seconds)
         counting[0] = False
         rows = []
-        for topic in sorted(counts):
-            subs = [i for i in node.get_subscriptions_info_by_topic(topic)
-                    if i.node_name != 'topic_rates_probe']
+        for topic in sorted(types):
             pubs = node.get_publishers_info_by_topic(topic)
-            if topic not in probed:
-                rows.append({'topic': topic, 'type': types[topic], 'rate_hz': None,
-                             'publishers': sorted({p.node_name for p in pubs}),
-                             'dds_subscribers': [], 'deliveries_per_s': 0.0})
-                continue
-            rate = counts[topic] / seconds
-            if len(pubs) == 1 and len(seqs[topic]) > 2:
-                # the writer's own sequence numbers over its own timestamps: its rate, also
-                # where this probe (a busy single process) missed samples
-                (t0, n0), (t1, n1) = seqs[topic][0], seqs[topic][-1]
-                if t1 > t0:
-                    rate = (n1 - n0) / ((t1 - t0) * 1e-9)
-            rows.append({'topic': topic, 'type': types[topic], 'rate_hz': rate,
-                         'publishers': sorted({p.node_name for p in pubs}),
-                         'dds_subscribers': sorted(s.node_name for s in subs),
-                         'deliveries_per_s': rate * len(subs)})
+            row = {'topic': topic, 'type': types[topic], 'rate_hz': None,
+                   'publishers': sorted({p.node_name for p in pubs}),
+                   'dds_subscribers': [], 'deliveries_per_s': 0.0}
+            if topic in counts:
+                subs = others(topic)
+                rate = counts[topic] / seconds
+                if len(pubs) == 1 and topic in first:
+                    # the writer's own sequence numbers over its own timestamps: its rate,
+                    # also where this probe (a busy single process) missed samples
+                    (t0, n0), (t1, n1) = first[topic], last[topic]
+                    if t1 > t0:
+                        rate = (n1 - n0) / ((t1 - t0) * 1e-9)
+                row.update(rate_hz=rate, dds_subscribers=sorted(s.node_name for s in subs),
+                           deliveries_per_s=rate * len(subs))
+            rows.append(row)
         return rows
     finally:
-        launcher.request_stop()
-        thread.join(timeout=30)
-        node.destroy_node()
+        probe.stop()
         rclpy.try_shutdown()
 
 

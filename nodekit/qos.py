@@ -19,21 +19,24 @@ STREAM_LOCKSTEP = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=16,
                              reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.VOLATILE)
 
-STATE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                   reliability=ReliabilityPolicy.RELIABLE,
-                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def latched(depth: int) -> QoSProfile:
+    """Reliable, keep-last ``depth``, transient local: a late joiner gets the last values."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+STATE = latched(10)
 
 # /lockstep/ready (nodekit.lockstep): each node's latest word is latched (depth 1 per
 # writer) and the master's reader is deep, because a keep-last reader's depth is shared by
 # all writers of a keyless topic: at depth 10 the latched words of seven nodes joining at
 # once overwrote one another on a busy machine, and the master waited for a node that had
 # said it was ready (a CI run whose urchin graph never started)
-READY_WRITER = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-READY_READER = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+READY_WRITER = latched(1)
+READY_READER = latched(1000)
 
 # Diagnostics as the ROS diagnostics stack publishes them (reliable, volatile).
 DIAGNOSTICS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,

@@ -22,7 +22,7 @@ KERNELS := delta_robot/closure_newton.py delta_robot/devices/drive_step.py urchi
 MSG_SOURCES := $(wildcard msgs/msg/*.msg msgs/srv/*.srv) msgs/CMakeLists.txt msgs/package.xml
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
 
-.PHONY: all env demo demo-graph test bench experiment-esd experiment-delta-tracking \
+.PHONY: all env demo demo-graph test lint bench experiment-esd experiment-delta-tracking \
         experiment-delta-repeatability experiment-delta-sensitivity experiment-urchin \
         clean distclean
 all: env
@@ -65,8 +65,12 @@ demo: env
 demo-graph: env
 	$(PY) -m nodekit.demo.launch --run-s 5 --duration 30
 
+# the tests with rosidl's field checks on: a message field of the wrong type fails there
 test: env
-	$(PY) -m pytest -q test
+	ROS_PYTHON_CHECK_FIELDS=1 $(PY) -m pytest -q test
+
+lint: env
+	$(PY) -m ruff check .
 
 bench: env
 	$(PY) bench/bench_node_cost.py

@@ -99,7 +99,8 @@ def run(rate: float, seconds: float, warmup: float, executor: str) -> dict:
 
 
 def meets(r: dict) -> bool:
-    ok_loops = all(l['rate_hz'] >= BARS['loop_pct'] / 100 * r['rate_hz'] for l in r['loops'].values())
+    ok_loops = all(lp['rate_hz'] >= BARS['loop_pct'] / 100 * r['rate_hz']
+                   for lp in r['loops'].values())
     ok_loss = all(h['loss_pct'] < BARS['loss_pct'] for h in r['hops'].values())
     return ok_loops and ok_loss and r['latency_ms']['console_to_command_p99'] < BARS['p99_ms']
 

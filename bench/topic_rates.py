@@ -2,17 +2,16 @@
 """Every topic of a running graph: its type, rate, subscribers and DDS deliveries a second.
 
 The graph runs in real time at its defaults; a probe node subscribes (raw, best effort) to
-every topic of the graph's namespace that some other process reads, for ``--seconds``
-(a topic read only inside its publisher's process, or by nobody, costs no DDS delivery
-and is listed without a rate: subscribing to it would make a composed publisher write it
-on DDS and load the graph the table describes); a topic's rate is its writer's
-publication sequence numbers over the writer's source timestamps (so a sample the probe
-misses does not lower it; a topic with several writers: the count), and the probe asks the middleware
-how many subscriptions each topic has besides its own. Deliveries a second = rate x those
-subscriptions: what the topic costs the graph in DDS takes (a topic a composed process
-delivers in-process has no DDS subscription and costs none; while the probe listens, the
-composed publisher also writes it on DDS, so its rate is still measured). The probe's own
-takes are not counted.
+every topic of the graph's namespace that some other process reads, for ``--seconds`` (a topic
+read only inside its publisher's process, or by nobody, costs no DDS delivery and is listed
+without a rate: subscribing to it would make a composed publisher write it on DDS and load the
+graph the table describes); a topic's rate is its writer's publication sequence numbers over
+the writer's source timestamps (so a sample the probe misses does not lower it; a topic with
+several writers: the count), and the probe asks the middleware how many subscriptions each
+topic has besides its own. Deliveries a second = rate x those subscriptions: what the topic
+costs the graph in DDS takes (a topic a composed process delivers in-process has no DDS
+subscription and costs none; while the probe listens, the composed publisher also writes it on
+DDS, so its rate is still measured). The probe's own takes are not counted.
 
     python bench/topic_rates.py esd|delta|urchin [--seconds 10] [--warmup 8]
 Writes bench/results/<graph>_topics.json and prints a markdown table for the README.

@@ -32,8 +32,8 @@ from nodekit.experiment import emit, record_run, set_params
 from nodekit.stamps import stamp_to_s
 
 SETPOINT, MEASURED, SEGMENT = f'{NS}/setpoint_cp', f'{NS}/measured_cp', f'{NS}/trajectory/segment'
-STATE = f'{NS}/operating_state'
-RECORD_REGEX = rf'^{NS}/(setpoint_cp|measured_cp|trajectory/segment|operating_state)$'
+STATE = f'{NS}/servo_drive/operating_state'
+RECORD_REGEX = rf'^{NS}/(setpoint_cp|measured_cp|trajectory/segment|\w+/operating_state)$'
 COORDS = POSE_NAMES
 
 

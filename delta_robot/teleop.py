@@ -1,15 +1,15 @@
 """One Omega.7 of the ESD master console -> the Delta platform pose (pure logic; the
 trajectory node's ``teleop`` mode wires it).
 
-Same engagement rules as the ESD arms (esd_robot.teleop_core): follows only with the operator
-present and the clutch released; relative, so engaging or re-engaging never makes the
-platform jump: p = p_at_engage + scale * R_mb (master - master_at_engage), and the platform
-turns by the master's rotation since engaging, its rotation vector scaled by
-``rotation_scale`` and expressed in the base frame. R_mb maps the master frame (z up) to the
-base frame U0 (z down to the platform): a half turn about x. The master position goes
-through the tremor filter. A pose that IK cannot reach inside the limits of eq. 21 is not
-commanded: the platform stays at the last reachable pose (``at_boundary``) until the hand
-comes back. Non-finite master samples are rejected (the last one is held).
+Same engagement rules as the ESD arms (esd_robot.teleop_core): follows only when told to
+(``follow``: the teleop state machine, nodekit.teleop_state, says ENABLED); relative, so
+engaging or re-engaging never makes the platform jump: p = p_at_engage + scale * R_mb (master -
+master_at_engage), and the platform turns by the master's rotation since engaging, its rotation
+vector scaled by ``rotation_scale`` and expressed in the base frame. R_mb maps the master frame
+(z up) to the base frame U0 (z down to the platform): a half turn about x. The master position
+goes through the tremor filter. A pose that IK cannot reach inside the limits of eq. 21 is not
+commanded: the platform stays at the last reachable pose (``at_boundary``) until the hand comes
+back. Non-finite master samples are rejected (the last one is held).
 """
 from __future__ import annotations
 
@@ -52,14 +52,21 @@ class PlatformTeleop:
         self._pose_at_engage = self.pose.copy()
         self._last = (np.zeros(3), Rotation.identity())
 
-    def update(self, master_mm: np.ndarray, master_rot: Rotation, present: bool,
-               clutch: bool) -> PlatformTeleopOutput:
+    def recentre(self) -> None:
+        """Take the present master and platform poses as the engagement point (a new scale
+        then applies from here: no jump)."""
+        self._master_at_engage = self.filter.y.copy()
+        self._rot_at_engage = self._last[1]
+        self._pose_at_engage = self.pose.copy()
+
+    def update(self, master_mm: np.ndarray, master_rot: Rotation,
+               follow: bool) -> PlatformTeleopOutput:
         master_mm = np.asarray(master_mm, dtype=float)
         if not np.all(np.isfinite(master_mm)) or not np.all(np.isfinite(master_rot.as_quat())):
             self.rejected += 1
             master_mm, master_rot = self._last
         self._last = (master_mm.copy(), master_rot)
-        want = present and not clutch
+        want = bool(follow)
         if want and not self.engaged:                # (re-)engage: re-centre, no jump
             self.filter.reset(master_mm)
             self._master_at_engage = master_mm.copy()

@@ -35,6 +35,7 @@ class FeedbackConfig:
     # taken up within ~0.05 s of a reversal (0.2 left half of it to the feedback, which
     # then overshot: max error 0.038 rad against 0.023 in the lockstep circle)
     backlash_comp_v_mm_s: float = 0.05
+    max_dt_s: float = 0.05             # the longest step integrated (after a hold or a gap)
 
 
 class KinematicFeedback:
@@ -94,7 +95,8 @@ class KinematicFeedback:
         self._hist.append((t, theta_d[0], theta_d[1]))
         while self._hist and self._hist[0][0] < t - self.cfg.history_s:
             self._hist.popleft()
-        dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
+        dt = 0.0 if self._last_t is None else min(max(0.0, t - self._last_t),
+                                                  self.cfg.max_dt_s)
         self._last_t = t
         if self.mode == OPEN_LOOP or self.u is None:
             self.u = self.d * theta_d

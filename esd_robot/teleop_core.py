@@ -1,8 +1,9 @@
 """Master -> arm mapping of one hand (pure logic; the teleop node wires it).
 
-- Engages only with the operator present and the clutch released. Translation is relative:
+- Follows only when told to (``follow``: the teleop state machine, nodekit.teleop_state,
+  says ENABLED: devices ready, operator present, clutch released). Translation is relative:
   arm = scale * (master - master_at_engage) + arm_at_engage, so engaging (or re-engaging
-  after a clutch) never makes the arm jump; the clutch suspends following and re-centres.
+  after a clutch) never makes the arm jump; not following holds the arm and re-centres.
 - Tremor filter: a 2nd-order Butterworth low-pass on the master position.
 - Targets outside the reachable set (the 120 deg bending limit, the insertion range) are
   held at the boundary; the excess is rendered as a spring force on the master.
@@ -63,6 +64,12 @@ class ArmTeleop:
         self._last_gripper = 0.0
         self._last_pitch = 0.0
 
+    def recentre(self) -> None:
+        """Take the present master and arm positions as the engagement point (a new scale
+        then applies from here: no jump)."""
+        self.master_at_engage = self.filter.y.copy()
+        self.arm_at_engage = self.arm.copy()
+
     def _reach(self, target: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, bool]:
         theta, d_ins, ok = kin.solve_tip_target(target, self.s)
         d_clamped = float(np.clip(d_ins, self.cfg.insertion_min_mm, self.cfg.insertion_max_mm))
@@ -70,7 +77,7 @@ class ArmTeleop:
         return kin.tip_position(theta, self.s, d_clamped), theta, d_clamped, ok
 
     def update(self, master_mm: np.ndarray, pitch_rad: float, gripper_rad: float,
-               present: bool, clutch: bool) -> TeleopOutput:
+               follow: bool) -> TeleopOutput:
         cfg, dt = self.cfg, 1.0 / self.cfg.rate_hz
         master_mm = np.asarray(master_mm, dtype=float)
         if not np.all(np.isfinite(master_mm)) or not np.isfinite(pitch_rad):
@@ -82,7 +89,7 @@ class ArmTeleop:
         self._last_master, self._last_pitch, self._last_gripper = (
             master_mm.copy(), pitch_rad, gripper_rad)
 
-        want = present and not clutch
+        want = bool(follow)
         if want and not self.engaged:            # (re-)engage: re-centre, no jump
             self.filter.reset(master_mm)
             self.master_at_engage = master_mm.copy()

@@ -49,11 +49,15 @@ class IntraPublisher:
         self.qos_profile = pub.qos_profile
         self.msg_type = pub.msg_type
         self.handle = pub.handle
-        # a latched topic is always written: a late joiner must find the last value
+        # a latched topic is always written: a late joiner must find the last value; its
+        # in-process subscribers routed later get it too (Composition.finalize)
         self._always = pub.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        self.last: Any = None
         self._next_query, self._listeners = 0.0, 0
 
     def publish(self, msg: Any) -> None:
+        if self._always:
+            self.last = msg
         for cb in self._routes:
             cb(msg)
         if self._always or self._outside():
@@ -84,12 +88,16 @@ class Composition:
         self.publisher_counts: dict[str, int] = {}
         self._warned: set[str] = set()
         self.deferred: list[tuple[Any, tuple, dict]] = []    # (node, args, kwargs)
+        self.latched: dict[str, list[IntraPublisher]] = {}
 
     def publisher(self, node: Any, pub: Any) -> IntraPublisher:
         topic = pub.topic_name
         self.published.add(topic)
         self.publisher_counts[topic] = self.publisher_counts.get(topic, 0) + 1
-        return IntraPublisher(pub, self.routes.setdefault(topic, []))
+        intra = IntraPublisher(pub, self.routes.setdefault(topic, []))
+        if intra._always:
+            self.latched.setdefault(topic, []).append(intra)
+        return intra
 
     def subscription(self, node: Any, args: tuple, kwargs: dict) -> None:
         self.deferred.append((node, args, kwargs))
@@ -109,15 +117,21 @@ class Composition:
 
     def finalize(self) -> dict[str, int]:
         """Route every deferred subscription in-process when a member publishes its topic,
-        else create it on DDS. Returns topic -> in-process subscribers."""
+        else create it on DDS. Returns topic -> in-process subscribers. A latched topic's
+        last message, published while the nodes were constructed, is handed to its
+        in-process subscribers here, as transient-local durability hands it to a late
+        joiner on DDS."""
         from rclpy.node import Node
         routed: dict[str, int] = {}
         for node, args, kwargs in self.deferred:
-            msg_type, topic, callback = args[0], args[1], args[2]
+            topic, callback = args[1], args[2]
             resolved = node.resolve_topic_name(topic)
             if resolved in self.published:
                 self.routes[resolved].append(callback)
                 routed[resolved] = routed.get(resolved, 0) + 1
+                for pub in self.latched.get(resolved, []):
+                    if pub.last is not None:
+                        callback(pub.last)
             else:
                 Node.create_subscription(node, *args, **kwargs)
         self.deferred.clear()

@@ -52,20 +52,17 @@ _SKIP_INPUTS = ('/clock', '/parameter_events', ACK_TOPIC, READY_TOPIC, TICK_TOPI
 # the parameters of every mock (the clock master of its graph in lockstep)
 CLOCK_PARAMS = {
     'clock': Param(REALTIME, 'realtime: the hardware runs on the wall clock; lockstep: this '
-                   'mock is the clock master (nodekit.lockstep)', choices=CLOCK_MODES,
-                   read_only=True),
+                   'mock is the clock master (nodekit.lockstep)', choices=CLOCK_MODES),
     'real_time_factor': Param(1.0, 'lockstep: simulated time per wall time (0: as fast as '
                               'the graph goes)', range=(0.0, 100.0)),
     'lockstep_timeout_s': Param(2.0, 'lockstep: FAULT when an answer has not come after this '
                                 'long (wall clock)', range=(0.01, 600.0)),
     'lockstep_nodes': Param([''], 'lockstep: the nodes (fully qualified names) to wait for '
-                            'before t = 0', read_only=True),
+                            'before t = 0'),
     'clock_publish_hz': Param(50.0, 'lockstep: /clock rate (every node\'s time; the sources '
-                              'sample on /lockstep/tick)', range=(1.0, 10000.0),
-                              read_only=True),
+                              'sample on /lockstep/tick)', range=(1.0, 10000.0)),
     'tick_publish_hz': Param(0.0, 'lockstep: /lockstep/tick rate, a common multiple of the '
-                             'sources\' sampling rates (0: every tick)', range=(0.0, 10000.0),
-                             read_only=True),
+                             'sources\' sampling rates (0: every tick)', range=(0.0, 10000.0)),
 }
 
 

@@ -59,9 +59,9 @@ _NS = 1_000_000_000
 BASE_PARAMS: ParamSpec = {
     'rt_priority': Param(0, 'SCHED_FIFO priority of all the node\'s threads, 1-99 (0: normal '
                          'scheduling); needs CAP_SYS_NICE, else a warning and normal '
-                         'scheduling', range=(0, 99), read_only=True),
+                         'scheduling', range=(0, 99)),
     'cpu_affinity': Param([-1], 'CPUs the node\'s threads may run on ([-1]: any)',
-                          range=(-1, 4095), read_only=True),
+                          range=(-1, 4095)),
 }
 
 
@@ -182,7 +182,8 @@ class LabNode(Node):
         super().__init__(name, **kwargs)
         self._composition = composition
         try:
-            self.p = declare_params(self, {**BASE_PARAMS, **self.PARAMS})
+            self.p = declare_params(self, {**BASE_PARAMS, **self.PARAMS},
+                                    on_change=lambda names: self.on_parameters(names))
         except ParameterError as err:
             err.node_name = self.get_fully_qualified_name()
             self.destroy_node()
@@ -240,6 +241,12 @@ class LabNode(Node):
             return False
         getattr(self.get_logger(), level)(text + ReportThrottle.suffix(n))
         return True
+
+    def on_parameters(self, names: set[str]) -> None:
+        """Live parameters (``Param(live=True)``) were set: ``self.p`` holds the new values;
+        override to put them into the running core (a parameter the node reads at each use
+        needs nothing here). Runs in the executor's thread, between callbacks, so a loop
+        never sees half of one call's values."""
 
     def on_shutdown(self) -> None:
         """Called once before the node is destroyed (after SIGINT/SIGTERM); override to
@@ -398,13 +405,16 @@ class LabNode(Node):
     # ----------------------------------------------------------------- device state
     def setup_operating_state(self, initial: str,
                               on_change: Callable[[str, str], None] | None = None) -> None:
-        """CRTK device state: ``state_command`` in (StringStamped), ``operating_state`` out
-        (latched, on change plus a 1 Hz heartbeat). ``on_change(old, new)`` lets the node
-        hold its actuators."""
+        """CRTK device state: ``~/state_command`` in (StringStamped), ``~/operating_state``
+        out (latched, on change plus a 1 Hz heartbeat), both under the node's own name: the
+        device nodes of a graph share its namespace, and each has a state of its own (e.g.
+        /esd/servo_drive/operating_state). ``on_change(old, new)`` is where the node makes
+        the state act (brakes, valves, drives); it runs before the new state is published."""
         self.device_state = OperatingState(initial)
         self._state_change_cb = on_change
-        self._state_pub = self.create_publisher(OperatingStateMsg, 'operating_state', qos.STATE)
-        self.create_subscription(StringStamped, 'state_command', self._on_state_command,
+        self._state_pub = self.create_publisher(OperatingStateMsg, '~/operating_state',
+                                                qos.STATE)
+        self.create_subscription(StringStamped, '~/state_command', self._on_state_command,
                                  qos.STATE)
         self.create_timer(1.0, self.publish_operating_state)
         self.add_status('operating state', lambda: (

@@ -6,13 +6,19 @@ loads overrides from ``--params-file config/*.yaml`` (``ros__parameters``), chec
 returns a plain namespace. Any invalid value raises :class:`ParameterError` naming the
 parameter, the value and what is allowed; :func:`nodekit.node.run_node` turns that into a
 message on stderr and a non-zero exit, before anything is commanded.
+
+Parameters act or refuse: a ``live`` parameter may be set while the node runs (``ros2 param
+set``; checked by the same rules, all of one call or none) and takes effect from the next
+output: the node reads it at each use, or its ``on_change`` hook puts it into the running
+core. Every other parameter is read-only in its descriptor, so a set is refused with the
+middleware's reason ("read-only") instead of being accepted and ignored.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 from types import SimpleNamespace
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
@@ -37,14 +43,15 @@ class ParameterError(ValueError):
 @dataclass(frozen=True)
 class Param:
     """One parameter. ``range`` is inclusive and applies to every element of an array;
-    ``choices`` restricts a string; ``length`` fixes an array's size."""
+    ``choices`` restricts a string; ``length`` fixes an array's size; ``live``: settable
+    while the node runs (else read-only)."""
 
     default: Any
     description: str
     range: tuple[float, float] | None = None
     choices: tuple[str, ...] | None = None
     length: int | None = None
-    read_only: bool = False
+    live: bool = False
 
     @property
     def is_array(self) -> bool:
@@ -69,7 +76,8 @@ class Param:
         return ', '.join(parts)
 
     def descriptor(self, name: str) -> ParameterDescriptor:
-        d = ParameterDescriptor(name=name, description=self.description, read_only=self.read_only)
+        d = ParameterDescriptor(name=name, description=self.description,
+                                read_only=not self.live)
         d.additional_constraints = self.allowed()
         if self.range is not None and not self.is_array:
             lo, hi = self.range
@@ -99,11 +107,14 @@ class Param:
 ParamSpec = Mapping[str, Param]
 
 
-def declare_params(node: Node, spec: ParamSpec) -> SimpleNamespace:
+def declare_params(node: Node, spec: ParamSpec,
+                   on_change: Callable[[set[str]], None] | None = None) -> SimpleNamespace:
     """Declare every parameter of ``spec`` on ``node``, validate, return their values.
 
-    Later ``ros2 param set`` calls are checked by the same rules and refused when invalid;
-    accepted values update the returned namespace in place.
+    Later ``ros2 param set`` calls of live parameters are checked by the same rules and
+    refused when invalid (all of one call, or none); accepted values update the returned
+    namespace in place, then ``on_change(names)`` applies them to the node's core. rclpy
+    refuses a read-only one before this is asked.
     """
     values = SimpleNamespace()
     for name, p in spec.items():
@@ -124,12 +135,20 @@ def declare_params(node: Node, spec: ParamSpec) -> SimpleNamespace:
                     spec[prm.name].check(prm.name, prm.value)
                 except ParameterError as err:
                     return SetParametersResult(successful=False, reason=str(err))
-        for prm in params:
-            if prm.name in spec:
-                setattr(values, prm.name.replace('.', '_'), prm.value)
         return SetParametersResult(successful=True)
 
+    def after_set(params: Sequence[Any]) -> None:      # the whole call was accepted
+        changed = set()
+        for prm in params:
+            if prm.name in spec:
+                setattr(values, prm.name.replace('.', '_'), spec[prm.name].check(prm.name,
+                                                                                 prm.value))
+                changed.add(prm.name)
+        if changed and on_change is not None:
+            on_change(changed)
+
     node.add_on_set_parameters_callback(on_set)
+    node.add_post_set_parameters_callback(after_set)
     return values
 
 

@@ -17,8 +17,8 @@ from nodekit.launcher import Launcher, NodeSpec
 from nodekit.testing import spawn, spin_until, stop
 
 NS = '/bagtest'
-TOPICS = {f'{NS}/measured_js', f'{NS}/servo_jp', f'{NS}/operating_state',
-          f'{NS}/state_command'}
+TOPICS = {f'{NS}/measured_js', f'{NS}/servo_jp', f'{NS}/device/operating_state',
+          f'{NS}/device/state_command'}
 
 
 def _graph(ns):
@@ -74,7 +74,7 @@ def test_recorded_bag_opens_with_rosbags(recorded):
                 assert msg.state in ('DISABLED', 'ENABLED')
         assert n == r.message_count and n > 300
         qos = {c.topic: c.ext.offered_qos_profiles for c in r.connections}
-        assert qos[f'{NS}/operating_state'][0].durability.name == 'TRANSIENT_LOCAL'
+        assert qos[f'{NS}/device/operating_state'][0].durability.name == 'TRANSIENT_LOCAL'
         assert qos[f'{NS}/measured_js'][0].reliability.name == 'BEST_EFFORT'
 
 

@@ -145,7 +145,7 @@ def test_unplugged_port_is_retried(node, tmp_path):
 
 def test_stuck_encoder_faults_the_servo(node):
     states = []
-    node.create_subscription(OperatingState, f'{NS}/operating_state',
+    node.create_subscription(OperatingState, f'{NS}/servo_drive/operating_state',
                              lambda m: states.append(m), qos.STATE)
     with graph_running(nodes(['--mode', 'tracking', '--trajectories', '1d_x_alpha'],
                              params={'mock_delta': {'stuck_channel': 0},

@@ -53,7 +53,8 @@ def test_ik_closes_every_chain_and_keeps_the_smaller_root():
     # the other root: q -> 2 phi - q also closes the chain; it must have the larger |q|
     for k in np.flatnonzero(res.ok)[:50]:
         from scipy.optimize import brentq
-        f = lambda q, i: np.linalg.norm(platform_joints(G, p[k])[i] - elbows(G, np.full(6, q))[i]) - G.l2  # noqa: E731
+        def f(q, i, k=k):
+            return np.linalg.norm(platform_joints(G, p[k])[i] - elbows(G, np.full(6, q))[i]) - G.l2
         for i in range(6):
             roots = [brentq(f, a, b, args=(i,)) for a, b in _brackets(lambda q: f(q, i))]
             assert min(roots, key=abs) == pytest.approx(res.q1[k, i], abs=1e-9)
@@ -80,7 +81,8 @@ def test_secondary_coordinates_rebuild_the_platform_joint():
     joints = platform_joints(G, p)
     for k in range(100):
         for i in range(6):
-            # R2 = Rz(zeta) T(R, a, H) Ry(q1) Tz(b) Tx(l1); R3 = R2 Ry(q2) Rz(q3) Tx(l2) (eq. 10, 13)
+            # R2 = Rz(zeta) T(R, a, H) Ry(q1) Tz(b) Tx(l1); R3 = R2 Ry(q2) Rz(q3) Tx(l2)
+            # (eq. 10, 13)
             def rz(a):
                 return np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0],
                                  [0, 0, 1]])
@@ -339,28 +341,28 @@ def test_platform_teleop_relative_clutched_and_held_at_the_boundary():
     ident = Rotation.identity()
     m0 = np.array([30.0, -20.0, 100.0])                    # wherever the hand happens to be
 
-    def run(m, rot=ident, present=True, clutch=False, n=100):
+    def run(m, rot=ident, follow=True, n=100):
         for _ in range(n):
-            out = tele.update(m, rot, present, clutch)
+            out = tele.update(m, rot, follow)
         return out
-    out = tele.update(m0, ident, True, False)
+    out = tele.update(m0, ident, True)
     np.testing.assert_allclose(out.pose, tj.NOMINAL, atol=1e-9)   # engaging: no jump
     out = run(m0 + [10.0, 0.0, 5.0])                       # master z up = platform up (z down)
     np.testing.assert_allclose(out.pose[:3] - tj.NOMINAL[:3], [10.0, 0.0, -5.0], atol=1e-3)
     held = out.pose.copy()
-    out = run(m0 + [60.0, 0.0, 5.0], clutch=True)          # clutched: the hand moves alone
+    out = run(m0 + [60.0, 0.0, 5.0], follow=False)         # clutched: the hand moves alone
     assert not out.engaged
     np.testing.assert_allclose(out.pose, held)
-    out = tele.update(m0 + [60.0, 0.0, 5.0], ident, True, False)    # re-engaged: no jump
+    out = tele.update(m0 + [60.0, 0.0, 5.0], ident, True)    # re-engaged: no jump
     np.testing.assert_allclose(out.pose, held, atol=1e-9)
     out = run(m0 + [60.0, 0.0, 5.0], Rotation.from_euler('z', 0.2))  # a turn, halved
     assert abs(out.pose[5] - (held[5] - 0.1)) < 1e-6        # z flipped: gamma turns back
     out = run(m0 + [5000.0, 0.0, 5.0], n=20)               # far out of reach: held, said so
     assert out.at_boundary and bool(ik(G, out.pose).ok) and tele.refused > 0
-    out = tele.update(np.array([np.nan, 0.0, 0.0]), ident, True, False)
+    out = tele.update(np.array([np.nan, 0.0, 0.0]), ident, True)
     assert tele.rejected == 1 and np.all(np.isfinite(out.pose))
     before = out.pose.copy()
-    out = run(m0 + [20.0, 0.0, 0.0], present=False)         # the operator left: nothing moves
+    out = run(m0 + [20.0, 0.0, 0.0], follow=False)          # the operator left: nothing moves
     assert not out.engaged
     np.testing.assert_allclose(out.pose, before)
 

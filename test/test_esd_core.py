@@ -62,13 +62,15 @@ def test_tracker_loss_falls_back_without_a_jump():
 
 def test_error_and_rate_saturation():
     c = KinematicFeedback(D, FeedbackConfig(gain=100.0, error_limit_rad=0.1,
-                                            rate_limit_mm_s=1.0, measurement_timeout_s=1.0),
+                                            rate_limit_mm_s=1.0, measurement_timeout_s=10.0),
                           CLOSED_LOOP)
     c.update(0.0, [0.0, 0.0], [0, 0])
     c.measure(0.0, np.array([-2.0, 0.0]))
     assert np.linalg.norm(c.theta_e) == pytest.approx(0.1)
-    u = c.update(0.1, [0.0, 0.0], [0, 0])
-    assert np.abs(u).max() == pytest.approx(0.1)           # 1 mm/s for 0.1 s
+    u = c.update(0.04, [0.0, 0.0], [0, 0])
+    assert np.abs(u).max() == pytest.approx(0.04)          # 1 mm/s for 0.04 s
+    u = c.update(1.04, [0.0, 0.0], [0, 0])                 # after a 1 s hold: dt capped
+    assert np.abs(u).max() == pytest.approx(0.04 + c.cfg.max_dt_s)
 
 
 def test_rigid_fit_recovers_pose_with_noise_and_rejects_dropout():
@@ -126,37 +128,37 @@ def _teleop():
 def test_teleop_engages_without_jump_and_recentres_after_clutch():
     t = _teleop()
     home = t.arm.copy()
-    out = t.update(np.array([40.0, 0, 0]), 0.0, 0.0, present=True, clutch=False)
+    out = t.update(np.array([40.0, 0, 0]), 0.0, 0.0, follow=True)
     np.testing.assert_allclose(out.target_mm, home)           # engaged far away: no jump
     for _ in range(500):
-        out = t.update(np.array([42.0, 0, 0]), 0.0, 0.0, True, False)
+        out = t.update(np.array([42.0, 0, 0]), 0.0, 0.0, True)
     np.testing.assert_allclose(out.target_mm - home, [1.0, 0, 0], atol=1e-3)  # 0.5 x 2 mm
     moved = out.target_mm.copy()
-    for _ in range(10):                                       # clutch: hand moves, arm holds
-        out = t.update(np.array([10.0, 5.0, 0]), 0.0, 0.0, True, True)
+    for _ in range(10):                       # not following (clutch): hand moves, arm holds
+        out = t.update(np.array([10.0, 5.0, 0]), 0.0, 0.0, False)
     assert not out.engaged
-    out = t.update(np.array([10.0, 5.0, 0]), 0.0, 0.0, True, False)
+    out = t.update(np.array([10.0, 5.0, 0]), 0.0, 0.0, True)
     np.testing.assert_allclose(out.target_mm, moved, atol=1e-9)
-    out = t.update(np.array([10.0, 5.0, 0]), 0.0, 0.0, False, False)   # operator leaves
+    out = t.update(np.array([10.0, 5.0, 0]), 0.0, 0.0, False)   # operator leaves
     assert not out.engaged
 
 
 def test_teleop_boundary_force_and_bad_samples():
     t = _teleop()
-    t.update(np.zeros(3), 0.0, 0.0, True, False)
+    t.update(np.zeros(3), 0.0, 0.0, True)
     for _ in range(2000):
-        out = t.update(np.array([80.0, 0, 0]), 0.0, 0.0, True, False)  # 40 mm sideways
+        out = t.update(np.array([80.0, 0, 0]), 0.0, 0.0, True)  # 40 mm sideways
     assert out.at_boundary and np.hypot(*out.theta) == pytest.approx(kin.BEND_LIMIT_RAD)
     assert out.force_n[0] < 0                                 # pulls the hand back
     before = out.target_mm.copy()
-    out = t.update(np.array([np.nan, 0, 0]), 0.0, 0.0, True, False)
-    out = t.update(np.array([80.0, 0, 0]), 0.0, 5.0, True, False)        # gripper out of range
+    out = t.update(np.array([np.nan, 0, 0]), 0.0, 0.0, True)
+    out = t.update(np.array([80.0, 0, 0]), 0.0, 5.0, True)        # gripper out of range
     assert t.rejected == 2 and np.allclose(out.target_mm, before, atol=1e-6)
 
 
 def test_jaw_is_rate_limited():
     t = _teleop()
-    out = t.update(np.zeros(3), 0.0, 0.5, True, False)
+    out = t.update(np.zeros(3), 0.0, 0.5, True)
     assert 0 < out.jaw_rad <= 1.5 / 500 + 1e-12
 
 

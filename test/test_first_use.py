@@ -11,9 +11,9 @@ import threading
 import time
 from pathlib import Path
 
-import numpy as np
 import psutil
 from geometry_msgs.msg import PoseStamped
+from lab_robots_msgs.msg import StringStamped
 
 from nodekit import qos
 from nodekit.testing import spin_until
@@ -101,10 +101,13 @@ def test_the_keyboard_console_is_driven_from_the_launchers_terminal(node):
     term = _Pty('-m', 'esd_robot.launch.esd', '--console', 'keyboard')
     try:
         term.wait_for(r'keyboard: w/s a/d r/f')                # the one-line help
-        setpoints = []
+        setpoints, teleop = [], []
         node.create_subscription(PoseStamped, '/esd/lifter/setpoint_cp',
                                  lambda m: setpoints.append(m.pose.position.x), qos.STREAM)
-        assert spin_until(node, lambda: len(setpoints) > 20, 60.0), term.text[-3000:]
+        node.create_subscription(StringStamped, '/esd/teleop/current_state',
+                                 lambda m: teleop.append(m.string), qos.STATE)
+        assert spin_until(node, lambda: len(setpoints) > 20 and teleop[-1:] == ['ENABLED'],
+                          60.0), f'teleop {teleop}\n{term.text[-3000:]}'
         x0 = setpoints[-1]
         term.type('w' * 10)                  # 10 x 2 mm of the left hand, x 0.25: 5 mm
         assert spin_until(node, lambda: setpoints[-1] - x0 > 0.004, 20.0), (

@@ -15,13 +15,13 @@ def test_custom_messages_between_processes(node, tmp_path):
     try:
         states = []
         js = []
-        node.create_subscription(OperatingState, '/t1/operating_state',
+        node.create_subscription(OperatingState, '/t1/demo_device/operating_state',
                                  lambda m: states.append(m), qos.STATE)
         node.create_subscription(JointState, '/t1/measured_js', lambda m: js.append(m),
                                  qos.STREAM)
         assert spin_until(node, lambda: states and js, 20.0), 'no data from demo_device'
         assert states[-1].state == OperatingState.DISABLED
-        cmd_pub = node.create_publisher(StringStamped, '/t1/state_command', qos.STATE)
+        cmd_pub = node.create_publisher(StringStamped, '/t1/demo_device/state_command', qos.STATE)
         servo = node.create_publisher(JointState, '/t1/servo_jp', qos.STREAM)
         cmd_pub.publish(StringStamped(string='enable'))
         assert spin_until(node, lambda: states[-1].state == OperatingState.ENABLED, 10.0)

@@ -1,4 +1,5 @@
-"""Pure toolkit pieces: parameter checks, watchdog, operating state, period statistics."""
+"""Pure toolkit pieces: parameter checks, watchdog, operating state, the teleop state machine,
+period statistics."""
 import math
 
 import pytest
@@ -6,6 +7,7 @@ import pytest
 from nodekit.operating_state import DISABLED, ENABLED, FAULT, PAUSED, OperatingState
 from nodekit.params import Param, ParameterError
 from nodekit.period_stats import PeriodStats
+from nodekit import teleop_state as ts
 from nodekit.watchdog import Watchdog
 
 
@@ -66,6 +68,40 @@ def test_operating_state_machine():
     assert not s.command('selfdestruct')[0]
 
 
+def test_teleop_state_machine():
+    sm = ts.TeleopStateMachine(['ctrl', 'drive'], state_timeout_s=3.0)
+    assert sm.state == ts.DISABLED
+    sm.operator(True, False, 0.0)
+    sm.console(True, 0.0)
+    assert sm.state == ts.DISABLED and sm.reason == 'no operating state from ctrl'
+    sm.device_state('ctrl', ENABLED, 0.0)
+    assert not sm.following and sm.reason == 'no operating state from drive'
+    assert sm.device_state('drive', ENABLED, 0.1) and sm.following
+    assert sm.operator(True, True, 0.2) and sm.state == ts.ALIGNING    # clutch: hold
+    assert sm.operator(True, False, 0.3) and sm.following              # re-engage
+    assert sm.console(False, 0.4) and sm.state == ts.ALIGNING
+    assert sm.console(True, 0.5) and sm.following
+    assert sm.operator(False, False, 0.6) and sm.reason == 'operator not present'
+    sm.operator(True, False, 0.7)
+    assert sm.device_state('drive', FAULT, 0.8) and sm.state == ts.DISABLED
+    assert sm.reason == 'drive FAULT'
+    assert sm.device_state('drive', ENABLED, 0.9) and sm.following     # the fault cleared
+    sm.device_state('ctrl', ENABLED, 1.0)
+    assert sm.next_deadline() == pytest.approx(3.9)
+    assert not sm.update(3.85) and sm.update(3.95) and sm.state == ts.DISABLED
+    assert 'drive operating state stale' in sm.reason
+    sm.device_state('drive', PAUSED, 4.0)
+    assert sm.state == ts.DISABLED and sm.reason == 'drive PAUSED'
+    sm.device_state('drive', ENABLED, 4.1)
+    sm.device_state('ctrl', ENABLED, 4.1)
+    assert sm.command('disable', 4.2) == (True, 'commanded disable')
+    assert sm.state == ts.DISABLED and not sm.update(4.3)
+    assert sm.command('enable', 4.4)[0] and sm.following
+    assert not sm.command('home', 4.5)[0] and sm.following
+    with pytest.raises(ValueError):
+        ts.TeleopStateMachine([], 0.0)
+
+
 def test_period_stats():
     st = PeriodStats(0.002)
     t = 0.0
@@ -92,3 +128,42 @@ def test_recurring_reports_are_throttled_with_a_count():
     assert r.due('wd') is None
     assert ReportThrottle.suffix(5) == ' (5 more since the last report)'
     assert ReportThrottle.suffix(0) == ''
+
+
+def test_composition_hands_a_latched_message_to_a_later_in_process_subscriber():
+    """As transient-local durability does on DDS: a state published while the composed nodes
+    were constructed reaches the subscribers routed after it; a stream's old sample does
+    not."""
+    from nodekit import qos
+    from nodekit.container import Composition
+
+    class Pub:
+        def __init__(self, topic, profile):
+            self.topic_name, self.qos_profile, self.msg_type, self.handle = (
+                topic, profile, None, None)
+            self.sent = []
+
+        def publish(self, msg):
+            self.sent.append(msg)
+
+        def get_subscription_count(self):
+            return 0
+
+    class Node:
+        def resolve_topic_name(self, topic):
+            return topic
+
+    comp = Composition()
+    state, stream = comp.publisher(None, Pub('/s', qos.STATE)), comp.publisher(None, Pub('/x',
+                                                                                      qos.STREAM))
+    state.publish('ENABLED')
+    stream.publish(1)
+    got = {'/s': [], '/x': []}
+    for topic in got:
+        comp.subscription(Node(), (None, topic, got[topic].append), {})
+    assert comp.finalize() == {'/s': 1, '/x': 1}
+    assert got == {'/s': ['ENABLED'], '/x': []}
+    state.publish('FAULT')
+    stream.publish(2)
+    assert got == {'/s': ['ENABLED', 'FAULT'], '/x': [2]}
+    assert state._pub.sent == ['ENABLED', 'FAULT'] and stream._pub.sent == []   # DDS: latched only

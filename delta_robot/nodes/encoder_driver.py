@@ -1,15 +1,14 @@
 """encoder_driver: the converter board's serial frames -> ``actuators/measured_js``.
 
 A reader thread opens ``port`` (pyserial, ``baud``), parses the 16-byte frames
-(delta_robot.serial_frame: sync word, sequence number, six 16-bit counts, checksum), counts
-and drops corrupt or truncated frames and sequence gaps, and publishes every
-``publish_every``-th good frame at once, from the executor's thread (the hardware's sample
-clocks the drive loop: servo_drive answers each), stamped with the frame's time: on the board's clock (sequence
-number x frame period, re-anchored to the arrival time when they drift apart) in real time;
-under lockstep the simulated frame time, k / frame_rate_hz with k the sequence number
-unwrapped against the node's clock. An unplugged port is reported and reopened every
-``retry_s`` without crashing; a channel that stays frozen for ``stuck_s`` while the others
-move is reported.
+(delta_robot.serial_frame: sync word, sequence number, six 16-bit counts, checksum), counts and
+drops corrupt or truncated frames and sequence gaps, and publishes every ``publish_every``-th
+good frame at once, from the executor's thread (the hardware's sample clocks the drive loop:
+servo_drive answers each), stamped with the frame's time: on the board's clock (sequence number
+x frame period, re-anchored to the arrival time when they drift apart) in real time; under
+lockstep the simulated frame time, k / frame_rate_hz with k the sequence number unwrapped
+against the node's clock. An unplugged port is reported and reopened every ``retry_s`` without
+crashing; a channel that stays frozen for ``stuck_s`` while the others move is reported.
 """
 from __future__ import annotations
 
@@ -32,16 +31,15 @@ from nodekit.params import Param
 
 class EncoderDriver(LabNode):
     PARAMS = {
-        'port': Param('', 'serial port of the converter (empty: the mock\'s per-domain link)',
-                      read_only=True),
-        'baud': Param(115200, 'line rate', range=(1200, 4000000), read_only=True),
+        'port': Param('', 'serial port of the converter (empty: the mock\'s per-domain link)'),
+        'baud': Param(115200, 'line rate', range=(1200, 4000000)),
         'frame_rate_hz': Param(500.0, 'frames per second the board sends',
-                               range=(1.0, 5000.0), read_only=True),
+                               range=(1.0, 5000.0)),
         'publish_every': Param(1, 'publish every N-th frame (the drive loop\'s rate is the '
-                               'frame rate / N)', range=(1, 100), read_only=True),
-        'retry_s': Param(1.0, 'reopen an unplugged port after', range=(0.05, 60.0)),
+                               'frame rate / N)', range=(1, 100)),
+        'retry_s': Param(1.0, 'reopen an unplugged port after', range=(0.05, 60.0), live=True),
         'stuck_s': Param(2.0, 'a frozen channel while others move is reported after',
-                         range=(0.1, 600.0)),
+                         range=(0.1, 600.0), live=True),
     }
 
     def __init__(self) -> None:

@@ -2,8 +2,8 @@
 
 Newton on the six closure equations, warm-started from the last pose (kinematics.
 ForwardKinematics), on receipt of an encoder sample at most every 1 / ``rate_hz`` of the
-samples' own time (their stamps), stamped with the sample's stamp. A failed solve publishes nothing, is counted on /diagnostics and
-restarts the next solve from the last good pose.
+samples' own time (their stamps), stamped with the sample's stamp. A failed solve publishes
+nothing, is counted on /diagnostics and restarts the next solve from the last good pose.
 """
 from __future__ import annotations
 

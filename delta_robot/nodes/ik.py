@@ -23,7 +23,8 @@ from nodekit.stamps import stamp_to_s
 class Ik(LabNode):
     PARAMS = {
         **GEOMETRY,
-        'velocity_filter': Param(0.5, 'velocity low-pass weight per sample', range=(0.001, 1.0)),
+        'velocity_filter': Param(0.5, 'velocity low-pass weight per sample', range=(0.001, 1.0),
+                                 live=True),
     }
 
     def __init__(self) -> None:

@@ -51,10 +51,10 @@ class MockDelta(LabNode):
         **DRIVE,
         **CLOCK_PARAMS,
         'rate_hz': Param(500.0, 'converter frame rate (the hardware\'s clock)',
-                         range=(10.0, 2000.0), read_only=True),
-        'substeps': Param(2, 'physics steps per frame', range=(1, 50), read_only=True),
+                         range=(10.0, 2000.0)),
+        'substeps': Param(2, 'physics steps per frame', range=(1, 50)),
         'answer_every': Param(1, 'lockstep: frames per valve command (the encoder driver\'s '
-                              'decimation)', range=(1, 100), read_only=True),
+                              'decimation)', range=(1, 100)),
         'serial_link': Param('', 'symlink to the pty of the converter (empty: per domain)'),
         'payload_kg': Param(0.0, 'mass on the platform (the seed: 1.1 kg disc)',
                             range=(0.0, 5.0)),
@@ -76,7 +76,7 @@ class MockDelta(LabNode):
         'stuck_channel': Param(-1, 'encoder that stops updating (-1: none)', range=(-1, 5)),
         'command_timeout_s': Param(0.02, 'the valve controller relaxes each pair to its mean '
                                    'when the last command answered a frame older than this',
-                                   range=(0.001, 10.0)),
+                                   range=(0.001, 10.0), live=True),
         'seed': Param(0, 'random seed of the noise', range=(0, 1 << 30)),
     }
 
@@ -115,7 +115,7 @@ class MockDelta(LabNode):
         self.force_msg = AnalogBlock(sample_rate_hz=p.rate_hz * p.force_samples, channels=12)
         self.create_subscription(JointState, 'valves/command', self.on_command,
                                  self.qos_stream)
-        self.setup_operating_state('ENABLED')
+        self.setup_operating_state('ENABLED', self.on_state)
         self.period_ns = int(round(1e9 / p.rate_hz))
         self.last_ns: int | None = None
         self.clock = ClockMaster.of(self, self.tick)
@@ -141,11 +141,27 @@ class MockDelta(LabNode):
             self.report_recurring('nan', 'non-finite valve command rejected')
             return
         t = stamp_ns(msg.header.stamp)
+        if not self.device_state.enabled:      # valves held at their pair means
+            self.clock.answer('valves/command', t)
+            return
         if not self.lockstep:
             self.record_latency(msg.header.stamp, 'frame_to_command')
         self.u = u                       # the valves clip to 0-10 V (counted by the plant)
         self.cmd_stamp = t
         self.clock.answer('valves/command', t)
+
+    def relax(self) -> None:
+        """Both valves of each drive at the mean of their pair: no net torque, the
+        co-contraction (stiffness) kept."""
+        u = np.clip(self.u, 0.0, self.plant.p.valve.u_max_v)
+        self.u = np.repeat(u.reshape(6, 2).mean(axis=1), 2)
+
+    def on_state(self, old: str, new: str) -> None:
+        """CRTK states act on the valves: anything but ENABLED relaxes every pair to its
+        mean (from the next frame) and ignores commands; enabling keeps them there until the
+        next command, so re-arming never jumps to a command from before."""
+        if new != 'ENABLED':
+            self.relax()
 
     def _watchdog(self, t_ns: int) -> None:
         """The valve controller's communication watchdog, on device time."""
@@ -153,7 +169,7 @@ class MockDelta(LabNode):
             t_ns - self.cmd_stamp <= self.p.command_timeout_s * 1e9
         if not fresh and not self.relaxed and self.cmd_stamp is not None:
             self.relaxations += 1
-            self.u = np.repeat(np.clip(self.u, 0.0, 10.0).reshape(6, 2).mean(axis=1), 2)
+            self.relax()
             self.report_recurring('watchdog', f'no valve command for '
                                   f'{self.p.command_timeout_s:g} s of device time: every pair '
                                   'relaxed to its mean')

@@ -43,23 +43,25 @@ _MP = MuscleParams()
 class ServoDrive(LabNode):
     PARAMS = {
         **DRIVE,
-        'kp': Param(_SP.kp, 'position gain, N m/rad', range=(0.0, 1e4)),
-        'ki': Param(_SP.ki, 'integral gain, N m/(rad s)', range=(0.0, 1e5)),
-        'kd': Param(_SP.kd, 'derivative gain, N m s/rad', range=(0.0, 1e3)),
+        'kp': Param(_SP.kp, 'position gain, N m/rad', range=(0.0, 1e4), live=True),
+        'ki': Param(_SP.ki, 'integral gain, N m/(rad s)', range=(0.0, 1e5), live=True),
+        'kd': Param(_SP.kd, 'derivative gain, N m s/rad', range=(0.0, 1e3), live=True),
         'ki_hold': Param(_SP.ki_hold, 'integral gain while the prescribed angle stands still',
-                         range=(0.0, 1e5)),
+                         range=(0.0, 1e5), live=True),
         'hold_speed_rad_s': Param(_SP.hold_speed_rad_s, 'prescribed speed below which ki_hold '
-                                  'applies', range=(0.0, 10.0)),
+                                  'applies', range=(0.0, 10.0), live=True),
         'max_speed_rad_s': Param(_SP.max_speed_rad_s, 'rate limit of the prescribed angle',
-                                 range=(0.01, 100.0)),
+                                 range=(0.01, 100.0), live=True),
         'cocontraction_n': Param(_SP.cocontraction_n, 'T1 + T2: the stiffness term',
-                                 range=(0.0, 1e4)),
+                                 range=(0.0, 1e4), live=True),
         'force_gain_pa_per_n': Param(_SP.force_gain_pa_per_n, 'tension feedback',
-                                     range=(0.0, 1e5)),
-        'friction_ff': Param(_SP.friction_ff, 'friction feed-forward, N m', range=(0.0, 100.0)),
-        'inertia_ff': Param(_SP.inertia_ff, 'acceleration feed-forward', range=(0.0, 10.0)),
+                                     range=(0.0, 1e5), live=True),
+        'friction_ff': Param(_SP.friction_ff, 'friction feed-forward, N m', range=(0.0, 100.0),
+                             live=True),
+        'inertia_ff': Param(_SP.inertia_ff, 'acceleration feed-forward', range=(0.0, 10.0),
+                            live=True),
         'friction_model': Param(_SP.friction_model, 'Dahl friction compensation, 0 (off) .. 1',
-                                range=(0.0, 2.0)),
+                                range=(0.0, 2.0), live=True),
         'model_friction_n': Param(_MP.friction_n, 'identified muscle friction at 0 bar, N',
                                   range=(0.0, 1e3)),
         'model_friction_per_bar': Param(_MP.friction_per_bar, 'identified friction per bar, N',
@@ -68,25 +70,26 @@ class ServoDrive(LabNode):
                                       'identified Dahl pre-sliding stiffness, N/m',
                                       range=(1.0, 1e9)),
         'lead_s': Param(_SP.lead_s, 'setpoint prediction over the pneumatic lag',
-                        range=(0.0, 0.2)),
-        'setpoint_timeout_s': Param(0.25, 'hold the last setpoint after', range=(0.001, 10.0)),
+                        range=(0.0, 0.2), live=True),
+        'setpoint_timeout_s': Param(0.25, 'hold the last setpoint after', range=(0.001, 10.0),
+                                    live=True),
         'max_extrapolation_s': Param(0.05, 'extrapolate a setpoint at most this far past its stamp',
-                                     range=(0.0, 1.0)),
+                                     range=(0.0, 1.0), live=True),
         'encoder_timeout_s': Param(0.1, 'a gap between frames longer than this restarts the '
-                                   'integrators', range=(0.001, 10.0)),
-        'force_timeout_s': Param(0.1, 'tension feedback off after', range=(0.001, 10.0)),
-        'fault_error_rad': Param(0.15, 'tracking-error fault threshold', range=(0.001, 3.0)),
-        'fault_time_s': Param(0.5, 'tracking-error fault delay', range=(0.0, 60.0)),
-        'safe_voltage': Param(5.0, 'both valves before the first command', range=(0.0, 10.0)),
-        'max_dt_s': Param(0.01, 'longest control step integrated', range=(1e-4, 1.0)),
+                                   'integrators', range=(0.001, 10.0), live=True),
+        'force_timeout_s': Param(0.1, 'tension feedback off after', range=(0.001, 10.0), live=True),
+        'fault_error_rad': Param(0.15, 'tracking-error fault threshold', range=(0.001, 3.0),
+                                 live=True),
+        'fault_time_s': Param(0.5, 'tracking-error fault delay', range=(0.0, 60.0), live=True),
+        'safe_voltage': Param(5.0, 'both valves before the first command', range=(0.0, 10.0),
+                              live=True),
+        'max_dt_s': Param(0.01, 'longest control step integrated', range=(1e-4, 1.0), live=True),
         'frame_rate_hz': Param(500.0, 'nominal rate of the encoder samples (statistics)',
                                range=(1.0, 5000.0)),
         'setpoint_delay_s': Param(0.01, 'lockstep: the frame at t uses the setpoint of t - '
-                                  'this, at least one trajectory period', range=(0.0, 1.0),
-                                  read_only=True),
+                                  'this, at least one trajectory period', range=(0.0, 1.0)),
         'force_delay_s': Param(0.004, 'lockstep: the frame at t uses the tensions of t - this, '
-                               'at least one force block period', range=(0.0, 1.0),
-                               read_only=True),
+                               'at least one force block period', range=(0.0, 1.0)),
     }
 
     def __init__(self) -> None:
@@ -132,6 +135,19 @@ class ServoDrive(LabNode):
             'rejected_setpoints': self.rejected, 'lockstep_waits': self.join.waits,
             'u_v': np.array2string(self.core.u, precision=2),
             'saturated_drives': int(self.core.saturated.sum())}))
+
+    def on_parameters(self, names: set[str]) -> None:
+        """The live gains and feed-forwards into the running core (from the next frame);
+        the timeouts, fault limits and safe voltage are read at each frame."""
+        p, sp = self.p, self.params
+        for f in ('kp', 'ki', 'kd', 'ki_hold', 'hold_speed_rad_s', 'max_speed_rad_s',
+                  'cocontraction_n', 'force_gain_pa_per_n', 'friction_ff', 'inertia_ff',
+                  'friction_model', 'lead_s'):
+            setattr(sp, f, getattr(p, f))
+        self.tension0 = np.full(12, 0.5 * p.cocontraction_n)
+        for wd, t in ((self.wd_sp, p.setpoint_timeout_s), (self.wd_enc, p.encoder_timeout_s),
+                      (self.wd_force, p.force_timeout_s)):
+            wd.timeout_s = t
 
     # ------------------------------------------------------------------ inputs
     def on_setpoint(self, msg: JointState) -> None:

@@ -6,9 +6,11 @@ Sources (``mode``): ``tracking`` plays the named trajectories of Tables 2-4 in t
 to each start pose, a settle, ``periods`` periods); ``repeatability`` the five points of
 eq. 24 (5 s linear moves, 5 s holds, ``cycles`` times); ``hold`` the nominal pose;
 ``teleop`` follows one Omega.7 of the ESD master console (``console/<hand>/measured_cp``,
-``console/clutch``, ``console/operator_present``; delta_robot.teleop: clutch, relative
-motion with scaling, tremor filter, unreachable poses not commanded); a silent console
-holds the platform where it is. The
+``console/clutch``, ``console/operator_present``; delta_robot.teleop: relative motion with
+scaling, tremor filter, unreachable poses not commanded), when the teleop state machine
+(nodekit.teleop_state, on ``teleop/current_state``) says ENABLED: the ``devices`` (the servo
+drive) ENABLED and fresh, the operator present, the clutch released, the console fresh; else
+the platform holds where it is. The
 current segment is published on ``trajectory/segment`` (StringStamped, latched: the
 trajectory's name, or ``move``/``settle``) so that a bag can be cut into the experiment's
 parts. With ``exit_when_done`` the node exits when the program ends.
@@ -17,17 +19,17 @@ from __future__ import annotations
 
 from geometry_msgs.msg import PoseStamped
 from lab_robots_msgs.msg import StringStamped
-from sensor_msgs.msg import Joy
 
 from delta_robot import trajectories as tj
 from delta_robot.parameters import GEOMETRY, geometry
 from delta_robot.pose import pose_msg
 from delta_robot.teleop import PlatformTeleop, PlatformTeleopConfig
 from nodekit import qos
-from nodekit.conversions import pose_to_np, pressed
+from nodekit.conversions import pose_to_np
 from nodekit.lockstep import Gate, Join, Sampler
 from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param, ParameterError
+from nodekit.teleop_watch import TELEOP_PARAMS, TeleopWatch
 
 _TC = PlatformTeleopConfig()
 
@@ -42,20 +44,24 @@ class Trajectory(LabNode):
         'move_s': Param(3.0, 'tracking: move to each start pose', range=(0.1, 60.0)),
         'settle_s': Param(2.0, 'tracking: hold at the start pose', range=(0.0, 60.0)),
         'cycles': Param(117, 'repeatability: cycles through P1..P5', range=(1, 10000)),
-        'rate_hz': Param(100.0, 'setpoint rate', range=(1.0, 2000.0), read_only=True),
+        'rate_hz': Param(100.0, 'setpoint rate', range=(1.0, 2000.0)),
         'start_s': Param(3.0, 'hold the nominal pose this long first', range=(0.0, 600.0)),
         'exit_when_done': Param(False, 'exit when the program has been played'),
         'hand': Param('left', 'teleop: the Omega.7 that drives the platform',
                       choices=('left', 'right')),
-        'teleop_scale': Param(_TC.scale, 'teleop: platform mm per master mm', range=(0.01, 10.0)),
+        'teleop_scale': Param(_TC.scale, 'teleop: platform mm per master mm', range=(0.01, 10.0),
+                              live=True),
         'rotation_scale': Param(_TC.rotation_scale, 'teleop: platform per master rotation',
-                                range=(0.0, 2.0)),
+                                range=(0.0, 2.0), live=True),
         'tremor_cutoff_hz': Param(_TC.tremor_cutoff_hz, 'teleop: master low-pass',
                                   range=(0.5, 40.0)),
         'console_timeout_s': Param(0.1, 'teleop: hold the platform after', range=(0.001, 10.0)),
         'console_delay_s': Param(0.01, 'lockstep, teleop: the sample at t uses the console '
                                  'sample of t - this, at least one console period',
-                                 range=(0.0, 1.0), read_only=True),
+                                 range=(0.0, 1.0)),
+        'devices': Param(['servo_drive'], 'teleop: the nodes whose operating_state must be '
+                         'ENABLED for the teleop to follow'),
+        **TELEOP_PARAMS,
     }
 
     def __init__(self) -> None:
@@ -89,19 +95,23 @@ class Trajectory(LabNode):
         p = self.p
         cfg = PlatformTeleopConfig(p.teleop_scale, p.rotation_scale, p.tremor_cutoff_hz, p.rate_hz)
         self.teleop = PlatformTeleop(cfg, geometry(p), tj.NOMINAL)
-        self.clutch = False
-        self.present = False
+        self.watch = TeleopWatch(self, p.devices, p.state_timeout_s, p.auto_enable)
         self.console = Gate(self.sim_time, p.console_delay_s)
         self.join = Join([self.console], lambda t: self.tick(t))
         self.create_subscription(PoseStamped, f'console/{p.hand}/measured_cp', self.on_master,
                                  self.qos_stream)
-        self.create_subscription(Joy, 'console/clutch', self.on_clutch, qos.STATE)
-        self.create_subscription(Joy, 'console/operator_present', self.on_present, qos.STATE)
         self.wd_master = self.create_watchdog(f'console/{p.hand}/measured_cp',
                                               p.console_timeout_s, 'hold')
         self.add_status('teleop', lambda: (0, 'engaged' if self.teleop.engaged else 'idle', {
             'rejected_samples': self.teleop.rejected,
             'unreachable_poses': self.teleop.refused}))
+
+    def on_parameters(self, names: set[str]) -> None:
+        """The live teleop scales into the running mapping, from the present pose on."""
+        if self.teleop is not None:
+            self.teleop.cfg.scale = self.p.teleop_scale
+            self.teleop.cfg.rotation_scale = self.p.rotation_scale
+            self.teleop.recentre()
 
     def on_master(self, msg: PoseStamped) -> None:
         parsed = pose_to_np(msg.pose)
@@ -113,18 +123,12 @@ class Trajectory(LabNode):
         self.console.put(stamp_ns(msg.header.stamp), (parsed[0] * 1e3, parsed[1]))
         self.join.retry()
 
-    def on_clutch(self, msg: Joy) -> None:
-        self.clutch = pressed(msg)
-
-    def on_present(self, msg: Joy) -> None:
-        self.present = pressed(msg)
-
     def teleop_tick(self, t_ns: int, stamp) -> None:
         got = self.console.at(t_ns)
         if got is not None:
             t_m, master = got
-            fresh = t_ns - t_m <= self.p.console_timeout_s * 1e9      # by the stamps
-            out = self.teleop.update(*master, self.present and fresh, self.clutch)
+            self.watch.console(t_ns - t_m <= self.p.console_timeout_s * 1e9)  # by the stamps
+            out = self.teleop.update(*master, self.watch.following)
             if out.at_boundary:
                 self.report_recurring('boundary', 'teleop: pose unreachable, platform held')
         self.pub.publish(pose_msg(self.teleop.pose, stamp, msg=self.out))

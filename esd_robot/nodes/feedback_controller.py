@@ -41,31 +41,34 @@ _FC = FeedbackConfig()
 
 class FeedbackController(LabNode):
     PARAMS = {
-        'mode': Param(CLOSED_LOOP, 'open_loop or closed_loop', choices=(OPEN_LOOP, CLOSED_LOOP)),
-        'gain': Param(_FC.gain, 'K (1/s)', range=(0.0, 200.0)),
+        'mode': Param(CLOSED_LOOP, 'open_loop or closed_loop', choices=(OPEN_LOOP, CLOSED_LOOP),
+                      live=True),
+        'gain': Param(_FC.gain, 'K (1/s)', range=(0.0, 200.0), live=True),
         'error_limit_rad': Param(_FC.error_limit_rad, 'configuration error saturation',
-                                 range=(0.001, 2.0)),
+                                 range=(0.001, 2.0), live=True),
         'rate_limit_mm_s': Param(_FC.rate_limit_mm_s, 'wire pair speed limit',
-                                 range=(0.01, 500.0)),
+                                 range=(0.01, 500.0), live=True),
         'feedforward': Param(_FC.feedforward, 'tracking form with theta_d_dot (False: the '
-                             'seed law)'),
+                             'seed law)', live=True),
         'backlash_comp_mm': Param(_FC.backlash_comp_mm, 'inverse-backlash feed-forward',
-                                  range=(0.0, 5.0)),
+                                  range=(0.0, 5.0), live=True),
         'backlash_comp_v_mm_s': Param(_FC.backlash_comp_v_mm_s, 'wire-pair speed over which '
                                       'the inverse-backlash feed-forward switches sides',
-                                      range=(1e-4, 100.0)),
+                                      range=(1e-4, 100.0), live=True),
         'measurement_timeout_s': Param(_FC.measurement_timeout_s, 'a setpoint this long after '
                                        'the last capture: open-loop fallback',
-                                       range=(0.005, 10.0)),
+                                       range=(0.005, 10.0), live=True),
         'measurement_delay_s': Param(0.025, 'a measurement is used from the setpoint stamped '
                                      'this long after its capture on (>= tracker latency + '
-                                     'two bus cycles)', range=(0.0, 1.0)),
+                                     'two bus cycles)', range=(0.0, 1.0), live=True),
         'wire_offset_mm': WIRE_OFFSET,
         'arm_length_mm': ARM_LENGTH,
         'tracking_error_limit_mm': Param(8.0, 'Cartesian tracking-error limit',
-                                         range=(0.1, 1000.0)),
+                                         range=(0.1, 1000.0), live=True),
+        'max_dt_s': Param(_FC.max_dt_s, 'longest step the controller integrates (after a hold '
+                          'or a gap)', range=(1e-4, 1.0), live=True),
         'tracking_error_time_s': Param(0.5, 'how long the error may stay above the limit',
-                                       range=(0.01, 60.0)),
+                                       range=(0.01, 60.0), live=True),
     }
 
     def __init__(self) -> None:
@@ -75,7 +78,8 @@ class FeedbackController(LabNode):
                                   rate_limit_mm_s=p.rate_limit_mm_s, feedforward=p.feedforward,
                                   measurement_timeout_s=p.measurement_timeout_s,
                                   backlash_comp_mm=p.backlash_comp_mm,
-                                  backlash_comp_v_mm_s=p.backlash_comp_v_mm_s)
+                                  backlash_comp_v_mm_s=p.backlash_comp_v_mm_s,
+                                  max_dt_s=p.max_dt_s)
         self.ctl = {a: KinematicFeedback(p.wire_offset_mm, self.cfg, p.mode) for a in ARMS}
         self.sp_tip: dict[str, deque] = {a: deque(maxlen=100) for a in ARMS}   # (t, tip mm)
         self.pending: dict[str, deque] = {a: deque() for a in ARMS}   # (tc, theta_m, tip)
@@ -104,6 +108,15 @@ class FeedbackController(LabNode):
             **{f'{a}_tracking_error_mm': f'{self.tracking_error[a]:.3f}' for a in ARMS},
             **{f'{a}_theta_e_rad': np.array2string(self.ctl[a].theta_e, precision=4)
                for a in ARMS}}))
+
+    def on_parameters(self, names: set[str]) -> None:
+        """The live gains and limits into the running controllers (both arms share one
+        config); ``mode`` and the tracking-error limits are read at each setpoint."""
+        p, cfg = self.p, self.cfg
+        for f in ('gain', 'error_limit_rad', 'rate_limit_mm_s', 'feedforward',
+                  'backlash_comp_mm', 'backlash_comp_v_mm_s', 'measurement_timeout_s',
+                  'max_dt_s'):
+            setattr(cfg, f, getattr(p, f))
 
     def on_setpoint(self, arm: str, msg: JointState) -> None:
         self.count(f'{arm}/configuration/setpoint_js')

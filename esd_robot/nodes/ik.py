@@ -1,11 +1,11 @@
 """ik: ``<arm>/setpoint_cp`` (tip target) -> ``<arm>/configuration/setpoint_js``.
 
 The 3-D tip target (m) with the insertion free gives the bending vector and the insertion
-(esd_robot.kinematics.solve_tip_target); the published JointState carries
-``theta_x, theta_y`` (rad) and ``insertion`` (m) with their velocities (finite
-differences, low-passed) for the controller's feed-forward, published on receipt and
-stamped with the source sample's stamp. Non-finite targets are rejected (the last setpoint holds); unreachable ones
-are held at the boundary, both with a diagnostic.
+(esd_robot.kinematics.solve_tip_target); the published JointState carries ``theta_x, theta_y``
+(rad) and ``insertion`` (m) with their velocities (finite differences, low-passed) for the
+controller's feed-forward, published on receipt and stamped with the source sample's stamp.
+Non-finite targets are rejected (the last setpoint holds); unreachable ones are held at the
+boundary, both with a diagnostic.
 """
 from __future__ import annotations
 
@@ -27,10 +27,12 @@ MM = 1e-3
 class Ik(LabNode):
     PARAMS = {
         'arm_length_mm': ARM_LENGTH,
-        'bend_limit_rad': Param(float(kin.BEND_LIMIT_RAD), 'bending limit', range=(0.0, 2.2)),
-        'insertion_min_mm': Param(0.0, 'insertion range start', range=(-100.0, 500.0)),
-        'insertion_max_mm': Param(60.0, 'insertion range end', range=(0.0, 500.0)),
-        'velocity_filter': Param(0.2, 'velocity low-pass weight per sample', range=(0.001, 1.0)),
+        'bend_limit_rad': Param(float(kin.BEND_LIMIT_RAD), 'bending limit', range=(0.0, 2.2),
+                                live=True),
+        'insertion_min_mm': Param(0.0, 'insertion range start', range=(-100.0, 500.0), live=True),
+        'insertion_max_mm': Param(60.0, 'insertion range end', range=(0.0, 500.0), live=True),
+        'velocity_filter': Param(0.2, 'velocity low-pass weight per sample', range=(0.001, 1.0),
+                                 live=True),
     }
 
     def __init__(self) -> None:

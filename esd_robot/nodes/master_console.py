@@ -39,7 +39,7 @@ KEY_HELP = ('w/s a/d r/f move the hand (x/y/z), 1/2 select the hand, g/h close/o
 
 class MasterConsole(LabNode):
     PARAMS = {
-        'rate_hz': Param(200.0, 'device sampling rate', range=(10.0, 2000.0), read_only=True),
+        'rate_hz': Param(200.0, 'device sampling rate', range=(10.0, 2000.0)),
         'source': Param('scripted', 'where the hands come from', choices=('scripted', 'keyboard')),
         'motion': Param('circle', 'scripted motion of the left hand', choices=MOTIONS),
         'amplitude_rad': Param(0.6, 'bending amplitude of the scripted motion',
@@ -55,7 +55,7 @@ class MasterConsole(LabNode):
         'noise_mm': Param(0.005, 'device position noise (1 sigma)', range=(0.0, 1.0)),
         'resolution_mm': Param(0.01, 'device position resolution', range=(0.0, 1.0)),
         'gripper_every': Param(5, 'publish the gripper every N device samples',
-                               range=(1, 1000)),
+                               range=(1, 1000), live=True),
         'keyboard_step_mm': Param(2.0, 'keyboard: position step per key press',
                                   range=(0.01, 50.0)),
     }
@@ -92,7 +92,7 @@ class MasterConsole(LabNode):
         self.keyboard: KeyReader | None = None
         if p.source == 'keyboard':
             self._setup_keyboard()
-        self.setup_operating_state('ENABLED')
+        self.setup_operating_state('ENABLED', self.on_state)
         self.t0_ns: int | None = None
         self._ticks = 0
         self.clutch, self.present = None, None
@@ -184,7 +184,16 @@ class MasterConsole(LabNode):
             msg.header.stamp = stamp
             pub.publish(msg)
 
+    def on_state(self, old: str, new: str) -> None:
+        """CRTK states act on the haptics: anything but ENABLED renders no force (the hand
+        positions are still reported, as an Omega.7 with its forces off does)."""
+        if new != 'ENABLED':
+            for h in HANDS:
+                self.rendered[h] = self.devices[h].render_force(np.zeros(3))
+
     def on_force(self, hand: str, msg: WrenchStamped) -> None:
+        if not self.device_state.enabled:
+            return
         f = np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z])
         self.rendered[hand] = self.devices[hand].render_force(f)
 

@@ -46,9 +46,8 @@ class MockArm(LabNode):
     PARAMS = {
         **CLOCK_PARAMS,
         'rate_hz': Param(200.0, 'motor bus rate (encoders out, commands in)',
-                         range=(10.0, 5000.0), read_only=True),
-        'substeps': Param(5, 'physics and drive-loop steps per bus cycle', range=(1, 100),
-                          read_only=True),
+                         range=(10.0, 5000.0)),
+        'substeps': Param(5, 'physics and drive-loop steps per bus cycle', range=(1, 100)),
         'arm_length_mm': ARM_LENGTH,
         'wire_offset_mm': WIRE_OFFSET,
         'drum_radius_mm': DRUM_RADIUS,
@@ -62,7 +61,7 @@ class MockArm(LabNode):
         'torque_limit': Param(0.2, 'N m', range=(0.0, 100.0)),
         'encoder_counts_per_rev': Param(16384, 'encoder resolution', range=(16, 1 << 30)),
         'motor_limit_rad': Param(250.0, 'end stops, |phi| (rad): beyond every motor\'s range',
-                                 range=(0.0, 1e4)),
+                                 range=(0.0, 1e4), live=True),
         'backlash_mm': Param(0.1, 'tendon-sheath backlash half-width', range=(0.0, 10.0)),
         'tendon_gain': Param(0.96, 'tendon-sheath transmission gain', range=(0.1, 1.0)),
         'tendon_tau_s': Param(0.01, 'distal lag', range=(0.0, 1.0)),
@@ -76,7 +75,8 @@ class MockArm(LabNode):
         'tracker_dropout_s': Param(0.2, 'dropout duration', range=(0.0, 10.0)),
         'marker_radius_mm': Param(8.0, 'marker triangle radius', range=(0.5, 100.0)),
         'command_timeout_s': Param(0.03, 'the drives hold position when their last command '
-                                   'answered a bus cycle older than this', range=(0.001, 10.0)),
+                                   'answered a bus cycle older than this', range=(0.001, 10.0),
+                                   live=True),
         'seed': Param(0, 'random seed of the noise', range=(0, 1 << 30)),
     }
 
@@ -116,7 +116,7 @@ class MockArm(LabNode):
         for a in ARMS:
             self.create_subscription(JointState, f'{a}/actuators/servo_jp',
                                      lambda m, a=a: self.on_command(a, m), self.qos_stream)
-        self.setup_operating_state('ENABLED')
+        self.setup_operating_state('ENABLED', self.on_state)
         self.period_ns = int(round(1e9 / p.rate_hz))
         self.t0_ns: int | None = None
         self.last_ns: int | None = None
@@ -134,6 +134,9 @@ class MockArm(LabNode):
             return
         self.count(f'{arm}/servo_jp')
         t = stamp_ns(msg.header.stamp)
+        if not self.device_state.enabled:      # drives off: commands are not taken
+            self.clock.answer(f'{arm}/actuators/servo_jp', t)
+            return
         if not self.lockstep:
             self.record_latency(msg.header.stamp, 'sample_to_command')   # the drive's answer
         lim = self.p.motor_limit_rad
@@ -142,6 +145,15 @@ class MockArm(LabNode):
         self.omega_cmd[arm] = np.where(np.isfinite(vel), vel, 0.0)
         self.cmd_stamp[arm] = t
         self.clock.answer(f'{arm}/actuators/servo_jp', t)
+
+    def on_state(self, old: str, new: str) -> None:
+        """CRTK states act on the drives: anything but ENABLED turns them off (dynamic
+        braking, from the next physics step); enabling holds the motors where they are now,
+        so re-arming never jumps to a command from before."""
+        if new == 'ENABLED':
+            for a, model in self.arms.items():
+                self.phi_cmd[a] = model.motors.phi.copy()
+                self.omega_cmd[a][:] = 0.0
 
     def _command_fresh(self, arm: str, t_ns: int) -> bool:
         """The drives' communication watchdog, on device time."""

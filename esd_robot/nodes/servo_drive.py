@@ -44,21 +44,23 @@ class ServoDrive(LabNode):
         'drum_radius_mm': DRUM_RADIUS,
         'lead_mm_per_rev': LEAD,
         'insertion_range_mm': Param([0.0, 60.0], 'insertion limits', range=(-100.0, 500.0),
-                                    length=2),
+                                    length=2, live=True),
         'pair_limit_mm': Param(5.3, 'wire pair displacement limit (|d| * bend limit)',
-                               range=(0.0, 100.0)),
-        'tool_limit_rad': Param(1.1, 'jaw / knife hinge limit', range=(0.0, 3.2)),
-        'max_speed_rad_s': Param(30.0, 'motor speed limit', range=(0.01, 1000.0)),
-        'following_error_limit_rad': Param(1.0, 'following error limit', range=(0.001, 100.0)),
-        'following_error_time_s': Param(0.3, 'time allowed above the limit', range=(0.01, 60.0)),
+                               range=(0.0, 100.0), live=True),
+        'tool_limit_rad': Param(1.1, 'jaw / knife hinge limit', range=(0.0, 3.2), live=True),
+        'max_speed_rad_s': Param(30.0, 'motor speed limit', range=(0.01, 1000.0), live=True),
+        'following_error_limit_rad': Param(1.0, 'following error limit', range=(0.001, 100.0),
+                                           live=True),
+        'following_error_time_s': Param(0.3, 'time allowed above the limit', range=(0.01, 60.0),
+                                        live=True),
         'interpolate_max_s': Param(0.012, 'extrapolate a setpoint with its velocity for at '
-                                   'most this long past its stamp', range=(0.0, 1.0)),
-        'setpoint_timeout_s': Param(0.1, 'setpoint watchdog', range=(0.005, 10.0)),
+                                   'most this long past its stamp', range=(0.0, 1.0),
+                                   live=True),
+        'setpoint_timeout_s': Param(0.1, 'setpoint watchdog', range=(0.005, 10.0), live=True),
         'setpoint_delay_s': Param(0.005, 'lockstep: a bus cycle at t uses the setpoint of '
-                                  't - this, at least one console period', range=(0.0, 1.0),
-                                  read_only=True),
+                                  't - this, at least one console period', range=(0.0, 1.0)),
         'max_dt_s': Param(0.02, 'longest step between two samples integrated',
-                          range=(1e-4, 1.0)),
+                          range=(1e-4, 1.0), live=True),
     }
 
     def __init__(self) -> None:
@@ -74,12 +76,7 @@ class ServoDrive(LabNode):
         self.used_sp = {a: -1 for a in ARMS}          # the stamp of the setpoint last used
         self.over_since: dict[str, float | None] = {a: None for a in ARMS}
         self.rejected = 0
-        lo_ins, hi_ins = (self.tr.motor_from_insertion(x) for x in p.insertion_range_mm)
-        pair = self.tr.motor_from_pair(p.pair_limit_mm)
-        self.lo = {a: np.array([lo_ins, -pair, -pair] + [-p.tool_limit_rad] * len(TOOLS[a]))
-                   for a in ARMS}
-        self.hi = {a: np.array([hi_ins, pair, pair] + [p.tool_limit_rad] * len(TOOLS[a]))
-                   for a in ARMS}
+        self.on_parameters(set())                      # the limits
         self.zero = {a: np.zeros(n[a]) for a in ARMS}
         self.gate = {a: Gate(self.sim_time, p.setpoint_delay_s) for a in ARMS}
         self.join = {a: Join([self.gate[a]], lambda t, stamp, a=a: self.answer(a, t, stamp))
@@ -107,6 +104,19 @@ class ServoDrive(LabNode):
                 f'{np.max(np.abs(self.cmd[a] - self.enc[a])):.4f}') for a in ARMS}}))
 
     # ------------------------------------------------------------------ inputs
+    def on_parameters(self, names: set[str]) -> None:
+        """The motor limits from the live insertion, pair and tool limits (the speed limit,
+        following-error limits and timeouts are read at each cycle)."""
+        p = self.p
+        lo_ins, hi_ins = (self.tr.motor_from_insertion(x) for x in p.insertion_range_mm)
+        pair = self.tr.motor_from_pair(p.pair_limit_mm)
+        self.lo = {a: np.array([lo_ins, -pair, -pair] + [-p.tool_limit_rad] * len(TOOLS[a]))
+                   for a in ARMS}
+        self.hi = {a: np.array([hi_ins, pair, pair] + [p.tool_limit_rad] * len(TOOLS[a]))
+                   for a in ARMS}
+        for wd in getattr(self, 'wd', {}).values():
+            wd.timeout_s = p.setpoint_timeout_s
+
     def on_setpoint(self, arm: str, msg: JointState) -> None:
         self.count(f'{arm}/actuators/setpoint_js')
         q = finite_joint_values(msg, ACTUATOR_NAMES)

@@ -6,23 +6,28 @@ sample: ``<arm>/setpoint_cp`` (PoseStamped: tip target in the arm base frame, m,
 with the console sample it came from; every ``publish_every``-th filtered sample: the 8 Hz
 tremor filter is the anti-aliasing filter), ``<arm>/tool/setpoint_js`` (lifter:
 jaw_upper/jaw_lower; dissector: knife_hinge; every ``tool_publish_every``-th), and the
-boundary spring force ``console/<hand>/servo_cf`` (N). The mapping itself (engage, clutch,
-scaling, tremor filter, boundary, tool rate limits) is esd_robot.teleop_core. A console that
-goes silent disengages both arms (they hold); the next sample re-engages without a jump.
+boundary spring force ``console/<hand>/servo_cf`` (N). The mapping itself (scaling,
+tremor filter, boundary, tool rate limits) is esd_robot.teleop_core; when it follows is the
+teleop state machine (nodekit.teleop_state: DISABLED -> ALIGNING -> ENABLED, on
+``teleop/current_state``), which watches the ``operating_state`` of the nodes in ``devices``
+(default: the feedback controller and the servo drive): either leaving ENABLED, or its state
+going stale, stops following at once, in the callback that hears it. A console that goes
+silent, the clutch or the operator leaving hold both arms (ALIGNING); the next engagement
+re-centres, without a jump.
 """
 from __future__ import annotations
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
-from sensor_msgs.msg import JointState, Joy
+from sensor_msgs.msg import JointState
 
 from esd_robot.arm_model import TOOLS
 from esd_robot.teleop_core import ArmTeleop, TeleopConfig
 from esd_robot.parameters import ARM_LENGTH, HOME_INSERTION
-from nodekit import qos
-from nodekit.conversions import fill_pose, joint_state, pitch, pose_parts, pressed
+from nodekit.conversions import fill_pose, joint_state, pitch, pose_parts
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
+from nodekit.teleop_watch import TELEOP_PARAMS, TeleopWatch
 
 HAND_OF = {'lifter': 'left', 'dissector': 'right'}   # arm -> console hand
 MM = 1e-3
@@ -31,18 +36,21 @@ MM = 1e-3
 class Teleop(LabNode):
     PARAMS = {
         'rate_hz': Param(200.0, 'console sample rate (filter design)', range=(10.0, 2000.0)),
-        'scale': Param(0.25, 'arm mm per master mm', range=(0.01, 10.0)),
+        'scale': Param(0.25, 'arm mm per master mm', range=(0.01, 10.0), live=True),
         'tremor_cutoff_hz': Param(8.0, 'tremor filter cut-off', range=(0.5, 100.0)),
         'arm_length_mm': ARM_LENGTH,
         'home_insertion_mm': HOME_INSERTION,
-        'insertion_max_mm': Param(60.0, 'insertion range end', range=(0.0, 500.0)),
-        'tool_rate_rad_s': Param(1.5, 'jaw/knife rate limit', range=(0.01, 20.0)),
-        'spring_n_per_mm': Param(0.5, 'boundary force stiffness', range=(0.0, 10.0)),
+        'insertion_max_mm': Param(60.0, 'insertion range end', range=(0.0, 500.0), live=True),
+        'tool_rate_rad_s': Param(1.5, 'jaw/knife rate limit', range=(0.01, 20.0), live=True),
+        'spring_n_per_mm': Param(0.5, 'boundary force stiffness', range=(0.0, 10.0), live=True),
         'publish_every': Param(5, 'publish the tip setpoints every N console samples '
-                               '(filtered at the console rate)', range=(1, 1000)),
+                               '(filtered at the console rate)', range=(1, 1000), live=True),
         'tool_publish_every': Param(25, 'publish tool setpoints and forces every N samples',
-                                    range=(1, 1000)),
+                                    range=(1, 1000), live=True),
         'console_timeout_s': Param(0.1, 'console watchdog', range=(0.005, 10.0)),
+        'devices': Param(['feedback_controller', 'servo_drive'], 'the nodes whose '
+                         'operating_state must be ENABLED for the teleop to follow'),
+        **TELEOP_PARAMS,
     }
 
     def __init__(self) -> None:
@@ -52,10 +60,9 @@ class Teleop(LabNode):
                            rate_hz=p.rate_hz, tool_rate_rad_s=p.tool_rate_rad_s,
                            spring_n_per_mm=p.spring_n_per_mm,
                            insertion_max_mm=p.insertion_max_mm)
+        self.cfg = cfg
         self.maps = {a: ArmTeleop(cfg, p.arm_length_mm, p.home_insertion_mm) for a in HAND_OF}
         self.gripper = {h: 0.0 for h in HAND_OF.values()}
-        self.present = False
-        self.clutch = False
         self.samples = {a: 0 for a in HAND_OF}
         qs = self.qos_stream
         self.sp_pub = {a: self.create_publisher(PoseStamped, f'{a}/setpoint_cp', qs)
@@ -72,24 +79,31 @@ class Teleop(LabNode):
                                      lambda m, a=arm: self.on_pose(a, m), qs)
             self.create_subscription(JointState, f'console/{hand}/gripper/measured_js',
                                      lambda m, h=hand: self.on_gripper(h, m), qs)
-        self.create_subscription(Joy, 'console/clutch', self.on_clutch, qos.STATE)
-        self.create_subscription(Joy, 'console/operator_present', self.on_present, qos.STATE)
-        self.console_wd = self.create_watchdog('console', p.console_timeout_s, 'hold',
-                                               stale_cb=lambda _: self.disengage())
+        self.watch = TeleopWatch(self, p.devices, p.state_timeout_s, p.auto_enable,
+                                 on_change=self.on_teleop_state)
+        self.console_wd = self.create_watchdog(
+            'console', p.console_timeout_s, 'hold', action='both arms held',
+            stale_cb=lambda _: self.watch.console(False),
+            fresh_cb=lambda _: self.watch.console(True))
         self.add_status('mapping', lambda: (0, ', '.join(
             f'{a} {"engaged" if m.engaged else "idle"}' for a, m in self.maps.items()), {
-            'rejected_samples': sum(m.rejected for m in self.maps.values()),
-            'present': self.present, 'clutch': self.clutch}))
+            'rejected_samples': sum(m.rejected for m in self.maps.values())}))
 
-    def disengage(self) -> None:
-        for m in self.maps.values():
-            m.engaged = False
+    def on_parameters(self, names: set[str]) -> None:
+        """The live mapping settings into the running mapping (both hands share it); a new
+        scale applies from the engagement point on, so the arm does not jump."""
+        p, cfg = self.p, self.cfg
+        cfg.scale, cfg.tool_rate_rad_s = p.scale, p.tool_rate_rad_s
+        cfg.spring_n_per_mm, cfg.insertion_max_mm = p.spring_n_per_mm, p.insertion_max_mm
+        if 'scale' in names:
+            for m in self.maps.values():
+                m.recentre()
 
-    def on_clutch(self, msg: Joy) -> None:
-        self.clutch = pressed(msg)
-
-    def on_present(self, msg: Joy) -> None:
-        self.present = pressed(msg)
+    def on_teleop_state(self, old: str, new: str) -> None:
+        """Leaving ENABLED: both arms hold at once (the next engagement re-centres)."""
+        if not self.watch.following:
+            for m in self.maps.values():
+                m.engaged = False
 
     def on_gripper(self, hand: str, msg: JointState) -> None:
         if msg.position:
@@ -110,7 +124,7 @@ class Teleop(LabNode):
             master_pitch = pitch(quat)
         if self.console_wd.stale:
             return
-        out = m.update(pos, master_pitch, self.gripper[hand], self.present, self.clutch)
+        out = m.update(pos, master_pitch, self.gripper[hand], self.watch.following)
         stamp = msg.header.stamp
         self.samples[arm] += 1
         n = self.samples[arm]

@@ -1,10 +1,10 @@
 """tracker_driver: optical-tracker marker positions -> the tip pose ``<arm>/measured_cp``.
 
-In: ``<arm>/tracker/markers`` (PoseArray of the three IR markers, m, capture-stamped).
-Out: ``<arm>/measured_cp`` (PoseStamped, m: tip position and orientation from the
-least-squares rigid fit, esd_robot.tracker, with the capture stamp), on receipt. A frame with an occluded marker, a
-wrong number of markers, or a fit residual above ``max_residual_mm`` (garbage) is dropped and
-counted; a silent tracker is reported by the watchdog.
+In: ``<arm>/tracker/markers`` (PoseArray of the three IR markers, m, capture-stamped). Out:
+``<arm>/measured_cp`` (PoseStamped, m: tip position and orientation from the least-squares
+rigid fit, esd_robot.tracker, with the capture stamp), on receipt. A frame with an occluded
+marker, a wrong number of markers, or a fit residual above ``max_residual_mm`` (garbage) is
+dropped and counted; a silent tracker is reported by the watchdog.
 """
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ class TrackerDriver(LabNode):
         'marker_radius_mm': Param(8.0, 'marker triangle radius', range=(0.5, 100.0)),
         'marker_offset_mm': Param(2.0, 'marker plane beyond the tip', range=(-100.0, 100.0)),
         'max_residual_mm': Param(0.5, 'reject fits with a larger rms residual',
-                                 range=(0.001, 100.0)),
+                                 range=(0.001, 100.0), live=True),
         'timeout_s': Param(0.2, 'tracker watchdog', range=(0.01, 10.0)),
     }
 

@@ -10,12 +10,12 @@ bytes; each topic uses its recorded QoS when all its recorded publishers agreed 
 Timing is held against the wall clock (see PlaybackClock), so long replays do not drift.
 
 Under ``use_sim_time`` (a lockstep graph, nodekit.lockstep) the player is a source of the
-simulation instead: on every tick of the clock master it publishes the messages due by then,
-a message being due at its header stamp (its sample time; the receive time for a message
-without a header), shifted so that the first lands on the first tick (a lockstep graph has
-started only once every node is up; a drive waiting for this stream would wait for ever on
-a later start); ``restamp`` shifts the stamps by the same offset. So a session recorded in lockstep replays
-on the same instants of the simulation in every run.
+simulation instead: on every tick of the clock master it publishes the messages due by then, a
+message being due at its header stamp (its sample time; the receive time for a message without
+a header), shifted so that the first lands on the first tick (a lockstep graph has started only
+once every node is up; a drive waiting for this stream would wait for ever on a later start);
+``restamp`` shifts the stamps by the same offset. So a session recorded in lockstep replays on
+the same instants of the simulation in every run.
 """
 from __future__ import annotations
 

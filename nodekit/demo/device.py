@@ -17,10 +17,11 @@ from nodekit.params import Param
 class DemoDevice(LabNode):
     PARAMS = {
         'rate_hz': Param(100.0, 'feedback rate', range=(1.0, 1000.0)),
-        'time_constant_s': Param(0.05, 'first-order lag of the joint', range=(1e-3, 10.0)),
-        'position_limit_rad': Param(1.5, 'command clamp', range=(0.0, 3.2)),
-        'noise_rad': Param(1e-4, 'encoder noise (1 sigma)', range=(0.0, 0.1)),
-        'resolution_rad': Param(2 * math.pi / 4096, 'encoder quantum', range=(0.0, 0.1)),
+        'time_constant_s': Param(0.05, 'first-order lag of the joint', range=(1e-3, 10.0),
+                                 live=True),
+        'position_limit_rad': Param(1.5, 'command clamp', range=(0.0, 3.2), live=True),
+        'noise_rad': Param(1e-4, 'encoder noise (1 sigma)', range=(0.0, 0.1), live=True),
+        'resolution_rad': Param(2 * math.pi / 4096, 'encoder quantum', range=(0.0, 0.1), live=True),
         'command_timeout_s': Param(0.5, 'servo_jp watchdog timeout', range=(0.01, 10.0)),
         'auto_enable': Param(False, 'start ENABLED instead of DISABLED'),
     }

@@ -17,10 +17,12 @@ from nodekit.params import Param
 class DemoMonitor(LabNode):
     PARAMS = {
         'rate_hz': Param(50.0, 'command rate', range=(1.0, 1000.0)),
-        'amplitude_rad': Param(0.5, 'sine amplitude', range=(0.0, 1.5)),
-        'period_s': Param(2.0, 'sine period', range=(0.1, 100.0)),
+        'amplitude_rad': Param(0.5, 'sine amplitude', range=(0.0, 1.5), live=True),
+        'period_s': Param(2.0, 'sine period', range=(0.1, 100.0), live=True),
         'run_s': Param(0.0, 'exit after this many seconds (0: run until stopped)',
                        range=(0.0, 1e6)),
+        'device': Param('device', 'the device node (its <device>/operating_state and '
+                        '<device>/state_command)'),
     }
 
     def __init__(self) -> None:
@@ -30,8 +32,10 @@ class DemoMonitor(LabNode):
         self.t = 0.0
         self.errors: list[float] = []
         self.cmd_pub = self.create_publisher(JointState, 'servo_jp', qos.STREAM)
-        self.state_pub = self.create_publisher(StringStamped, 'state_command', qos.STATE)
-        self.create_subscription(OperatingState, 'operating_state', self.on_state, qos.STATE)
+        self.state_pub = self.create_publisher(StringStamped, f'{self.p.device}/state_command',
+                                               qos.STATE)
+        self.create_subscription(OperatingState, f'{self.p.device}/operating_state',
+                                 self.on_state, qos.STATE)
         self.create_subscription(JointState, 'measured_js', self.on_js, qos.STREAM)
         self.create_loop('command', self.p.rate_hz, self.step)
         self.create_timer(1.0, self.report)

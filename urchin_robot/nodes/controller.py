@@ -24,29 +24,34 @@ from urchin_robot.controllers import Pid, PidGains, Stiffness, StiffnessGains
 from urchin_robot.parameters import GEOMETRY, JOINTS
 
 GAIN = (0.0, 1e6)
+_PG, _SG = PidGains(), StiffnessGains()
 
 
 class Controller(LabNode):
     PARAMS = {
         **GEOMETRY,
         'mode': Param('pid', 'pid or stiffness', choices=('pid', 'stiffness')),
-        'kp': Param([10.0, 10.0, 10000.0], 'PID P of theta_1, theta_2, d_3 (Table 5.1)',
-                    range=GAIN, length=3),
-        'ki': Param([10.0, 10.0, 1000.0], 'PID I (Table 5.1)', range=GAIN, length=3),
-        'kd': Param([10.0, 10.0, 100.0], 'PID D (Table 5.1)', range=GAIN, length=3),
-        'integral_limit': Param([0.2, 0.2, 0.005], 'anti-windup clamp', range=GAIN, length=3),
-        'k_px': Param([2000.0, 200.0, 2000.0], 'Cartesian stiffness x, y, z (N/m), low in y',
-                      range=GAIN, length=3),
-        'k_v': Param([10.0, 10.0, 100.0], 'joint damping of eq. 5.2', range=GAIN, length=3),
-        'gravity_compensation': Param(False, 'add g(q) to the stiffness law'),
-        'effort_limit': Param([5.0, 5.0, 200.0], 'actuator limits', range=GAIN, length=3),
-        'setpoint_timeout_s': Param(0.5, 'hold the last setpoint after', range=(0.001, 60.0)),
-        'max_dt_s': Param(0.02, 'longest control step integrated', range=(1e-4, 1.0)),
+        'kp': Param(_PG.kp.tolist(), 'PID P of theta_1, theta_2, d_3 (Table 5.1)',
+                    range=GAIN, length=3, live=True),
+        'ki': Param(_PG.ki.tolist(), 'PID I (Table 5.1)', range=GAIN, length=3, live=True),
+        'kd': Param(_PG.kd.tolist(), 'PID D (Table 5.1)', range=GAIN, length=3, live=True),
+        'integral_limit': Param(_PG.integral_limit.tolist(), 'anti-windup clamp', range=GAIN,
+                                length=3, live=True),
+        'k_px': Param(_SG.k_px.tolist(), 'Cartesian stiffness x, y, z (N/m), low in y',
+                      range=GAIN, length=3, live=True),
+        'k_v': Param(_SG.k_v.tolist(), 'joint damping of eq. 5.2', range=GAIN, length=3,
+                     live=True),
+        'gravity_compensation': Param(_SG.gravity_compensation, 'add g(q) to the stiffness law',
+                                      live=True),
+        'effort_limit': Param([5.0, 5.0, 200.0], 'actuator limits', range=GAIN, length=3,
+                              live=True),
+        'setpoint_timeout_s': Param(0.5, 'hold the last setpoint after', range=(0.001, 60.0),
+                                    live=True),
+        'max_dt_s': Param(0.02, 'longest control step integrated', range=(1e-4, 1.0), live=True),
         'sensor_rate_hz': Param(250.0, 'nominal rate of the measurements (statistics)',
                                 range=(1.0, 5000.0)),
         'setpoint_delay_s': Param(0.02, 'lockstep: the step at t uses the setpoint of t - '
-                                  'this, at least one gait period', range=(0.0, 1.0),
-                                  read_only=True),
+                                  'this, at least one gait period', range=(0.0, 1.0)),
     }
 
     def __init__(self) -> None:
@@ -76,6 +81,18 @@ class Controller(LabNode):
                                             action='no commands: the brakes hold')
         self.add_status('controller', lambda: (0, p.mode, {
             'rejected_setpoints': self.rejected, 'lockstep_waits': self.join.waits}))
+
+    def on_parameters(self, names: set[str]) -> None:
+        """The live gains and limits into the running law, from the next step (one call's
+        values all at once: a new gains object swapped in)."""
+        p, law = self.p, self.law
+        if isinstance(law, Pid):
+            law.g = PidGains(np.array(p.kp), np.array(p.ki), np.array(p.kd),
+                             np.array(p.integral_limit))
+        else:
+            law.g = StiffnessGains(np.array(p.k_px), np.array(p.k_v), p.gravity_compensation)
+        law.limit = np.array(p.effort_limit, dtype=float)
+        self.wd_sp.timeout_s = p.setpoint_timeout_s
 
     def on_setpoint(self, msg: JointState) -> None:
         q = finite_joint_values(msg, JOINTS)

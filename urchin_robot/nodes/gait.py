@@ -1,8 +1,8 @@
-"""gait: ``cmd_vel`` (TwistStamped) -> ``foot_targets`` (geometry_msgs/PoseArray, frame ``urchin_spikes``:
-pose i is spike i's contact-point target in its own spike frame, m; spikes 0-5 lower,
-6-11 upper) at ``rate_hz`` on the node's clock (a source: simulated under lockstep, the
-samples on the grid k / rate_hz; the sample at t then uses the walk command stamped at or
-before ``t - cmd_delay_s``, and waits for the console to reach it).
+"""gait: ``cmd_vel`` (TwistStamped) -> ``foot_targets`` (geometry_msgs/PoseArray, frame
+``urchin_spikes``: pose i is spike i's contact-point target in its own spike frame, m;
+spikes 0-5 lower, 6-11 upper) at ``rate_hz`` on the node's clock (a source: simulated under
+lockstep, the samples on the grid k / rate_hz; the sample at t then uses the walk command
+stamped at or before ``t - cmd_delay_s``, and waits for the console to reach it).
 
 urchin_robot.gait: quintic transfer phases, constant-velocity stance, a wave gait with at
 least three lower spikes in stance at every instant. Non-finite commands are rejected; a
@@ -28,7 +28,8 @@ class Gait(LabNode):
     PARAMS = {
         **GEOMETRY,
         'rate_hz': Param(50.0, 'foot target rate', range=(1.0, 1000.0)),
-        'stroke_m': Param(0.026, 'R (the script: 0.03; 0.026 keeps d_3 in its stroke in every heading)',
+        'stroke_m': Param(0.026, 'R (the script: 0.03; 0.026 keeps d_3 in its stroke in '
+                          'every heading)',
                           range=(0.001, 0.1)),
         't_stance_s': Param(6.5, 'stance time at the nominal speed', range=(0.1, 100.0)),
         't_transfer_s': Param(6.5, 'transfer time (<= t_stance: duty factor >= 0.5)',
@@ -40,12 +41,11 @@ class Gait(LabNode):
         'lift_velocity_m_s': Param(0.0, 'y velocity at the top (the script: 0.02, which makes '
                                    'the foot overshoot into the ground before touchdown)',
                                    range=(-1.0, 1.0)),
-        'max_speed': Param(0.01, 'walking speed limit, m/s', range=(0.0, 1.0)),
-        'cmd_timeout_s': Param(0.5, 'stop when cmd_vel is older', range=(0.01, 60.0)),
-        'kick_s': Param(0.5, 'duration of a rolling kick', range=(0.05, 10.0)),
+        'max_speed': Param(0.01, 'walking speed limit, m/s', range=(0.0, 1.0), live=True),
+        'cmd_timeout_s': Param(0.5, 'stop when cmd_vel is older', range=(0.01, 60.0), live=True),
+        'kick_s': Param(0.5, 'duration of a rolling kick', range=(0.05, 10.0), live=True),
         'cmd_delay_s': Param(0.05, 'lockstep: the sample at t uses the walk command of t - '
-                             'this, at least one console period', range=(0.0, 10.0),
-                             read_only=True),
+                             'this, at least one console period', range=(0.0, 10.0)),
     }
 
     def __init__(self) -> None:

@@ -20,7 +20,8 @@ from urchin_robot.parameters import GEOMETRY, JOINTS
 
 class Ik(LabNode):
     PARAMS = {**GEOMETRY,
-              'velocity_filter': Param(0.5, 'velocity low-pass weight', range=(0.001, 1.0))}
+              'velocity_filter': Param(0.5, 'velocity low-pass weight', range=(0.001, 1.0),
+                                       live=True)}
 
     def __init__(self) -> None:
         super().__init__('ik')

@@ -45,8 +45,8 @@ class MasterConsole(LabNode):
     PARAMS = {
         'source': Param('scripted', 'scripted or keyboard', choices=('scripted', 'keyboard')),
         'script': Param(['3 0 0', '40 0.004 0', '5 0 0'], 'segments "duration speed heading"'),
-        'rate_hz': Param(20.0, 'publication rate', range=(1.0, 1000.0), read_only=True),
-        'max_speed': Param(0.01, 'speed limit, m/s', range=(0.0, 1.0)),
+        'rate_hz': Param(20.0, 'publication rate', range=(1.0, 1000.0)),
+        'max_speed': Param(0.01, 'speed limit, m/s', range=(0.0, 1.0), live=True),
         'exit_when_done': Param(False, 'exit at the end of the script'),
     }
 

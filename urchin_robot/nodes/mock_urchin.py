@@ -39,9 +39,8 @@ class MockUrchin(LabNode):
     PARAMS = {
         **GEOMETRY,
         **CLOCK_PARAMS,
-        'rate_hz': Param(250.0, 'sensor bus rate (the hardware\'s clock)', range=(10.0, 5000.0),
-                         read_only=True),
-        'substeps': Param(4, 'physics steps per tick', range=(1, 100), read_only=True),
+        'rate_hz': Param(250.0, 'sensor bus rate (the hardware\'s clock)', range=(10.0, 5000.0)),
+        'substeps': Param(4, 'physics steps per tick', range=(1, 100)),
         'odom_rate_hz': Param(20.0, 'odometry rate', range=(0.1, 1000.0)),
         'actuator_inertia': Param([0.2, 0.2, 1.0], 'reflected inertia (kg m^2, kg)',
                                   range=(1e-6, 1e3), length=3),
@@ -59,11 +58,12 @@ class MockUrchin(LabNode):
                                 range=(16, 1 << 24)),
         'zero_counts': Param(32768, 'encoder count at 0 rad', range=(0, 1 << 24)),
         'linear_resolution_m': Param(1e-5, 'd_3 potentiometer resolution', range=(1e-9, 0.01)),
-        'angle_noise_rad': Param(5e-5, 'encoder noise before quantisation', range=(0.0, 0.1)),
-        'linear_noise_m': Param(2e-6, 'potentiometer noise', range=(0.0, 0.01)),
+        'angle_noise_rad': Param(5e-5, 'encoder noise before quantisation', range=(0.0, 0.1),
+                                 live=True),
+        'linear_noise_m': Param(2e-6, 'potentiometer noise', range=(0.0, 0.01), live=True),
         'command_timeout_s': Param(0.02, 'servo_jf watchdog: a command drives the joints '
                                    'this long (simulated time), then the brakes engage',
-                                   range=(0.001, 10.0)),
+                                   range=(0.001, 10.0), live=True),
         'seed': Param(0, 'random seed', range=(0, 1 << 30)),
     }
 
@@ -92,7 +92,7 @@ class MockUrchin(LabNode):
         # diagnostics only (log, trips): the drives' timeout is counted per physics step in
         # tick(), in simulated time
         self.create_watchdog('servo_jf', max(p.command_timeout_s, 0.1), 'hold')
-        self.setup_operating_state('ENABLED')
+        self.setup_operating_state('ENABLED', self.on_state)
         self.period_ns = int(round(1e9 / p.rate_hz))
         self.odom_period_ns = int(round(1e9 / p.odom_rate_hz))
         self.last_ns: int | None = None
@@ -109,6 +109,14 @@ class MockUrchin(LabNode):
         self.braked = True
         self.plant.qd[:] = 0.0
 
+    def on_state(self, old: str, new: str) -> None:
+        """CRTK states act on the drives: anything but ENABLED turns them off and the brakes
+        on (from the next physics step); enabling leaves the brakes on until a command comes,
+        so re-arming never moves a joint by itself."""
+        if new != 'ENABLED':
+            self.tau[:] = 0.0
+            self.brake()
+
     def on_command(self, msg: JointState) -> None:
         self.count('servo_jf')
         if list(msg.name) != JOINTS or len(msg.effort) != 36:
@@ -118,6 +126,9 @@ class MockUrchin(LabNode):
         if not np.all(np.isfinite(tau)):
             self.rejected += 1
             self.report_recurring('nan', 'non-finite servo_jf rejected')
+            return
+        if not self.device_state.enabled:      # drives off: commands are not taken
+            self.clock.answer('servo_jf', stamp_ns(msg.header.stamp))
             return
         if not self.lockstep:
             self.record_latency(msg.header.stamp, 'sample_to_command')

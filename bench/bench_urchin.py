@@ -22,7 +22,7 @@ from nodekit.testing import isolate_dds  # noqa: E402
 
 isolate_dds()
 
-from urchin_robot.controllers import Pid, PidGains  # noqa: E402
+from urchin_robot.controller import Pid, PidGains  # noqa: E402
 from urchin_robot.kinematics import ik  # noqa: E402
 from urchin_robot.plant import PlantParams, SpikePlant  # noqa: E402
 

@@ -15,6 +15,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 BEND_LIMIT_RAD = np.deg2rad(120.0)          # seed section 2.3
+INSERTION_RANGE_MM = (0.0, 60.0)            # the insertion stage's travel (project's choice)
 _SMALL = 1e-4                               # below this th, use the series
 
 

@@ -31,8 +31,8 @@ class TeleopConfig:
     tool_rate_rad_s: float = 1.5         # jaw / knife rate limit
     pitch_limit_rad: float = np.deg2rad(60.0)
     spring_n_per_mm: float = 0.5         # boundary force, per master mm beyond the boundary
-    insertion_min_mm: float = 0.0
-    insertion_max_mm: float = 60.0
+    insertion_min_mm: float = kin.INSERTION_RANGE_MM[0]
+    insertion_max_mm: float = kin.INSERTION_RANGE_MM[1]
 
 
 @dataclass

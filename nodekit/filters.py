@@ -28,3 +28,47 @@ class LowPass3:
         z[1] = b[2] * x - a[2] * y
         self.y[:] = y
         return self.y
+
+
+def extrapolated(q: np.ndarray, v: np.ndarray, t_ns: int, t_sp_ns: int,
+                 max_s: float) -> np.ndarray:
+    """A setpoint ``q`` stamped ``t_sp_ns`` carried to ``t_ns`` with its velocity ``v``, for
+    at most ``max_s`` and never backwards: how a drive answering a sample at t uses the
+    newest setpoint, so that the delay of the chain that brought it is not a lag."""
+    ahead = min(max((t_ns - t_sp_ns) * 1e-9, 0.0), max_s)
+    return q + v * ahead
+
+
+class VelocityEstimator:
+    """The velocity of a sampled signal: the finite difference between consecutive samples
+    (by their stamps), low-passed with weight ``weight`` per sample (1: no filtering). A
+    sample not newer than the last changes nothing; a gap longer than ``max_gap_s`` restarts
+    the estimate at zero (no difference is taken over stale data). Shape-agnostic."""
+
+    def __init__(self, weight: float, max_gap_s: float = 0.25) -> None:
+        if not 0.0 < weight <= 1.0:
+            raise ValueError(f'weight must be in (0, 1], got {weight}')
+        self.weight, self.max_gap_s = weight, max_gap_s
+        self.vel: np.ndarray | None = None
+        self._last: tuple[float, np.ndarray] | None = None
+
+    def update(self, t: float, q: np.ndarray) -> np.ndarray:
+        """The estimate after the sample ``q`` stamped ``t`` (s)."""
+        q = np.asarray(q, dtype=float)
+        if self.vel is None:
+            self.vel = np.zeros_like(q)
+        last = self._last
+        if last is not None and t <= last[0]:
+            return self.vel
+        if last is None or t - last[0] > self.max_gap_s:
+            self.vel[...] = 0.0
+        else:
+            a = self.weight
+            self.vel = (1.0 - a) * self.vel + a * (q - last[1]) / (t - last[0])
+        self._last = (t, q.copy())
+        return self.vel
+
+    def zero(self) -> None:
+        """The signal was held: the estimate restarts from zero at the next sample."""
+        if self.vel is not None:
+            self.vel[...] = 0.0

@@ -96,3 +96,45 @@ def graph_running(nodes: Sequence['NodeSpec']) -> Iterator[tuple['Launcher', lis
     finally:
         launcher.request_stop()
         thread.join(timeout=60)
+
+
+class NodeRig:
+    """A device node (a LabNode with an operating state) spun in the test's process beside
+    the test's node, on one executor: the test talks to it over DDS (its state command,
+    its inputs) and may look at its attributes between spins."""
+
+    def __init__(self, node: Node, device: Node) -> None:
+        from lab_robots_msgs.msg import OperatingState, StringStamped
+
+        from . import qos
+        self.node, self.dev = node, device
+        self.states: list[str] = []
+        name = device.get_fully_qualified_name()
+        self._word = StringStamped
+        self.cmd = node.create_publisher(StringStamped, f'{name}/state_command', qos.STATE)
+        node.create_subscription(OperatingState, f'{name}/operating_state',
+                                 lambda m: self.states.append(m.state), qos.STATE)
+        self.ex = SingleThreadedExecutor()
+        self.ex.add_node(node)
+        self.ex.add_node(device)
+
+    def spin(self, seconds: float, until: Callable[[], bool] | None = None) -> bool:
+        """Spin both nodes for ``seconds`` or until ``until()`` holds (returns it)."""
+        t_end = time.monotonic() + seconds
+        while time.monotonic() < t_end:
+            if until is not None and until():
+                return True
+            self.ex.spin_once(timeout_sec=0.002)
+        return until is not None and until()
+
+    def command(self, word: str, state: str) -> None:
+        """Send a state command; return as soon as the device's own state changed (its
+        on-change callback has run; no bus tick needed after it)."""
+        self.cmd.publish(self._word(string=word))
+        assert self.spin(5.0, lambda: self.dev.device_state.state == state), \
+            f'{word}: device still {self.dev.device_state.state}'
+
+    def close(self) -> None:
+        self.ex.remove_node(self.dev)
+        self.ex.remove_node(self.node)
+        self.dev.destroy_node()

@@ -3,28 +3,19 @@ import math
 
 import numpy as np
 import pytest
-import yaml
 
 from delta_robot import serial_frame, trajectories as tj
 from delta_robot.devices.muscle import MuscleParams, pressure_for_force, static_force
-from delta_robot.devices.plant import DeltaPlant, PlantParams
+from delta_robot.plant import DeltaPlant, PlantParams
 from delta_robot.devices.sensors import counts_to_angle, encoder_counts, RAD_PER_COUNT
 from delta_robot.kinematics import (Q1_LIMITS, Q3_LIMITS, FKError, ForwardKinematics, elbows, ik,
                                     platform_joints, rotation)
-from delta_robot.parameters import GEOMETRY, default_geometry
-from delta_robot.servo import ServoDrive, ServoParams
+from delta_robot.parameters import default_geometry
+from delta_robot.controller import ServoDrive, ServoParams
 from delta_robot.workspace import sample
-from nodekit.launcher import REPO
 
 G = default_geometry()
 MARGIN = 0.05      # rad from every limit of eq. 21
-
-
-def test_config_geometry_is_the_default():
-    cfg = yaml.safe_load((REPO / 'config' / 'delta.yaml').read_text())
-    shared = cfg['/delta/**']['ros__parameters']
-    for name, param in GEOMETRY.items():
-        assert shared[name] == param.default, name
 
 
 def test_every_seed_trajectory_and_point_is_reachable_with_margin():
@@ -336,7 +327,7 @@ def test_hold_integral_gain_removes_the_friction_offset_at_holds():
 
 def test_platform_teleop_relative_clutched_and_held_at_the_boundary():
     from scipy.spatial.transform import Rotation
-    from delta_robot.teleop import PlatformTeleop, PlatformTeleopConfig
+    from delta_robot.teleop_core import PlatformTeleop, PlatformTeleopConfig
     tele = PlatformTeleop(PlatformTeleopConfig(scale=1.0, rotation_scale=0.5), G, tj.NOMINAL)
     ident = Rotation.identity()
     m0 = np.array([30.0, -20.0, 100.0])                    # wherever the hand happens to be

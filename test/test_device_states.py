@@ -2,49 +2,14 @@
 the next bus tick), commands are not taken while disabled, ``enable`` re-arms without a
 jump. The mock nodes run in this process on their own real-time bus clock; the state
 commands and actuator commands reach them over DDS from the test node."""
-import time
 
 import numpy as np
 import pytest
 from geometry_msgs.msg import WrenchStamped
-from lab_robots_msgs.msg import OperatingState, StringStamped
-from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
 from nodekit import qos
-
-
-class Rig:
-    def __init__(self, ros, node, device) -> None:
-        self.node, self.dev = node, device
-        self.states: list[str] = []
-        name = device.get_name()
-        self.cmd = node.create_publisher(StringStamped, f'/{name}/state_command', qos.STATE)
-        node.create_subscription(OperatingState, f'/{name}/operating_state',
-                                 lambda m: self.states.append(m.state), qos.STATE)
-        self.ex = SingleThreadedExecutor()
-        self.ex.add_node(node)
-        self.ex.add_node(device)
-
-    def spin(self, seconds: float, until=None) -> bool:
-        t_end = time.monotonic() + seconds
-        while time.monotonic() < t_end:
-            if until is not None and until():
-                return True
-            self.ex.spin_once(timeout_sec=0.002)
-        return until is not None and until()
-
-    def command(self, word: str, state: str) -> None:
-        """Send a state command; return as soon as the device's own state changed (its
-        on-change callback has run; no bus tick needed after it)."""
-        self.cmd.publish(StringStamped(string=word))
-        assert self.spin(5.0, lambda: self.dev.device_state.state == state), \
-            f'{word}: device still {self.dev.device_state.state}'
-
-    def close(self) -> None:
-        self.ex.remove_node(self.dev)
-        self.ex.remove_node(self.node)
-        self.dev.destroy_node()
+from nodekit.testing import NodeRig
 
 
 @pytest.fixture
@@ -52,7 +17,7 @@ def rig(ros, node):
     made = []
 
     def make(cls):
-        r = Rig(ros, node, cls())
+        r = NodeRig(node, cls())
         made.append(r)
         assert r.spin(5.0, lambda: r.states and r.states[-1] == 'ENABLED')
         return r

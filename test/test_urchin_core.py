@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from urchin_robot import dynamics as dyn
-from urchin_robot.controllers import Pid, PidGains, Stiffness, StiffnessGains
+from urchin_robot.controller import Pid, PidGains, Stiffness, StiffnessGains
 from urchin_robot.gait import FootCycle, FootProfile, GaitScheduler
 from urchin_robot.kinematics import (D3_LIMITS, contact, contact_jacobian, cylinder_tip,
                                      ik, spike_frames)

@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 def main() -> int:
     t0 = time.monotonic()
     from delta_robot import trajectories as tj
-    from delta_robot.devices.plant import DeltaPlant, PlantParams
+    from delta_robot.plant import DeltaPlant, PlantParams
     from delta_robot.kinematics import ForwardKinematics, ik
     from delta_robot.parameters import default_geometry
     from urchin_robot.plant import PlantParams as SpikeParams, SpikePlant

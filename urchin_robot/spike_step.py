@@ -71,7 +71,7 @@ def spike_step(q, qd, tau, anchor_x, anchor_z, in_contact, force, lower, rot, dt
             fn_sum += fn
         force[i, 0], force[i, 1], force[i, 2] = fx, fy, fz
         # D (diagonal), C q_dot, g, J^T F
-        rr = 0.5 * d3 + 0.04
+        rr = 0.5 * d3 + k_p                                 # the cylinder's centre
         fp = M_CYL * rr
         f = fp * rr + M_PRISM * C_PRISM ** 2
         d11_2 = 2.0 * s2 * c2 * f                           # dD11/dq2

@@ -15,6 +15,7 @@ from delta_robot.kinematics import ik
 from delta_robot.parameters import ACTUATORS, GEOMETRY, geometry
 from delta_robot.pose import pose_from_msg
 from nodekit.conversions import joint_state
+from nodekit.filters import VelocityEstimator
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 from nodekit.stamps import stamp_to_s
@@ -30,21 +31,25 @@ class Ik(LabNode):
     def __init__(self) -> None:
         super().__init__('ik')
         self.g = geometry(self.p)
-        self.last: tuple[float, np.ndarray] | None = None
-        self.vel = np.zeros(6)
+        self.last_q: np.ndarray | None = None
+        self.vel = VelocityEstimator(self.p.velocity_filter)
         self.refused = {'non_finite': 0, 'unreachable': 0, 'limits': 0}
         self.pub = self.create_publisher(JointState, 'actuators/setpoint_js', self.qos_stream)
         self.create_subscription(PoseStamped, 'setpoint_cp', self.on_setpoint, self.qos_stream)
         self.add_status('ik', lambda: (WARN if any(self.refused.values()) else 0, 'solving',
                                        dict(self.refused)))
 
+    def on_parameters(self, names: set[str]) -> None:
+        for est in (self.vel,):
+            est.weight = self.p.velocity_filter
+
     def refuse(self, why: str, msg: PoseStamped) -> None:
         self.refused[why] += 1
         self.report_recurring(why, f'setpoint_cp refused ({why}); holding the last reachable '
                               'setpoint')
-        if self.last is not None:
-            self.vel[:] = 0.0
-            self.pub.publish(joint_state(ACTUATORS, self.last[1], msg.header.stamp, self.vel))
+        if self.last_q is not None:
+            self.vel.zero()
+            self.pub.publish(joint_state(ACTUATORS, self.last_q, msg.header.stamp, np.zeros(6)))
 
     def on_setpoint(self, msg: PoseStamped) -> None:
         p = pose_from_msg(msg)
@@ -56,12 +61,9 @@ class Ik(LabNode):
         if not res.within_limits:
             return self.refuse('limits', msg)
         q = res.q1
-        t = stamp_to_s(msg.header.stamp)
-        if self.last is not None and t > self.last[0]:
-            a = self.p.velocity_filter
-            self.vel = (1 - a) * self.vel + a * (q - self.last[1]) / (t - self.last[0])
-        self.last = (t, q)
-        self.pub.publish(joint_state(ACTUATORS, q, msg.header.stamp, self.vel))
+        vel = self.vel.update(stamp_to_s(msg.header.stamp), q)
+        self.last_q = q
+        self.pub.publish(joint_state(ACTUATORS, q, msg.header.stamp, vel))
 
 
 def main() -> None:

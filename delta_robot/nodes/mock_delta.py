@@ -30,7 +30,7 @@ from sensor_msgs.msg import JointState
 
 from delta_robot.devices.converter import ConverterParams, MockConverter
 from delta_robot.devices.muscle import MuscleParams
-from delta_robot.devices.plant import DeltaPlant, PlantParams
+from delta_robot.plant import DeltaPlant, PlantParams
 from delta_robot.devices.sensors import ForceSensorParams, encoder_counts, force_to_volts
 from delta_robot.devices.valve import ValveParams
 from delta_robot.kinematics import ik

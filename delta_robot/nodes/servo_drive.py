@@ -1,4 +1,4 @@
-"""servo_drive: the six muscle servo drives (delta_robot.servo), clocked by the encoder frames.
+"""servo_drive: the six muscle servo drives (delta_robot.controller), clocked by the encoder frames.
 
 In: ``actuators/measured_js`` (from encoder_driver, one per converter frame it forwards: each
 is one control step, answered at once), ``actuators/setpoint_js`` (prescribed angles +
@@ -28,9 +28,10 @@ from sensor_msgs.msg import JointState
 
 from delta_robot.devices.muscle import MuscleParams
 from delta_robot.parameters import ACTUATORS, DRIVE, MUSCLES
-from delta_robot.servo import ServoDrive as ServoCore
-from delta_robot.servo import ServoParams
+from delta_robot.controller import ServoDrive as ServoCore
+from delta_robot.controller import ServoParams
 from nodekit.conversions import finite_joint_values
+from nodekit.filters import extrapolated
 from nodekit.lockstep import Gate, Join
 from nodekit.node import LabNode, run_node, stamp_ns
 from nodekit.operating_state import ENABLED
@@ -209,8 +210,8 @@ class ServoDrive(LabNode):
             tension = force[1] if fresh else self.tension0
             # the prescribed angle at this frame: extrapolated from the setpoint's own stamp,
             # so the delay of trajectory -> ik -> here is not a lag
-            ahead = min(max((t - t_sp) * 1e-9, 0.0), p.max_extrapolation_s)
-            u = self.core.step(dt, q, q_sp + v_sp * ahead, tension, v_sp, q_dot)
+            u = self.core.step(dt, q, extrapolated(q_sp, v_sp, t, t_sp, p.max_extrapolation_s),
+                               tension, v_sp, q_dot)
             err = float(np.abs(self.core.q_cmd - q).max())  # against the rate-limited command
             if err > p.fault_error_rad:
                 self.error_since = self.error_since if self.error_since is not None else t

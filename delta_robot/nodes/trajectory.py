@@ -6,7 +6,7 @@ Sources (``mode``): ``tracking`` plays the named trajectories of Tables 2-4 in t
 to each start pose, a settle, ``periods`` periods); ``repeatability`` the five points of
 eq. 24 (5 s linear moves, 5 s holds, ``cycles`` times); ``hold`` the nominal pose;
 ``teleop`` follows one Omega.7 of the ESD master console (``console/<hand>/measured_cp``,
-``console/clutch``, ``console/operator_present``; delta_robot.teleop: relative motion with
+``console/clutch``, ``console/operator_present``; delta_robot.teleop_core: relative motion with
 scaling, tremor filter, unreachable poses not commanded), when the teleop state machine
 (nodekit.teleop_state, on ``teleop/current_state``) says ENABLED: the ``devices`` (the servo
 drive) ENABLED and fresh, the operator present, the clutch released, the console fresh; else
@@ -23,7 +23,7 @@ from lab_robots_msgs.msg import StringStamped
 from delta_robot import trajectories as tj
 from delta_robot.parameters import GEOMETRY, geometry
 from delta_robot.pose import pose_msg
-from delta_robot.teleop import PlatformTeleop, PlatformTeleopConfig
+from delta_robot.teleop_core import PlatformTeleop, PlatformTeleopConfig
 from nodekit import qos
 from nodekit.conversions import pose_to_np
 from nodekit.lockstep import Gate, Join, Sampler

@@ -17,7 +17,7 @@ import numpy as np
 
 @dataclass
 class TendonSheathParams:
-    backlash_mm: float = 0.2
+    backlash_mm: float = 0.1
     gain: float = 0.96
     tau_s: float = 0.01
 

@@ -24,7 +24,7 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
-from esd_robot.arm_model import ARMS
+from esd_robot.plant import ACTUATOR_NAMES, ARMS, CONFIG_NAMES
 from esd_robot import kinematics as kin
 from esd_robot.controller import CLOSED_LOOP, OPEN_LOOP, FeedbackConfig, KinematicFeedback
 from esd_robot.parameters import ARM_LENGTH, WIRE_OFFSET
@@ -33,8 +33,6 @@ from nodekit.lockstep import ack, ack_publisher
 from nodekit.node import LabNode, run_node, stamp_ns
 from nodekit.params import Param
 
-CONFIG_NAMES = ('theta_x', 'theta_y', 'insertion')
-ACTUATOR_NAMES = ('insertion', 'bend_x', 'bend_y')
 MM = 1e-3
 _FC = FeedbackConfig()
 
@@ -101,13 +99,20 @@ class FeedbackController(LabNode):
             self.tracker_wd[a] = self.create_watchdog(
                 f'{a}/measured_cp', p.measurement_timeout_s, 'hold',
                 action='tracker lost, open-loop fallback' if p.mode == CLOSED_LOOP else None)
-        self.setup_operating_state('ENABLED')
+        self.setup_operating_state('ENABLED', self.on_state)
         self.add_status('control', lambda: (0, self.p.mode, {
             **{f'{a}_loop': ('closed' if self.p.mode == CLOSED_LOOP and
                              not self.tracker_wd[a].stale else 'open') for a in ARMS},
             **{f'{a}_tracking_error_mm': f'{self.tracking_error[a]:.3f}' for a in ARMS},
             **{f'{a}_theta_e_rad': np.array2string(self.ctl[a].theta_e, precision=4)
                for a in ARMS}}))
+
+    def on_state(self, old: str, new: str) -> None:
+        """Every state change restarts the tracking-error timers: a re-enabled controller
+        gets its full ``tracking_error_time_s`` again (else the error it faulted on, still
+        in the measurements under way, faults it again at once)."""
+        for a in ARMS:
+            self.over_since[a] = None
 
     def on_parameters(self, names: set[str]) -> None:
         """The live gains and limits into the running controllers (both arms share one

@@ -13,14 +13,14 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
-from esd_robot.arm_model import ARMS
+from esd_robot.plant import ARMS, CONFIG_NAMES
 from esd_robot import kinematics as kin
-from esd_robot.parameters import ARM_LENGTH
+from esd_robot.parameters import ARM_LENGTH, INSERTION_MAX, INSERTION_MIN
 from nodekit.conversions import pose_parts
+from nodekit.filters import VelocityEstimator
 from nodekit.node import WARN, LabNode, run_node, stamp_ns
 from nodekit.params import Param
 
-CONFIG_NAMES = ('theta_x', 'theta_y', 'insertion')
 MM = 1e-3
 
 
@@ -29,16 +29,15 @@ class Ik(LabNode):
         'arm_length_mm': ARM_LENGTH,
         'bend_limit_rad': Param(float(kin.BEND_LIMIT_RAD), 'bending limit', range=(0.0, 2.2),
                                 live=True),
-        'insertion_min_mm': Param(0.0, 'insertion range start', range=(-100.0, 500.0), live=True),
-        'insertion_max_mm': Param(60.0, 'insertion range end', range=(0.0, 500.0), live=True),
+        'insertion_min_mm': INSERTION_MIN,
+        'insertion_max_mm': INSERTION_MAX,
         'velocity_filter': Param(0.2, 'velocity low-pass weight per sample', range=(0.001, 1.0),
                                  live=True),
     }
 
     def __init__(self) -> None:
         super().__init__('ik')
-        self.last: dict[str, tuple[float, np.ndarray] | None] = {a: None for a in ARMS}
-        self.vel = {a: np.zeros(3) for a in ARMS}
+        self.vel = {a: VelocityEstimator(self.p.velocity_filter) for a in ARMS}
         self.rejected = {a: 0 for a in ARMS}
         self.clamped = {a: 0 for a in ARMS}
         self.pub = {a: self.create_publisher(JointState, f'{a}/configuration/setpoint_js',
@@ -50,6 +49,10 @@ class Ik(LabNode):
         self.add_status('ik', lambda: (WARN if any(self.rejected.values()) else 0, 'solving', {
             **{f'{a}_rejected': n for a, n in self.rejected.items()},
             **{f'{a}_at_boundary': n for a, n in self.clamped.items()}}))
+
+    def on_parameters(self, names: set[str]) -> None:
+        for est in self.vel.values():
+            est.weight = self.p.velocity_filter
 
     def on_setpoint(self, arm: str, msg: PoseStamped) -> None:
         self.count(f'{arm}/setpoint_cp')
@@ -67,17 +70,11 @@ class Ik(LabNode):
             self.report_recurring(f'{arm} boundary', f'{arm}: target outside the workspace, '
                                   'held at the boundary')
         q = np.array([theta[0], theta[1], d_c * MM])
-        t = stamp_ns(msg.header.stamp) * 1e-9
-        last = self.last[arm]
-        if last is not None and t > last[0]:
-            raw = (q - last[1]) / (t - last[0])
-            a = self.p.velocity_filter
-            self.vel[arm] = (1 - a) * self.vel[arm] + a * raw
-        self.last[arm] = (t, q)
+        vel = self.vel[arm].update(stamp_ns(msg.header.stamp) * 1e-9, q)
         out = self.out[arm]
         out.header.stamp = msg.header.stamp
         out.position = q.tolist()
-        out.velocity = self.vel[arm].tolist()
+        out.velocity = vel.tolist()
         self.pub[arm].publish(out)
         self.count(f'{arm}/configuration/setpoint_js')
 

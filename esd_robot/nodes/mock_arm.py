@@ -28,7 +28,7 @@ from sensor_msgs.msg import JointState
 
 from esd_robot import tracker as trk
 from esd_robot.actuation import Transmission, WireGeometry
-from esd_robot.arm_model import ARMS, ArmModel, ArmParams
+from esd_robot.plant import ARMS, ArmModel, ArmParams
 from esd_robot.devices.continuum import ContinuumParams
 from esd_robot.devices.motor import MotorParams
 from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
@@ -42,6 +42,9 @@ from nodekit.params import Param
 MM = 1e-3          # topics in m (REP 103), the core in mm (the seed's unit)
 
 
+# the device models' defaults are the node's (one source: the dataclasses)
+_MOT, _TEN, _CON, _TRK = MotorParams(), TendonSheathParams(), ContinuumParams(), TrackerParams()
+
 class MockArm(LabNode):
     PARAMS = {
         **CLOCK_PARAMS,
@@ -53,26 +56,29 @@ class MockArm(LabNode):
         'drum_radius_mm': DRUM_RADIUS,
         'lead_mm_per_rev': LEAD,
         'home_insertion_mm': HOME_INSERTION,
-        'motor_inertia': Param(2e-6, 'kg m^2', range=(1e-9, 1.0)),
-        'motor_viscous': Param(1e-6, 'N m s/rad', range=(0.0, 1.0)),
-        'motor_coulomb': Param(2e-4, 'N m', range=(0.0, 1.0)),
-        'drive_kp': Param(0.05, 'drive position gain N m/rad', range=(0.0, 100.0)),
-        'drive_kd': Param(6e-4, 'drive velocity gain N m s/rad', range=(0.0, 10.0)),
-        'torque_limit': Param(0.2, 'N m', range=(0.0, 100.0)),
-        'encoder_counts_per_rev': Param(16384, 'encoder resolution', range=(16, 1 << 30)),
+        'motor_inertia': Param(_MOT.inertia, 'kg m^2', range=(1e-9, 1.0)),
+        'motor_viscous': Param(_MOT.viscous, 'N m s/rad', range=(0.0, 1.0)),
+        'motor_coulomb': Param(_MOT.coulomb, 'N m', range=(0.0, 1.0)),
+        'drive_kp': Param(_MOT.kp, 'drive position gain N m/rad', range=(0.0, 100.0)),
+        'drive_kd': Param(_MOT.kd, 'drive velocity gain N m s/rad', range=(0.0, 10.0)),
+        'torque_limit': Param(_MOT.torque_limit, 'N m', range=(0.0, 100.0)),
+        'encoder_counts_per_rev': Param(_MOT.counts_per_rev, 'encoder resolution',
+                                        range=(16, 1 << 30)),
         'motor_limit_rad': Param(250.0, 'end stops, |phi| (rad): beyond every motor\'s range',
                                  range=(0.0, 1e4), live=True),
-        'backlash_mm': Param(0.1, 'tendon-sheath backlash half-width', range=(0.0, 10.0)),
-        'tendon_gain': Param(0.96, 'tendon-sheath transmission gain', range=(0.1, 1.0)),
-        'tendon_tau_s': Param(0.01, 'distal lag', range=(0.0, 1.0)),
-        'sag_rad': Param(0.02, 'static droop of the section', range=(-0.5, 0.5)),
-        'coupling': Param(0.03, 'cross-coupling of the bending planes', range=(-0.5, 0.5)),
-        'tracker_rate_hz': Param(60.0, 'tracker frame rate', range=(1.0, 60.0)),
-        'tracker_latency_s': Param(0.015, 'tracker latency', range=(0.0, 1.0)),
-        'tracker_noise_mm': Param(0.05, 'marker noise (1 sigma)', range=(0.0, 10.0)),
-        'tracker_dropout_prob': Param(0.002, 'per-frame dropout start probability',
+        'backlash_mm': Param(_TEN.backlash_mm, 'tendon-sheath backlash half-width',
+                             range=(0.0, 10.0)),
+        'tendon_gain': Param(_TEN.gain, 'tendon-sheath transmission gain', range=(0.1, 1.0)),
+        'tendon_tau_s': Param(_TEN.tau_s, 'distal lag', range=(0.0, 1.0)),
+        'sag_rad': Param(_CON.sag_rad, 'static droop of the section', range=(-0.5, 0.5)),
+        'coupling': Param(_CON.coupling, 'cross-coupling of the bending planes',
+                          range=(-0.5, 0.5)),
+        'tracker_rate_hz': Param(_TRK.rate_hz, 'tracker frame rate', range=(1.0, 60.0)),
+        'tracker_latency_s': Param(_TRK.latency_s, 'tracker latency', range=(0.0, 1.0)),
+        'tracker_noise_mm': Param(_TRK.noise_mm, 'marker noise (1 sigma)', range=(0.0, 10.0)),
+        'tracker_dropout_prob': Param(_TRK.dropout_prob, 'per-frame dropout start probability',
                                       range=(0.0, 1.0)),
-        'tracker_dropout_s': Param(0.2, 'dropout duration', range=(0.0, 10.0)),
+        'tracker_dropout_s': Param(_TRK.dropout_s, 'dropout duration', range=(0.0, 10.0)),
         'marker_radius_mm': Param(8.0, 'marker triangle radius', range=(0.5, 100.0)),
         'command_timeout_s': Param(0.03, 'the drives hold position when their last command '
                                    'answered a bus cycle older than this', range=(0.001, 10.0),

@@ -7,7 +7,7 @@ displacements, m, from feedback_controller), ``<arm>/tool/setpoint_js`` (rad). O
 published at once for every encoder sample and stamped with that sample's stamp: the
 hardware's answer. Each answer converts the setpoint to motor angles (drum, lead screw),
 extrapolates it with its velocity from its own stamp to the sample's (at most
-``interpolate_max_s``), clamps it to the motor ranges, limits the motor speed (the command
+``max_extrapolation_s``), clamps it to the motor ranges, limits the motor speed (the command
 moves toward its target at most max_speed * dt, dt from the sample stamps) and watches the
 following error (FAULT + hold past ``following_error_limit_rad`` for
 ``following_error_time_s``). Silent setpoints, FAULT, PAUSED and DISABLED hold the motors
@@ -25,14 +25,14 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from esd_robot.actuation import Transmission
-from esd_robot.arm_model import ARMS, TOOLS, motor_names
-from esd_robot.parameters import DRUM_RADIUS, LEAD
+from esd_robot.plant import ACTUATOR_NAMES, ARMS, TOOLS, motor_names
+from esd_robot.parameters import DRUM_RADIUS, INSERTION_MAX, INSERTION_MIN, LEAD
 from nodekit.conversions import finite_joint_values
+from nodekit.filters import extrapolated
 from nodekit.lockstep import Gate, Join
 from nodekit.node import LabNode, run_node, stamp_ns
 from nodekit.params import Param
 
-ACTUATOR_NAMES = ('insertion', 'bend_x', 'bend_y')
 MM = 1e-3
 
 
@@ -43,8 +43,8 @@ class ServoDrive(LabNode):
                              range=(1.0, 5000.0)),
         'drum_radius_mm': DRUM_RADIUS,
         'lead_mm_per_rev': LEAD,
-        'insertion_range_mm': Param([0.0, 60.0], 'insertion limits', range=(-100.0, 500.0),
-                                    length=2, live=True),
+        'insertion_min_mm': INSERTION_MIN,
+        'insertion_max_mm': INSERTION_MAX,
         'pair_limit_mm': Param(5.3, 'wire pair displacement limit (|d| * bend limit)',
                                range=(0.0, 100.0), live=True),
         'tool_limit_rad': Param(1.1, 'jaw / knife hinge limit', range=(0.0, 3.2), live=True),
@@ -53,7 +53,7 @@ class ServoDrive(LabNode):
                                            live=True),
         'following_error_time_s': Param(0.3, 'time allowed above the limit', range=(0.01, 60.0),
                                         live=True),
-        'interpolate_max_s': Param(0.012, 'extrapolate a setpoint with its velocity for at '
+        'max_extrapolation_s': Param(0.012, 'extrapolate a setpoint with its velocity for at '
                                    'most this long past its stamp', range=(0.0, 1.0),
                                    live=True),
         'setpoint_timeout_s': Param(0.1, 'setpoint watchdog', range=(0.005, 10.0), live=True),
@@ -95,7 +95,7 @@ class ServoDrive(LabNode):
                                      lambda m, a=a: self.on_encoders(a, m), self.qos_stream)
             self.wd[a] = self.create_watchdog(f'{a}/actuators/setpoint_js',
                                               p.setpoint_timeout_s, 'hold')
-        self.setup_operating_state('ENABLED')
+        self.setup_operating_state('ENABLED', self.on_state)
         self.add_status('servo', lambda: (0, 'servoing', {
             'rejected_setpoints': self.rejected,
             'lockstep_waits': sum(j.waits for j in self.join.values()),
@@ -104,11 +104,20 @@ class ServoDrive(LabNode):
                 f'{np.max(np.abs(self.cmd[a] - self.enc[a])):.4f}') for a in ARMS}}))
 
     # ------------------------------------------------------------------ inputs
+    def on_state(self, old: str, new: str) -> None:
+        """Every state change restarts the following-error timers; enabling starts from
+        where the motors are (no jump to a command from before)."""
+        for a in ARMS:
+            self.over_since[a] = None
+            if new == 'ENABLED' and self.enc[a] is not None:
+                self.cmd[a] = self.enc[a].copy()
+
     def on_parameters(self, names: set[str]) -> None:
         """The motor limits from the live insertion, pair and tool limits (the speed limit,
         following-error limits and timeouts are read at each cycle)."""
         p = self.p
-        lo_ins, hi_ins = (self.tr.motor_from_insertion(x) for x in p.insertion_range_mm)
+        lo_ins, hi_ins = (self.tr.motor_from_insertion(x)
+                          for x in (p.insertion_min_mm, p.insertion_max_mm))
         pair = self.tr.motor_from_pair(p.pair_limit_mm)
         self.lo = {a: np.array([lo_ins, -pair, -pair] + [-p.tool_limit_rad] * len(TOOLS[a]))
                    for a in ARMS}
@@ -168,9 +177,8 @@ class ServoDrive(LabNode):
             if sp is not None and self.device_state.enabled and \
                     t_ns - sp[0] <= p.setpoint_timeout_s * 1e9:
                 t_sp, (target, vel, sp_stamp) = sp
-                ahead = min(max((t_ns - t_sp) * 1e-9, 0.0), p.interpolate_max_s)
                 goal = np.empty_like(prev)
-                goal[:3] = target + ahead * vel
+                goal[:3] = extrapolated(target, vel, t_ns, t_sp, p.max_extrapolation_s)
                 goal[3:] = self.tool[arm]
                 np.clip(goal, self.lo[arm], self.hi[arm], out=goal)
                 step = p.max_speed_rad_s * dt

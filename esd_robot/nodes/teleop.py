@@ -21,9 +21,9 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState
 
-from esd_robot.arm_model import TOOLS
+from esd_robot.plant import TOOLS
 from esd_robot.teleop_core import ArmTeleop, TeleopConfig
-from esd_robot.parameters import ARM_LENGTH, HOME_INSERTION
+from esd_robot.parameters import ARM_LENGTH, HOME_INSERTION, INSERTION_MAX, INSERTION_MIN
 from nodekit.conversions import fill_pose, joint_state, pitch, pose_parts
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
@@ -40,7 +40,8 @@ class Teleop(LabNode):
         'tremor_cutoff_hz': Param(8.0, 'tremor filter cut-off', range=(0.5, 100.0)),
         'arm_length_mm': ARM_LENGTH,
         'home_insertion_mm': HOME_INSERTION,
-        'insertion_max_mm': Param(60.0, 'insertion range end', range=(0.0, 500.0), live=True),
+        'insertion_min_mm': INSERTION_MIN,
+        'insertion_max_mm': INSERTION_MAX,
         'tool_rate_rad_s': Param(1.5, 'jaw/knife rate limit', range=(0.01, 20.0), live=True),
         'spring_n_per_mm': Param(0.5, 'boundary force stiffness', range=(0.0, 10.0), live=True),
         'publish_every': Param(5, 'publish the tip setpoints every N console samples '
@@ -59,6 +60,7 @@ class Teleop(LabNode):
         cfg = TeleopConfig(scale=p.scale, tremor_cutoff_hz=p.tremor_cutoff_hz,
                            rate_hz=p.rate_hz, tool_rate_rad_s=p.tool_rate_rad_s,
                            spring_n_per_mm=p.spring_n_per_mm,
+                           insertion_min_mm=p.insertion_min_mm,
                            insertion_max_mm=p.insertion_max_mm)
         self.cfg = cfg
         self.maps = {a: ArmTeleop(cfg, p.arm_length_mm, p.home_insertion_mm) for a in HAND_OF}
@@ -94,7 +96,8 @@ class Teleop(LabNode):
         scale applies from the engagement point on, so the arm does not jump."""
         p, cfg = self.p, self.cfg
         cfg.scale, cfg.tool_rate_rad_s = p.scale, p.tool_rate_rad_s
-        cfg.spring_n_per_mm, cfg.insertion_max_mm = p.spring_n_per_mm, p.insertion_max_mm
+        cfg.spring_n_per_mm = p.spring_n_per_mm
+        cfg.insertion_min_mm, cfg.insertion_max_mm = p.insertion_min_mm, p.insertion_max_mm
         if 'scale' in names:
             for m in self.maps.values():
                 m.recentre()

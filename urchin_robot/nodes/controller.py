@@ -3,7 +3,7 @@ torques N m / cylinder forces N), one control step per measurement, answered at 
 stamped with the measurement's stamp (the sensor bus clocks the loop).
 
 ``mode: pid`` (Table 5.1 gains, anti-windup) or ``stiffness`` (Salisbury, eq. 5.2, low
-stiffness along y), urchin_robot.controllers. The setpoint is extrapolated with its velocity
+stiffness along y), urchin_robot.controller. The setpoint is extrapolated with its velocity
 from its own stamp to the measurement's. Until the first setpoint the controller holds the
 joints where the first measurement found them. Non-finite setpoints are rejected (the last
 holds); a setpoint older than ``setpoint_timeout_s`` holds at zero velocity (by the stamps);
@@ -17,10 +17,11 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from nodekit.conversions import finite_joint_values
+from nodekit.filters import extrapolated
 from nodekit.lockstep import Gate, Join
 from nodekit.node import LabNode, run_node, stamp_ns
 from nodekit.params import Param
-from urchin_robot.controllers import Pid, PidGains, Stiffness, StiffnessGains
+from urchin_robot.controller import Pid, PidGains, Stiffness, StiffnessGains
 from urchin_robot.parameters import GEOMETRY, JOINTS
 
 GAIN = (0.0, 1e6)
@@ -48,6 +49,8 @@ class Controller(LabNode):
         'setpoint_timeout_s': Param(0.5, 'hold the last setpoint after', range=(0.001, 60.0),
                                     live=True),
         'max_dt_s': Param(0.02, 'longest control step integrated', range=(1e-4, 1.0), live=True),
+        'max_extrapolation_s': Param(0.1, 'extrapolate a setpoint at most this far past its '
+                                     'stamp', range=(0.0, 1.0), live=True),
         'sensor_rate_hz': Param(250.0, 'nominal rate of the measurements (statistics)',
                                 range=(1.0, 5000.0)),
         'setpoint_delay_s': Param(0.02, 'lockstep: the step at t uses the setpoint of t - '
@@ -130,13 +133,13 @@ class Controller(LabNode):
             if sp is None:
                 if self.hold_q is None:
                     self.hold_q = q.copy()
-                q_sp, v_sp, ahead = self.hold_q, self.zero, 0.0
+                q_sp, v_sp, q_now = self.hold_q, self.zero, self.hold_q
             else:
                 t_sp, (q_sp, v_sp) = sp
                 if t - t_sp > p.setpoint_timeout_s * 1e9:
                     v_sp = self.zero                      # a silent setpoint stream: hold
-                ahead = min(max((t - t_sp) * 1e-9, 0.0), 0.1)
-            tau = self.law(dt, q_sp + v_sp * ahead, v_sp, q, qd)
+                q_now = extrapolated(q_sp, v_sp, t, t_sp, p.max_extrapolation_s)
+            tau = self.law(dt, q_now, v_sp, q, qd)
             out = self.out
             out.header.stamp = stamp
             out.effort = tau.ravel().tolist()

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from sensor_msgs.msg import JointState
 
+from nodekit.filters import VelocityEstimator
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 from nodekit.stamps import stamp_to_s
@@ -32,8 +33,7 @@ class EncoderDriver(LabNode):
         super().__init__('encoder_driver')
         self.q: np.ndarray | None = None
         self.raw_last: np.ndarray | None = None
-        self.vel = np.zeros(36)
-        self.t_last = 0.0
+        self.vel = VelocityEstimator(self.p.velocity_filter)
         self.glitches = 0
         self.max_step = np.tile(self.p.max_step, 12)
         self.pub = self.create_publisher(JointState, 'measured_js', self.qos_stream)
@@ -62,15 +62,13 @@ class EncoderDriver(LabNode):
             if bad.any():
                 self.glitches += int(bad.sum())
                 q = np.where(bad, self.q, q)
-            if t > self.t_last:
-                a = self.p.velocity_filter
-                self.vel = (1 - a) * self.vel + a * (q - self.q) / (t - self.t_last)
         elif not np.all(np.isfinite(q)):
             return
-        self.q, self.t_last = q, t
+        vel = self.vel.update(t, q)
+        self.q = q
         out = self.out
         out.header.stamp = msg.header.stamp
-        out.position, out.velocity = q.tolist(), self.vel.tolist()
+        out.position, out.velocity = q.tolist(), vel.tolist()
         self.pub.publish(out)
         self.count('measured_js')
 

@@ -11,6 +11,7 @@ import numpy as np
 from geometry_msgs.msg import PoseArray
 from sensor_msgs.msg import JointState
 
+from nodekit.filters import VelocityEstimator
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 from nodekit.stamps import stamp_to_s
@@ -26,14 +27,17 @@ class Ik(LabNode):
     def __init__(self) -> None:
         super().__init__('ik')
         self.q: np.ndarray | None = None
-        self.vel = np.zeros((12, 3))
-        self.t_last = None
+        self.vel = VelocityEstimator(self.p.velocity_filter)
         self.refused = 0
         self.pub = self.create_publisher(JointState, 'setpoint_js', self.qos_stream)
         self.out = JointState(name=list(JOINTS))
         self.create_subscription(PoseArray, 'foot_targets', self.on_targets, self.qos_stream)
         self.add_status('ik', lambda: (WARN if self.refused else 0, 'solving',
                                        {'refused_targets': self.refused}))
+
+    def on_parameters(self, names: set[str]) -> None:
+        for est in (self.vel,):
+            est.weight = self.p.velocity_filter
 
     def on_targets(self, msg: PoseArray) -> None:
         if len(msg.poses) != 12:
@@ -49,14 +53,11 @@ class Ik(LabNode):
             if self.q is None:
                 q = np.where(ok[:, None], q, 0.0)   # none held yet: answer all the same
             q = np.where(ok[:, None], q, self.q)
-        t = stamp_to_s(msg.header.stamp)
-        if self.q is not None and self.t_last is not None and t > self.t_last:
-            a = self.p.velocity_filter
-            self.vel = (1 - a) * self.vel + a * (q - self.q) / (t - self.t_last)
-        self.q, self.t_last = q, t
+        vel = self.vel.update(stamp_to_s(msg.header.stamp), q)
+        self.q = q
         out = self.out
         out.header.stamp = msg.header.stamp
-        out.position, out.velocity = q.ravel().tolist(), self.vel.ravel().tolist()
+        out.position, out.velocity = q.ravel().tolist(), vel.ravel().tolist()
         self.pub.publish(out)
 
 

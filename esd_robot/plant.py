@@ -20,6 +20,12 @@ TOOLS = {'lifter': ('jaw_upper', 'jaw_lower'), 'dissector': ('knife_hinge',)}
 ARMS = tuple(TOOLS)                 # ('lifter', 'dissector')
 
 
+# joint names of the chain's JointStates: the configuration (ik -> controller) and the
+# actuator space (controller -> servo drive)
+CONFIG_NAMES = ('theta_x', 'theta_y', 'insertion')
+ACTUATOR_NAMES = ('insertion', 'bend_x', 'bend_y')
+
+
 def motor_names(arm: str) -> list[str]:
     return [f'{arm}_insertion', f'{arm}_bend_x', f'{arm}_bend_y',
             *(f'{arm}_{t}' for t in TOOLS[arm])]

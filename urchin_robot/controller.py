@@ -71,5 +71,5 @@ class Stiffness:
         tau = np.einsum('...ij,...j->...i', self.joint_stiffness(q), q_d - q) + \
             self.g.k_v * (qd_d - qd)                                       # eq. 5.2
         if self.g.gravity_compensation:
-            tau = tau + gravity(q, self.g.g)
+            tau = tau + gravity(q, self.g.g, self.k)
         return np.clip(tau, -self.limit, self.limit)

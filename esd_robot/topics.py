@@ -1,0 +1,34 @@
+"""The ESD graph's topics (namespace /esd): the table the README prints and
+test/test_topics.py checks every running topic against (nodekit.topic_table)."""
+from nodekit.topic_table import COMMON, J, P, Table, Topic, device_state_topics, \
+    teleop_state_topics
+
+TABLE = Table('/esd', [
+    Topic('console/<hand>/measured_cp', P, 'm, quaternion (device frame)', '200 Hz',
+          'master_console'),
+    Topic('console/<hand>/gripper/measured_js', J, 'rad', '40 Hz', 'master_console'),
+    Topic('console/<hand>/servo_cf', 'geometry_msgs/msg/WrenchStamped', 'N', '40 Hz',
+          'teleop'),
+    Topic('console/clutch', 'sensor_msgs/msg/Joy', 'buttons[0]: pressed',
+          'on change + 1 Hz, latched', 'master_console'),
+    Topic('console/operator_present', 'sensor_msgs/msg/Joy', 'buttons[0]: present',
+          'on change + 1 Hz, latched', 'master_console'),
+    Topic('<arm>/setpoint_cp', P, 'm (arm base frame)', '200 Hz', 'teleop'),
+    Topic('<arm>/tool/setpoint_js', J, 'rad', '40 Hz', 'teleop'),
+    Topic('<arm>/configuration/setpoint_js', J, 'theta_x, theta_y: rad; insertion: m; '
+          'velocities /s', '200 Hz', 'ik'),
+    Topic('<arm>/actuators/setpoint_js', J, 'insertion, wire pairs: m; velocities m/s',
+          '200 Hz', 'feedback_controller'),
+    Topic('<arm>/actuators/servo_jp', J, 'motor angles: rad; rad/s', '200 Hz',
+          'servo_drive'),
+    Topic('<arm>/actuators/measured_js', J, 'motor angles: rad; rad/s', '200 Hz (the bus)',
+          'mock_arm'),
+    Topic('<arm>/tracker/markers', 'geometry_msgs/msg/PoseArray', 'm (arm base frame)',
+          '60 Hz', 'mock_arm'),
+    Topic('<arm>/measured_cp', P, 'm, quaternion (arm base frame)', '60 Hz',
+          'tracker_driver'),
+    *device_state_topics('master_console, feedback_controller, servo_drive, mock_arm'),
+    *teleop_state_topics('teleop'),
+    *COMMON,
+], {'arm': ('lifter', 'dissector'), 'hand': ('left', 'right'),
+    'node': ('master_console', 'feedback_controller', 'servo_drive', 'mock_arm')})

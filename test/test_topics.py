@@ -1,0 +1,55 @@
+"""Every topic of every running graph is in its robot's table (nodekit.topic_table) with the
+type the table says, no topic carries millimetres, and the README prints the tables."""
+import importlib
+import time
+from pathlib import Path
+
+import pytest
+
+from nodekit.testing import graph_running
+from nodekit.topic_table import ROBOTS, markdown, mm_units, table
+
+README = Path(__file__).resolve().parent.parent / 'README.md'
+LAUNCH = {'esd': ('esd_robot.launch.esd', ['--clock', 'lockstep']),
+          'delta': ('delta_robot.launch.delta', ['--clock', 'lockstep', '--mode', 'teleop']),
+          'urchin': ('urchin_robot.launch.urchin', ['--clock', 'lockstep'])}
+
+
+@pytest.mark.parametrize('robot', sorted(ROBOTS))
+def test_tables_are_si_and_in_the_readme(robot):
+    tab = table(robot)
+    assert not mm_units(tab.topics), f'{robot}: topics in mm: {mm_units(tab.topics)}'
+    assert markdown(tab) in README.read_text(), \
+        f'README: the {robot} topic table is not `python -m nodekit.topic_table {robot}`'
+
+
+def _topics(node, seconds: float) -> dict[str, list[str]]:
+    """The graph's topics once the list has stopped growing for 5 s (at most ``seconds``)."""
+    t_end, last, since = time.monotonic() + seconds, None, time.monotonic()
+    while time.monotonic() < t_end:
+        now = dict(node.get_topic_names_and_types())
+        if now != last:
+            last, since = now, time.monotonic()
+        elif time.monotonic() - since > 5.0:
+            break
+        time.sleep(0.5)
+    return last or {}
+
+
+@pytest.mark.parametrize('robot', sorted(ROBOTS))
+def test_every_running_topic_is_in_the_table(node, robot):
+    module, args = LAUNCH[robot]
+    launch = importlib.import_module(module)
+    nodes = launch.graph(launch.parser().parse_args(args))
+    tab = table(robot)
+    known = tab.expanded()
+    with graph_running(nodes):
+        running = _topics(node, 90.0)
+    ours = {n: t for n, t in running.items()
+            if n.startswith(tab.namespace + '/') or n in known}
+    assert len(ours) > 10, f'{robot}: the graph did not come up: {sorted(running)}'
+    missing = sorted(n for n in ours if n not in known)
+    assert not missing, f'{robot}: topics not in {ROBOTS[robot]}: {missing}'
+    wrong = {n: (t, known[n].type) for n, t in ours.items() if known[n].type not in t}
+    assert not wrong, f'{robot}: topics of another type than the table says: {wrong}'
+    print(f'{robot}: {len(ours)} topics, all in the table')

@@ -1,0 +1,181 @@
+#!/usr/bin/env python3
+"""Teleop fidelity: a scripted hand session through each teleop (ESD lifter, Delta platform)
+in lockstep, recorded; the hand -> tool following error, split into its two parts.
+
+    python tools/teleop_fidelity.py [--cycles 1] [--bags build/teleop_fidelity] [--out results]
+
+For each session: from the instant the teleop state machine says ENABLED (its
+``teleop/current_state``), the hand's motion since then is mapped as the teleop maps it,
+without its tremor filter (the ideal tool pose: ESD p = p_0 + scale (h - h_0) in the arm
+base frame; Delta p = p_0 + scale R_mb (h - h_0) and the rotation by ``rotation_scale`` of
+the hand's turn, in the base frame). At every measurement of the tool (ESD: the tracker's
+``lifter/measured_cp``; Delta: the FK's ``measured_cp``), position and orientation errors
+are taken between the ideal pose, the teleop's setpoint and the measured tool:
+hand -> setpoint (the teleop: filter, boundary), setpoint -> tool (the robot's tracking), and
+hand -> tool (both). ESD orientation is not mapped (the hand's pitch drives the knife, the
+tip's direction follows from the bending), so only its position is compared.
+Writes ``<out>/teleop_fidelity.{json,md}``; the report prints the table.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # run as a script from anywhere
+from nodekit.bags.report import Report, RunRefused, decoded, emit, markdown_table, run_health
+from nodekit.experiment import record_run
+from nodekit.stamps import stamp_to_s
+
+MASTER_TO_BASE = Rotation.from_euler('x', np.pi)      # delta_robot.teleop_core: device -> U0
+
+
+def _poses(msgs: list) -> tuple[np.ndarray, np.ndarray, Rotation]:
+    """(stamps s, positions m (n, 3), rotations) of PoseStamped messages, by stamp."""
+    rows = sorted((stamp_to_s(m.header.stamp), m.pose) for _, m in msgs)
+    t = np.array([r[0] for r in rows])
+    p = np.array([(q.position.x, q.position.y, q.position.z) for _, q in rows])
+    rot = Rotation.from_quat([(q.orientation.x, q.orientation.y, q.orientation.z,
+                               q.orientation.w) for _, q in rows])
+    return t, p, rot
+
+
+def _at(t: np.ndarray, p: np.ndarray, rot: Rotation, when: np.ndarray
+        ) -> tuple[np.ndarray, Rotation]:
+    """Positions interpolated and rotations of the latest sample at or before ``when``."""
+    pos = np.column_stack([np.interp(when, t, p[:, k]) for k in range(3)])
+    idx = np.clip(np.searchsorted(t, when, side='right') - 1, 0, len(t) - 1)
+    return pos, rot[idx]
+
+
+def session(robot: str, bag: Path) -> dict[str, Any]:
+    ns = '/esd' if robot == 'esd' else '/delta'
+    hand_t = f'{ns}/console/left/measured_cp'
+    sp_t = f'{ns}/lifter/setpoint_cp' if robot == 'esd' else f'{ns}/setpoint_cp'
+    tool_t = f'{ns}/lifter/measured_cp' if robot == 'esd' else f'{ns}/measured_cp'
+    state_t = f'{ns}/teleop/current_state'
+    s = decoded(bag, [hand_t, sp_t, tool_t, state_t])
+    for topic in (hand_t, sp_t, tool_t, state_t):
+        if not s[topic]:
+            raise RunRefused(f'{bag}: no {topic} messages')
+    states = sorted((stamp_to_s(m.header.stamp), m.string) for _, m in s[state_t])
+    on = [t for t, st in states if st == 'ENABLED']
+    if not on:
+        raise RunRefused(f'{bag}: the teleop never became ENABLED: {states}')
+    t_on = on[0]
+    t_off = next((t for t, st in states if t > t_on and st != 'ENABLED'), np.inf)
+    h = _poses(s[hand_t])
+    sp = _poses(s[sp_t])
+    tool = _poses(s[tool_t])
+    when = tool[0][(tool[0] > t_on + 0.5) & (tool[0] < min(t_off, h[0][-1], sp[0][-1]))]
+    if len(when) < 50:
+        raise RunRefused(f'{bag}: {len(when)} tool measurements while ENABLED')
+    h0_p, h0_r = _at(*h, np.array([t_on]))
+    sp0_p, sp0_r = _at(*sp, np.array([t_on]))
+    hp, hr = _at(*h, when)
+    spp, spr = _at(*sp, when)
+    tp, tr = tool[1][np.searchsorted(tool[0], when)], tool[2][np.searchsorted(tool[0], when)]
+    if robot == 'esd':
+        from esd_robot.nodes.teleop import Teleop
+        scale = Teleop.PARAMS['scale'].default
+        ideal_p = sp0_p + scale * (hp - h0_p)
+        ideal_r = None
+    else:
+        from delta_robot.nodes.trajectory import Trajectory
+        scale = Trajectory.PARAMS['teleop_scale'].default
+        rscale = Trajectory.PARAMS['rotation_scale'].default
+        ideal_p = sp0_p + MASTER_TO_BASE.apply(scale * (hp - h0_p))
+        turn = MASTER_TO_BASE * (hr * h0_r.inv()) * MASTER_TO_BASE.inv()
+        ideal_r = Rotation.from_rotvec(rscale * turn.as_rotvec()) * sp0_r
+    pairs = {'hand -> setpoint': (ideal_p, spp, ideal_r, spr),
+             'setpoint -> tool': (spp, tp, spr, tr),
+             'hand -> tool': (ideal_p, tp, ideal_r, tr)}
+    out: dict[str, Any] = {'samples': int(len(when)), 'engaged_s': float(when[-1] - when[0]),
+                           'scale': scale, 'bag': str(bag)}
+    for name, (pa, pb, ra, rb) in pairs.items():
+        e = np.linalg.norm(pb - pa, axis=1)
+        row = {'position_rms_m': float(np.sqrt(np.mean(e ** 2))), 'position_max_m': float(e.max())}
+        if ra is not None and rb is not None:
+            ang = (rb * ra.inv()).magnitude()
+            row |= {'orientation_rms_rad': float(np.sqrt(np.mean(ang ** 2))),
+                    'orientation_max_rad': float(ang.max())}
+        out[name] = row
+    if robot == 'delta':                 # the platform's tilt (roll, pitch) against level
+        tilt = np.linalg.norm(tr.as_euler('XYZ')[:, :2], axis=1)
+        sp_tilt = np.linalg.norm(spr.as_euler('XYZ')[:, :2], axis=1)
+        out['tilt_max_rad'] = {'measured': float(tilt.max()), 'setpoint': float(sp_tilt.max())}
+    out['health'] = run_health(bag)
+    return out
+
+
+def report(results: dict[str, dict[str, Any]]) -> Report:
+    rows = []
+    for robot, r in results.items():
+        for part in ('hand -> setpoint', 'setpoint -> tool', 'hand -> tool'):
+            e = r[part]
+            rows.append([robot, part, f'{1e3 * e["position_rms_m"]:.2f}',
+                         f'{1e3 * e["position_max_m"]:.2f}',
+                         f'{e["orientation_rms_rad"]:.4f}' if 'orientation_rms_rad' in e else '-',
+                         f'{e["orientation_max_rad"]:.4f}' if 'orientation_max_rad' in e else '-'])
+    md = ('Teleop fidelity (scripted hand circle, lockstep; errors at the tool measurements '
+          'while ENABLED, after scale)\n\n' + markdown_table(
+              ['teleop', 'part', 'position RMS (mm)', 'position max (mm)',
+               'orientation RMS (rad)', 'orientation max (rad)'], rows))
+    if 'delta' in results:
+        t = results['delta']['tilt_max_rad']
+        md += (f'\nDelta platform tilt (|roll, pitch|) max: measured {t["measured"]:.4f} rad, '
+               f'setpoint {t["setpoint"]:.4f} rad\n')
+    return Report('teleop_fidelity', results, md)
+
+
+def run(robot: str, bag: Path, cycles: float) -> int:
+    """One recorded scripted session of a teleop, in lockstep, ending with the script."""
+    if robot == 'esd':
+        from esd_robot.launch.esd import NS, graph, parser
+        nodes = graph(parser().parse_args(['--until-console-done', '--cycles', str(cycles),
+                                           '--clock', 'lockstep']))
+        regex = rf'^{NS}/(console/left/measured_cp|lifter/setpoint_cp|lifter/measured_cp|' \
+                r'teleop/current_state)$'
+        timeout = 90.0 + 20.0 * cycles
+    else:
+        from delta_robot.launch.delta import NS, graph, parser
+        nodes = graph(parser().parse_args(['--mode', 'teleop', '--motion', 'circle',
+                                           '--clock', 'lockstep']))
+        console = next(n for n in nodes if n.name == 'master_console')
+        console.params.update({'cycles': cycles, 'exit_when_done': True})
+        console.exit_ends_graph = True
+        regex = rf'^{NS}/(console/left/measured_cp|setpoint_cp|measured_cp|' \
+                r'teleop/current_state)$'
+        timeout = 120.0 + 40.0 * cycles
+    return record_run(nodes, bag, NS, regex, timeout, f'{robot} teleop session')
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--robots', nargs='+', choices=('esd', 'delta'), default=['esd', 'delta'])
+    ap.add_argument('--cycles', type=float, default=1.0, help='circles of the scripted hand')
+    ap.add_argument('--bags', type=Path, default=Path('build/teleop_fidelity'))
+    ap.add_argument('--out', type=Path, default=Path('results'))
+    ap.add_argument('--report-only', action='store_true', help='use the existing bags')
+    args = ap.parse_args(argv)
+    results = {}
+    try:
+        for robot in args.robots:
+            bag = args.bags / f'{robot}_teleop'
+            if not args.report_only and run(robot, bag, args.cycles):
+                print(f'{robot}: the session failed', file=sys.stderr)
+                return 1
+            results[robot] = session(robot, bag)
+    except RunRefused as why:
+        print(f'refused: {why}', file=sys.stderr)
+        return 1
+    emit(report(results), args.out)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

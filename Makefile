@@ -24,6 +24,7 @@ PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots
 
 .PHONY: all env demo demo-graph test lint bench experiment-esd experiment-delta-tracking \
         experiment-delta-repeatability experiment-delta-sensitivity experiment-urchin \
+        experiment-teleop \
         clean distclean
 all: env
 env: $(KERNEL_STAMP)
@@ -79,6 +80,10 @@ bench: env
 	$(PY) bench/bench_delta.py
 	$(PY) bench/bench_urchin.py
 	for g in esd delta urchin; do $(PY) bench/topic_rates.py $$g || exit 1; done
+
+# hand -> tool following error of both teleops (ESD lifter, Delta platform), lockstep
+experiment-teleop: env
+	$(PY) tools/teleop_fidelity.py
 
 experiment-esd: env
 	$(PY) -m esd_robot.experiment --cycles 2

@@ -122,14 +122,10 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
 
 
 def summary(r: dict) -> str:
-    worst = max(r['hops'].items(), key=lambda kv: kv[1]['loss_pct'])
-    lat = r['latency_ms']
+    from graph_probe import summary_line
     rt = f" SCHED_FIFO {r['rt_priority']}" if r.get('rt_priority') else ''
-    return (f"{r['executor']:6s}{rt} control {r['control_rate_hz']:.0f} Hz: loops "
-            + ' / '.join(f"{l['rate_hz']:.1f}" for l in r['loops'].values())
-            + f" Hz, worst loss {worst[1]['loss_pct']:.2f} % ({worst[0]}), frame->command p50 "
-            f"{lat['frame_to_command_p50']:.2f} / p99 {lat['frame_to_command_p99']:.2f} ms, "
-            f"CPU {r['cpu_total_pct']:.0f} %, bars {'met' if r['meets_bars'] else 'NOT met'}")
+    return summary_line(r, f"{r['executor']:6s}{rt} control {r['control_rate_hz']:.0f} Hz",
+                        ('frame->command', 'frame_to_command'))
 
 
 def main() -> None:

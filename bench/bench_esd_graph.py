@@ -34,7 +34,8 @@ from nodekit.testing import isolate_dds  # noqa: E402
 isolate_dds()
 
 from esd_robot.launch.esd import graph, parser  # noqa: E402
-from graph_probe import GraphProbe, cpu_ratios, hop_table, loop_stats  # noqa: E402
+from graph_probe import (GraphProbe, cpu_ratios, hop_table, loop_stats,  # noqa: E402
+                         summary_line)
 from nodekit.launcher import failure_lines  # noqa: E402
 
 NS = '/esd'
@@ -106,13 +107,8 @@ def meets(r: dict) -> bool:
 
 
 def summary(r: dict) -> str:
-    worst = max(r['hops'].items(), key=lambda kv: kv[1]['loss_pct'])
-    lat = r['latency_ms']
-    return (f"{r['executor']:6s} {r['rate_hz']:5.0f} Hz: loops "
-            + ' / '.join(f"{l['rate_hz']:.1f}" for l in r['loops'].values())
-            + f" Hz, worst loss {worst[1]['loss_pct']:.2f} % ({worst[0]}), console->command "
-            f"p50 {lat['console_to_command_p50']:.2f} / p99 {lat['console_to_command_p99']:.2f}"
-            f" ms, CPU {r['cpu_total_pct']:.0f} %, bars {'met' if r['meets_bars'] else 'NOT met'}")
+    return summary_line(r, f"{r['executor']:6s} {r['rate_hz']:5.0f} Hz",
+                        ('console->command', 'console_to_command'))
 
 
 def main() -> None:

@@ -86,11 +86,8 @@ def graph(seconds: float, executor: str, warmup: float = 8.0) -> dict:
 
 
 def summary(r: dict) -> str:
-    worst = max(r['hops'].items(), key=lambda kv: kv[1]['loss_pct'])
-    return (f"{r['executor']:6s}: loops " + ' / '.join(f"{l['rate_hz']:.1f}"
-                                                      for l in r['loops'].values())
-            + f" Hz, worst loss {worst[1]['loss_pct']:.2f} % ({worst[0]}), CPU "
-            f"{r['cpu_total_pct']:.0f} %, bars {'met' if r['meets_bars'] else 'NOT met'}")
+    from graph_probe import summary_line
+    return summary_line(r, f"{r['executor']:6s}")
 
 
 def main() -> None:

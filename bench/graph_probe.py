@@ -147,3 +147,17 @@ def cpu_ratios(runs: list[dict], key: str | None = None, unit: str = 'Hz') -> No
             r['cpu_ratio_to_single'] = r['cpu_total_pct'] / b['cpu_total_pct']
             at = f" at {r[key]:g} {unit}" if key else ''
             print(f"{r['executor']} / single{at}: CPU x{r['cpu_ratio_to_single']:.2f}")
+
+
+def summary_line(r: dict, head: str, latency: tuple[str, str] | None = None) -> str:
+    """One line of a graph benchmark run: loop rates, the worst hop loss, a stamp latency
+    (``(label, key)``: ``<key>_p50``/``_p99`` of ``r['latency_ms']``), CPU, the bars."""
+    worst = max(r['hops'].items(), key=lambda kv: kv[1]['loss_pct'])
+    line = (f"{head}: loops " + ' / '.join(f"{lp['rate_hz']:.1f}" for lp in r['loops'].values())
+            + f" Hz, worst loss {worst[1]['loss_pct']:.2f} % ({worst[0]})")
+    if latency is not None:
+        label, key = latency
+        lat = r['latency_ms']
+        line += f", {label} p50 {lat[key + '_p50']:.2f} / p99 {lat[key + '_p99']:.2f} ms"
+    return line + (f", CPU {r['cpu_total_pct']:.0f} %, bars "
+                   f"{'met' if r['meets_bars'] else 'NOT met'}")

@@ -28,7 +28,7 @@ from delta_robot.parameters import POSE_NAMES
 from delta_robot.pose import pose_from_msg
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
                                  run_health)
-from nodekit.experiment import emit, record_run, set_params
+from nodekit.experiment import add_run_arguments, emit_report, record_run, set_params
 from nodekit.stamps import stamp_to_s
 
 SETPOINT, MEASURED, SEGMENT = f'{NS}/setpoint_cp', f'{NS}/measured_cp', f'{NS}/trajectory/segment'
@@ -211,16 +211,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--periods', type=float, default=2.0)
     ap.add_argument('--loads', nargs='+', type=float, default=[0.0, 1.1])
     ap.add_argument('--cycles', type=int, default=117)
-    ap.add_argument('--bags', type=Path, default=Path('bags'))
-    ap.add_argument('--out', type=Path, default=Path('results'))
-    ap.add_argument('--report-only', action='store_true', help='use the existing bags')
-    ap.add_argument('--set', nargs='+', default=[], metavar='NODE.PARAM=VALUE',
-                    help='change node parameters for this run (e.g. servo_drive.kp=60)')
-    ap.add_argument('--clock', choices=('lockstep', 'realtime'), default='lockstep',
-                    help='lockstep (default): the result does not depend on the machine\'s '
-                    'load; realtime: what this machine delivers live')
-    ap.add_argument('--real-time-factor', type=float, default=0.0,
-                    help='lockstep: 0 (default) as fast as the graph goes, 1 paced')
+    add_run_arguments(ap)
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use('Agg')
@@ -242,13 +233,8 @@ def main(argv: list[str] | None = None) -> int:
         if run(bag, launch, timeout, args.set) != 0:
             print(f'[experiment] the run with {load:g} kg failed', file=sys.stderr)
             return 1
-    try:
-        rep = (tracking_report if args.experiment == 'tracking' else repeatability_report)(bags)
-    except (RunRefused, FileNotFoundError) as err:
-        print(f'[experiment] {err}; run the same command again', file=sys.stderr)
-        return 1
-    emit(rep, args.out)
-    return 0
+    make = tracking_report if args.experiment == 'tracking' else repeatability_report
+    return emit_report(lambda: make(bags), args.out)
 
 
 if __name__ == '__main__':

@@ -1,5 +1,6 @@
 """The Delta graph's topics (namespace /delta): the table the README prints and
 test/test_topics.py checks every running topic against (nodekit.topic_table)."""
+from esd_robot.topics import console_topics
 from nodekit.topic_table import COMMON, J, P, S, Table, Topic, device_state_topics, \
     teleop_state_topics
 
@@ -15,15 +16,8 @@ TABLE = Table('/delta', [
     Topic('valves/command', J, 'effort: V (valve input, 0-10)', '250 Hz', 'servo_drive'),
     Topic('measured_cp', P, 'm, quaternion (base frame U0)', '250 Hz', 'fk'),
     # teleop mode: one Omega.7 of the ESD console (esd_robot.nodes.master_console)
-    Topic('console/<hand>/measured_cp', P, 'm, quaternion (device frame)', '100 Hz',
-          'master_console (teleop)'),
-    Topic('console/<hand>/gripper/measured_js', J, 'rad', '20 Hz', 'master_console (teleop)'),
-    Topic('console/<hand>/servo_cf', 'geometry_msgs/msg/WrenchStamped', 'N', '-',
-          '(none: the Delta renders no force)'),
-    Topic('console/clutch', 'sensor_msgs/msg/Joy', 'buttons[0]: pressed',
-          'on change + 1 Hz, latched', 'master_console (teleop)'),
-    Topic('console/operator_present', 'sensor_msgs/msg/Joy', 'buttons[0]: present',
-          'on change + 1 Hz, latched', 'master_console (teleop)'),
+    *console_topics('100 Hz', '20 Hz', 'master_console (teleop)',
+                    ('-', '(none: the Delta renders no force)')),
     *device_state_topics('servo_drive, mock_delta, master_console (teleop)'),
     *teleop_state_topics('trajectory (teleop)'),
     *COMMON,

@@ -21,7 +21,7 @@ from esd_robot import kinematics as kin
 from esd_robot.launch.esd import graph, parser as launch_parser
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, error_stats,
                                  markdown_table, run_health)
-from nodekit.experiment import emit, record_run, set_params
+from nodekit.experiment import add_run_arguments, emit_report, record_run, set_params
 from nodekit.stamps import stamp_to_s
 
 NS = '/esd'
@@ -146,16 +146,7 @@ def report(bags: list[Path], amplitude: float = 0.6) -> Report:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--cycles', type=float, default=2.0)
-    ap.add_argument('--bags', type=Path, default=Path('bags'))
-    ap.add_argument('--out', type=Path, default=Path('results'))
-    ap.add_argument('--report-only', action='store_true', help='use the existing bags')
-    ap.add_argument('--clock', choices=('lockstep', 'realtime'), default='lockstep',
-                    help='lockstep (default): the result does not depend on the machine\'s '
-                    'load; realtime: what this machine delivers live')
-    ap.add_argument('--real-time-factor', type=float, default=0.0,
-                    help='lockstep: 0 (default) as fast as the graph goes, 1 paced')
-    ap.add_argument('--set', nargs='+', default=[], metavar='NODE.PARAM=VALUE',
-                    help='parameter overrides (a sensitivity study)')
+    add_run_arguments(ap)
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use('Agg')
@@ -167,12 +158,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f'[experiment] the {mode} run failed (its nodes\' errors are above): '
                       'run the same command again', file=sys.stderr)
                 return 1
-    try:
-        emit(report(bags), args.out)
-    except (RunRefused, FileNotFoundError) as err:
-        print(f'[experiment] {err}; run the same command again', file=sys.stderr)
-        return 1
-    return 0
+    return emit_report(lambda: report(bags), args.out)
 
 
 if __name__ == '__main__':

@@ -3,16 +3,24 @@ test/test_topics.py checks every running topic against (nodekit.topic_table)."""
 from nodekit.topic_table import COMMON, J, P, Table, Topic, device_state_topics, \
     teleop_state_topics
 
+
+
+def console_topics(rate: str, gripper_rate: str, writer: str, force: tuple[str, str]
+                   ) -> list[Topic]:
+    """The master console's topics (esd_robot.nodes.master_console; the Delta's teleop
+    uses it too); ``force``: (rate, writer) of the force to render."""
+    return [
+        Topic('console/<hand>/measured_cp', P, 'm, quaternion (device frame)', rate, writer),
+        Topic('console/<hand>/gripper/measured_js', J, 'rad', gripper_rate, writer),
+        Topic('console/<hand>/servo_cf', 'geometry_msgs/msg/WrenchStamped', 'N', *force),
+        Topic('console/clutch', 'sensor_msgs/msg/Joy', 'buttons[0]: pressed',
+              'on change + 1 Hz, latched', writer),
+        Topic('console/operator_present', 'sensor_msgs/msg/Joy', 'buttons[0]: present',
+              'on change + 1 Hz, latched', writer)]
+
+
 TABLE = Table('/esd', [
-    Topic('console/<hand>/measured_cp', P, 'm, quaternion (device frame)', '200 Hz',
-          'master_console'),
-    Topic('console/<hand>/gripper/measured_js', J, 'rad', '40 Hz', 'master_console'),
-    Topic('console/<hand>/servo_cf', 'geometry_msgs/msg/WrenchStamped', 'N', '40 Hz',
-          'teleop'),
-    Topic('console/clutch', 'sensor_msgs/msg/Joy', 'buttons[0]: pressed',
-          'on change + 1 Hz, latched', 'master_console'),
-    Topic('console/operator_present', 'sensor_msgs/msg/Joy', 'buttons[0]: present',
-          'on change + 1 Hz, latched', 'master_console'),
+    *console_topics('200 Hz', '40 Hz', 'master_console', ('40 Hz', 'teleop')),
     Topic('<arm>/setpoint_cp', P, 'm (arm base frame)', '200 Hz', 'teleop'),
     Topic('<arm>/tool/setpoint_js', J, 'rad', '40 Hz', 'teleop'),
     Topic('<arm>/configuration/setpoint_js', J, 'theta_x, theta_y: rad; insertion: m; '

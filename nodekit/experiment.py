@@ -2,17 +2,18 @@
 output (files and the Markdown table on stdout)."""
 from __future__ import annotations
 
+import argparse
 import shutil
 import sys
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 import yaml
 
-from .bags.report import emit
+from .bags.report import Report, RunRefused, emit
 from .launcher import Launcher, NodeSpec, failure_lines, recorder
 
-__all__ = ['emit', 'record_run', 'set_params']      # emit: the report's output, re-exported
+__all__ = ['add_run_arguments', 'emit', 'emit_report', 'record_run', 'set_params']
 
 
 def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
@@ -57,3 +58,33 @@ def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:
             raise ValueError(f'--set {item!r}: expected NODE.PARAM=VALUE with NODE one of '
                              f'{", ".join(by_name)}')
         by_name[node].params[param] = yaml.safe_load(value)
+
+
+def emit_report(make: Callable[[], Report], out: str | Path, prefix: str = '[experiment]',
+                refusals: tuple[type[Exception], ...] = (RunRefused, FileNotFoundError)
+                ) -> int:
+    """Build a report and write it (``emit``); a refused run (or missing bags) is one line on
+    stderr and exit code 1, not a traceback. Returns the exit code."""
+    try:
+        rep = make()
+    except refusals as err:
+        print(f'{prefix} {err}; run the same command again', file=sys.stderr)
+        return 1
+    emit(rep, out)
+    return 0
+
+
+def add_run_arguments(ap: argparse.ArgumentParser, overrides: bool = True) -> None:
+    """The options every experiment command has: where the bags and results go, the report
+    alone, the clock, and (``overrides``) ``--set NODE.PARAM=VALUE``."""
+    ap.add_argument('--bags', type=Path, default=Path('bags'))
+    ap.add_argument('--out', type=Path, default=Path('results'))
+    ap.add_argument('--report-only', action='store_true', help='use the existing bags')
+    ap.add_argument('--clock', choices=('lockstep', 'realtime'), default='lockstep',
+                    help='lockstep (default): the result does not depend on the machine\'s '
+                    'load; realtime: what this machine delivers live')
+    ap.add_argument('--real-time-factor', type=float, default=0.0,
+                    help='lockstep: 0 (default) as fast as the graph goes, 1 paced')
+    if overrides:
+        ap.add_argument('--set', nargs='+', default=[], metavar='NODE.PARAM=VALUE',
+                        help='change node parameters for this run (e.g. servo_drive.kp=60)')

@@ -27,8 +27,9 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # run as a script from anywhere
-from nodekit.bags.report import Report, RunRefused, decoded, emit, markdown_table, run_health
-from nodekit.experiment import record_run
+from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
+                                 run_health)
+from nodekit.experiment import emit_report, record_run
 from nodekit.stamps import stamp_to_s
 
 MASTER_TO_BASE = Rotation.from_euler('x', np.pi)      # delta_robot.teleop_core: device -> U0
@@ -91,6 +92,8 @@ def session(robot: str, bag: Path) -> dict[str, Any]:
         ideal_p = sp0_p + MASTER_TO_BASE.apply(scale * (hp - h0_p))
         turn = MASTER_TO_BASE * (hr * h0_r.inv()) * MASTER_TO_BASE.inv()
         ideal_r = Rotation.from_rotvec(rscale * turn.as_rotvec()) * sp0_r
+    if ideal_r is None:                  # ESD: the setpoint carries no orientation
+        spr = tr = None
     pairs = {'hand -> setpoint': (ideal_p, spp, ideal_r, spr),
              'setpoint -> tool': (spp, tp, spr, tr),
              'hand -> tool': (ideal_p, tp, ideal_r, tr)}
@@ -107,8 +110,15 @@ def session(robot: str, bag: Path) -> dict[str, Any]:
     if robot == 'delta':                 # the platform's tilt (roll, pitch) against level
         tilt = np.linalg.norm(tr.as_euler('XYZ')[:, :2], axis=1)
         sp_tilt = np.linalg.norm(spr.as_euler('XYZ')[:, :2], axis=1)
-        out['tilt_max_rad'] = {'measured': float(tilt.max()), 'setpoint': float(sp_tilt.max())}
+        whole = np.linalg.norm(tool[2].as_euler('XYZ')[:, :2], axis=1)   # engaging included
+        out['tilt_max_rad'] = {'measured': float(tilt.max()), 'setpoint': float(sp_tilt.max()),
+                               'measured_whole_session': float(whole.max())}
     out['health'] = run_health(bag)
+    if robot == 'esd':
+        from esd_robot.experiment import DRIVE_LOOPS
+    else:
+        from delta_robot.experiment import DRIVE_LOOPS
+    check_health(out['health'], DRIVE_LOOPS)   # a starved real-time run is the machine's
     return out
 
 
@@ -127,24 +137,25 @@ def report(results: dict[str, dict[str, Any]]) -> Report:
                'orientation RMS (rad)', 'orientation max (rad)'], rows))
     if 'delta' in results:
         t = results['delta']['tilt_max_rad']
-        md += (f'\nDelta platform tilt (|roll, pitch|) max: measured {t["measured"]:.4f} rad, '
-               f'setpoint {t["setpoint"]:.4f} rad\n')
+        md += (f'\nDelta platform tilt (|roll, pitch|) max while ENABLED: measured '
+               f'{t["measured"]:.4f} rad, setpoint {t["setpoint"]:.4f} rad; over the whole '
+               f'session (engaging included): {t["measured_whole_session"]:.4f} rad\n')
     return Report('teleop_fidelity', results, md)
 
 
-def run(robot: str, bag: Path, cycles: float) -> int:
-    """One recorded scripted session of a teleop, in lockstep, ending with the script."""
+def run(robot: str, bag: Path, cycles: float, clock: str = 'lockstep') -> int:
+    """One recorded scripted session of a teleop, ending with the script."""
     if robot == 'esd':
         from esd_robot.launch.esd import NS, graph, parser
         nodes = graph(parser().parse_args(['--until-console-done', '--cycles', str(cycles),
-                                           '--clock', 'lockstep']))
+                                           '--clock', clock]))
         regex = rf'^{NS}/(console/left/measured_cp|lifter/setpoint_cp|lifter/measured_cp|' \
                 r'teleop/current_state)$'
         timeout = 90.0 + 20.0 * cycles
     else:
         from delta_robot.launch.delta import NS, graph, parser
         nodes = graph(parser().parse_args(['--mode', 'teleop', '--motion', 'circle',
-                                           '--clock', 'lockstep']))
+                                           '--clock', clock]))
         console = next(n for n in nodes if n.name == 'master_console')
         console.params.update({'cycles': cycles, 'exit_when_done': True})
         console.exit_ends_graph = True
@@ -161,20 +172,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--bags', type=Path, default=Path('build/teleop_fidelity'))
     ap.add_argument('--out', type=Path, default=Path('results'))
     ap.add_argument('--report-only', action='store_true', help='use the existing bags')
+    ap.add_argument('--clock', choices=('lockstep', 'realtime'), default='lockstep')
     args = ap.parse_args(argv)
-    results = {}
-    try:
-        for robot in args.robots:
-            bag = args.bags / f'{robot}_teleop'
-            if not args.report_only and run(robot, bag, args.cycles):
-                print(f'{robot}: the session failed', file=sys.stderr)
-                return 1
-            results[robot] = session(robot, bag)
-    except RunRefused as why:
-        print(f'refused: {why}', file=sys.stderr)
-        return 1
-    emit(report(results), args.out)
-    return 0
+    bags = {robot: args.bags / f'{robot}_teleop' for robot in args.robots}
+    for robot, bag in bags.items():
+        if not args.report_only and run(robot, bag, args.cycles, args.clock):
+            print(f'[experiment] the {robot} session failed', file=sys.stderr)
+            return 1
+    return emit_report(lambda: report({r: session(r, b) for r, b in bags.items()}), args.out)
 
 
 if __name__ == '__main__':

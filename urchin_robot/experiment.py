@@ -21,7 +21,7 @@ import numpy as np
 
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
                                  run_health)
-from nodekit.experiment import emit, record_run
+from nodekit.experiment import add_run_arguments, emit_report, record_run
 from nodekit.stamps import stamp_to_s
 from urchin_robot.kinematics import K_PRISM, R_CONTACT, contact
 from urchin_robot.launch.urchin import NS, graph, parser as launch_parser
@@ -120,14 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--walk-s', type=float, default=40.0)
     ap.add_argument('--speed', type=float, default=0.004)
-    ap.add_argument('--bags', type=Path, default=Path('bags'))
-    ap.add_argument('--out', type=Path, default=Path('results'))
-    ap.add_argument('--report-only', action='store_true')
-    ap.add_argument('--clock', choices=('lockstep', 'realtime'), default='lockstep',
-                    help='lockstep (default): the result does not depend on the machine\'s '
-                    'load; realtime: what this machine delivers live')
-    ap.add_argument('--real-time-factor', type=float, default=0.0,
-                    help='lockstep: 0 (default) as fast as the graph goes, 1 paced')
+    add_run_arguments(ap, overrides=False)
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use('Agg')
@@ -138,13 +131,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f'[experiment] the {c} run failed (its nodes\' errors are above): run '
                       'the same command again', file=sys.stderr)
                 return 1
-    try:
-        rep = report(bags)
-    except (RunRefused, FileNotFoundError) as err:
-        print(f'[experiment] {err}; run the same command again', file=sys.stderr)
-        return 1
-    emit(rep, args.out)
-    return 0
+    return emit_report(lambda: report(bags), args.out)
 
 
 if __name__ == '__main__':

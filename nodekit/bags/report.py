@@ -143,13 +143,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     import matplotlib
     matplotlib.use('Agg')
-    try:
-        report = experiment(args.experiment)(args.bags)
-    except (KeyError, FileNotFoundError, ValueError) as err:    # RunRefused included
-        print(f'bag_report: {err}', file=sys.stderr)
-        return 1
-    emit(report, args.out)
-    return 0
+    from ..experiment import emit_report
+    return emit_report(lambda: experiment(args.experiment)(args.bags), args.out, 'bag_report:',
+                       (KeyError, FileNotFoundError, ValueError))   # RunRefused included
 
 
 if __name__ == '__main__':

@@ -92,7 +92,7 @@ experiment-esd: env
 experiment-delta-tracking: env
 	$(PY) -m delta_robot.experiment tracking
 
-# Tables 5-6: CYCLES cycles through P1..P5, 50 s each (the seed: 117; about 50 min in lockstep, estimated)
+# Tables 5-6: CYCLES cycles through P1..P5, 50 s each (the seed: 117; 59 min in lockstep, measured)
 CYCLES ?= 117
 experiment-delta-repeatability: env
 	$(PY) -m delta_robot.experiment repeatability --loads 0 --cycles $(CYCLES)

@@ -44,7 +44,8 @@ def test_required_node_death_stops_graph():
 def test_optional_node_death_leaves_graph_running_and_prefixes_output():
     lines = []
     nodes = [NodeSpec('dev', 'nodekit.demo.device', namespace='/l2'),
-             NodeSpec('mon', 'nodekit.demo.monitor', namespace='/l2', required=False)]
+             NodeSpec('mon', 'nodekit.demo.monitor', namespace='/l2', required=False,
+                      params={'device': 'dev'})]
     launcher = Launcher(nodes, out=lines.append, duration_s=12.0)
     t, result = _run(launcher)
     _wait_started(launcher)

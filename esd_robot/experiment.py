@@ -21,7 +21,7 @@ from esd_robot import kinematics as kin
 from esd_robot.launch.esd import graph, parser as launch_parser
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, error_stats,
                                  markdown_table, run_health)
-from nodekit.experiment import add_run_arguments, emit_report, record_run, set_params
+from nodekit.experiment import add_run_arguments, record_run, run_then_report, set_params
 from nodekit.stamps import stamp_to_s
 
 NS = '/esd'
@@ -148,17 +148,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--cycles', type=float, default=2.0)
     add_run_arguments(ap)
     args = ap.parse_args(argv)
-    import matplotlib
-    matplotlib.use('Agg')
-    bags = [args.bags / f'esd_circle_{m}' for m in ('open_loop', 'closed_loop')]
-    if not args.report_only:
-        for mode, bag in zip(('open_loop', 'closed_loop'), bags):
-            if run_mode(mode, bag, args.cycles, args.clock, args.real_time_factor,
-                        args.set) != 0:
-                print(f'[experiment] the {mode} run failed (its nodes\' errors are above): '
-                      'run the same command again', file=sys.stderr)
-                return 1
-    return emit_report(lambda: report(bags), args.out)
+    bags = {m: args.bags / f'esd_circle_{m}' for m in ('open_loop', 'closed_loop')}
+    runs = {m: (lambda m=m, b=b: run_mode(m, b, args.cycles, args.clock, args.real_time_factor,
+                                          args.set)) for m, b in bags.items()}
+    return run_then_report(runs, lambda: report(list(bags.values())), args.out,
+                           args.report_only)
 
 
 if __name__ == '__main__':

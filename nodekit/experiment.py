@@ -13,7 +13,8 @@ import yaml
 from .bags.report import Report, RunRefused, emit
 from .launcher import Launcher, NodeSpec, failure_lines, recorder
 
-__all__ = ['add_run_arguments', 'emit', 'emit_report', 'record_run', 'set_params']
+__all__ = ['add_run_arguments', 'emit', 'emit_report', 'record_run', 'run_then_report',
+           'set_params']
 
 
 def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
@@ -88,3 +89,19 @@ def add_run_arguments(ap: argparse.ArgumentParser, overrides: bool = True) -> No
     if overrides:
         ap.add_argument('--set', nargs='+', default=[], metavar='NODE.PARAM=VALUE',
                         help='change node parameters for this run (e.g. servo_drive.kp=60)')
+
+
+def run_then_report(runs: dict[str, Callable[[], int]], make: Callable[[], Report],
+                    out: str | Path, report_only: bool = False) -> int:
+    """An experiment command's end: each recorded run in turn (``label -> run()``, skipped
+    with ``report_only``), stopping at the first that fails, then the report (emit_report).
+    Returns the exit code."""
+    import matplotlib
+    matplotlib.use('Agg')
+    if not report_only:
+        for label, run in runs.items():
+            if run() != 0:
+                print(f"[experiment] the {label} run failed (its nodes' errors are above): "
+                      'run the same command again', file=sys.stderr)
+                return 1
+    return emit_report(make, out)

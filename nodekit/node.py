@@ -201,6 +201,7 @@ class LabNode(Node):
         self._watchdog_timer = None
         self._next_deadline, self._checked = 0.0, -1
         self.device_state: OperatingState | None = None
+        self._closers: list[Callable[[], None]] = []
         self._state_pub = None
         self.traffic: dict[str, int] = {}
         self._latency: dict[str, SampleWindow] = {}
@@ -247,6 +248,19 @@ class LabNode(Node):
         override to put them into the running core (a parameter the node reads at each use
         needs nothing here). Runs in the executor's thread, between callbacks, so a loop
         never sees half of one call's values."""
+
+    def open_keyboard(self) -> Any:
+        """The terminal's keyboard (nodekit.keyboard.KeyReader), its settings restored when
+        the node is destroyed."""
+        from .keyboard import KeyReader
+        kb = KeyReader()
+        self._closers.append(kb.close)
+        return kb
+
+    def destroy_node(self) -> None:
+        for close in getattr(self, '_closers', ()):
+            close()
+        super().destroy_node()
 
     def on_shutdown(self) -> None:
         """Called once before the node is destroyed (after SIGINT/SIGTERM); override to

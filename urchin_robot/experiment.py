@@ -21,7 +21,7 @@ import numpy as np
 
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
                                  run_health)
-from nodekit.experiment import add_run_arguments, emit_report, record_run
+from nodekit.experiment import add_run_arguments, record_run, run_then_report
 from nodekit.stamps import stamp_to_s
 from urchin_robot.kinematics import K_PRISM, R_CONTACT, contact
 from urchin_robot.launch.urchin import NS, graph, parser as launch_parser
@@ -122,16 +122,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--speed', type=float, default=0.004)
     add_run_arguments(ap, overrides=False)
     args = ap.parse_args(argv)
-    import matplotlib
-    matplotlib.use('Agg')
-    bags = [args.bags / f'urchin_walk_{c}' for c in CONTROLLERS]
-    if not args.report_only:
-        for c, bag in zip(CONTROLLERS, bags):
-            if run(c, bag, args.walk_s, args.speed, args.clock, args.real_time_factor) != 0:
-                print(f'[experiment] the {c} run failed (its nodes\' errors are above): run '
-                      'the same command again', file=sys.stderr)
-                return 1
-    return emit_report(lambda: report(bags), args.out)
+    bags = {c: args.bags / f'urchin_walk_{c}' for c in CONTROLLERS}
+    runs = {c: (lambda c=c, b=b: run(c, b, args.walk_s, args.speed, args.clock,
+                                     args.real_time_factor)) for c, b in bags.items()}
+    return run_then_report(runs, lambda: report(list(bags.values())), args.out,
+                           args.report_only)
 
 
 if __name__ == '__main__':

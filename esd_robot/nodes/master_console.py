@@ -116,7 +116,7 @@ class MasterConsole(LabNode):
             'present': self.kb_present, 'clutch': self.kb_clutch}
 
     def _setup_keyboard(self) -> None:
-        self.keyboard = KeyReader()
+        self.keyboard = self.open_keyboard()
         if not self.keyboard.available:
             self.get_logger().warning('keyboard source without a terminal: the hands hold '
                                       'still (start the launch script from a terminal)')
@@ -196,10 +196,6 @@ class MasterConsole(LabNode):
             return
         f = np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z])
         self.rendered[hand] = self.devices[hand].render_force(f)
-
-    def on_shutdown(self) -> None:
-        if self.keyboard is not None:
-            self.keyboard.close()
 
 
 def main() -> None:

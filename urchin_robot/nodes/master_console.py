@@ -58,7 +58,7 @@ class MasterConsole(LabNode):
         self.speed, self.heading, self.roll = 0.0, 0.0, False
         self.keyboard: KeyReader | None = None
         if self.p.source == 'keyboard':
-            self.keyboard = KeyReader()
+            self.keyboard = self.open_keyboard()
             if not self.keyboard.available:
                 raise ParameterError('source', 'keyboard', 'a terminal on stdin (start the '
                                      'launch script from a terminal)')
@@ -118,10 +118,6 @@ class MasterConsole(LabNode):
         tw.linear.x, tw.linear.y = v * math.cos(self.heading), v * math.sin(self.heading)
         tw.angular.y = 1.0 if self.roll else 0.0
         self.pub.publish(msg)
-
-    def on_shutdown(self) -> None:
-        if self.keyboard is not None:
-            self.keyboard.close()
 
 
 def main() -> None:

@@ -1,7 +1,7 @@
 """demo_device: a mock 1-DoF joint (first-order lag, encoder noise and quantisation).
 
 Subscribes ``servo_jp`` (JointState, position command), publishes ``measured_js`` at
-``rate_hz``; a CRTK device (``operating_state``, ``state_command``); a silent command
+``rate_hz``; a CRTK device (``~/operating_state``, ``~/state_command``); a silent command
 input holds the last position.
 """
 import math

@@ -1,8 +1,9 @@
 """demo_monitor: enables demo_device, drives it along a sine and reports tracking.
 
 Sends ``enable`` on ``<device>/state_command`` (lab_robots_msgs/StringStamped) until the
-device's ``<device>/operating_state`` (lab_robots_msgs/OperatingState) says ENABLED, streams ``servo_jp``,
-and logs the tracking error once a second. Exits by itself after ``run_s`` seconds.
+device's ``<device>/operating_state`` (lab_robots_msgs/OperatingState) says ENABLED, streams
+``servo_jp``, and logs the tracking error once a second. Exits by itself after ``run_s``
+seconds.
 """
 import math
 

@@ -12,6 +12,12 @@ itself when the launcher is gone, even after a SIGKILL of the launcher (nodekit.
 The one node with ``terminal=True`` (a keyboard console) gets the launcher's terminal as
 its standard input, every other node /dev/null; the terminal's settings are restored when
 the graph ends, whatever became of that node (nodekit.keyboard).
+
+Discovery is closed by default: the nodes of a launched graph find only participants on
+this host (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``), unless the environment asks for
+more (``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``, or ``ROS_STATIC_PEERS`` for named hosts):
+a robot's graph is not reachable from the lab's network by accident. The Fast DDS of
+these wheels has no DDS Security plugins, so discovery scope is the access control.
 """
 from __future__ import annotations
 
@@ -101,6 +107,14 @@ def _param_literal(v: object) -> str:
     return str(v)
 
 
+def discovery_env(env: dict[str, str]) -> dict[str, str]:
+    """The discovery settings a launched node gets: this host only, unless ``env`` asks for
+    a subnet or static peers (then as it asks)."""
+    if env.get('ROS_AUTOMATIC_DISCOVERY_RANGE') or env.get('ROS_STATIC_PEERS'):
+        return {}
+    return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+
+
 class _Proc:
     def __init__(self, spec: NodeSpec, out: Callable[[str], None]) -> None:
         self.spec, self._out = spec, out
@@ -110,6 +124,7 @@ class _Proc:
     def start(self, stdin: int | None = None) -> None:
         env = dict(os.environ, PYTHONUNBUFFERED='1', **self.spec.env)
         env[LAUNCHER_PID_ENV] = str(os.getpid())
+        env.update(discovery_env(env))
         env.setdefault('RCUTILS_CONSOLE_OUTPUT_FORMAT', '[{name}] [{severity}] {message}'
                        if self.spec.members else '[{severity}] {message}')
         self.popen = subprocess.Popen(self.spec.command(), stdout=subprocess.PIPE,

@@ -1,4 +1,5 @@
-"""The launcher: prefixes, stop on a required node's death, survival of optional nodes."""
+"""The launcher: prefixes, stop on a required node's death, survival of optional nodes,
+discovery closed by default."""
 import os
 import signal
 import threading
@@ -6,7 +7,7 @@ import time
 
 import pytest
 
-from nodekit.launcher import Launcher, NodeSpec
+from nodekit.launcher import Launcher, NodeSpec, discovery_env
 
 
 def _run(launcher):
@@ -76,3 +77,21 @@ def test_experiment_parameter_overrides():
     for bad in ('servo_drive.kp', 'nobody.kp=1', 'kp=1'):
         with pytest.raises(ValueError, match='NODE.PARAM=VALUE'):
             set_params(nodes, [bad])
+
+
+def test_discovery_is_this_host_only_unless_asked(monkeypatch):
+    assert discovery_env({}) == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    assert discovery_env({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}) == {}
+    assert discovery_env({'ROS_STATIC_PEERS': '192.168.1.7'}) == {}
+    monkeypatch.delenv('ROS_AUTOMATIC_DISCOVERY_RANGE', raising=False)   # a user's shell
+    launcher = Launcher([NodeSpec('dev', 'nodekit.demo.device', namespace='/l3')],
+                        out=lambda line: None, duration_s=20.0)
+    t, result = _run(launcher)
+    try:
+        _wait_started(launcher)
+        env = open(f'/proc/{launcher.procs[0].popen.pid}/environ', 'rb').read().split(b'\0')
+        assert b'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in env
+    finally:
+        launcher.request_stop()
+        t.join(timeout=40)
+    assert result['rc'] == 0

@@ -136,4 +136,10 @@ class Stress(LabNode):
 
 
 if __name__ == '__main__':
+    import faulthandler
+    import signal
+    import sys
+    # the test asks for every thread's stack with SIGUSR1 when the node stops reporting:
+    # where a deadlock sits (the handler needs no GIL)
+    faulthandler.register(signal.SIGUSR1, file=sys.stdout, all_threads=True)
     run_node(Stress)

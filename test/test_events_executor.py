@@ -47,7 +47,12 @@ def test_events_executor_keeps_running_under_qos_events(node):
             n_before = counts[-1][1]
             spin_until(node, lambda: False, 2.0)
             last_t, last_n = counts[-1]
-            assert time.monotonic() - last_t < 1.0, 'the node stopped reporting (deadlock?)'
+            if time.monotonic() - last_t >= 1.0:
+                proc.send_signal(signal.SIGUSR1)      # its threads' stacks, into its output
+                time.sleep(1.0)
+                proc.kill()
+                print(proc.communicate(timeout=10)[0][-6000:])
+                raise AssertionError('the node stopped reporting (deadlock?): its stacks above')
             assert last_n - n_before > 200, f'the node stalled: {last_n - n_before} in 2 s'
         assert audits, 'the node did not report its incompatible peers'
     finally:

@@ -175,6 +175,7 @@ class LabNode(Node):
         return pub if comp is None else comp.publisher(self, pub)
 
     def __init__(self, name: str, **kwargs: Any) -> None:
+        self._closers: list[Callable[[], None]] = []    # run by destroy_node
         composition = COMPOSE.get('composition')
         if composition is not None:
             kwargs.setdefault('cli_args', COMPOSE['cli_args'])
@@ -201,7 +202,6 @@ class LabNode(Node):
         self._watchdog_timer = None
         self._next_deadline, self._checked = 0.0, -1
         self.device_state: OperatingState | None = None
-        self._closers: list[Callable[[], None]] = []
         self._state_pub = None
         self.traffic: dict[str, int] = {}
         self._latency: dict[str, SampleWindow] = {}
@@ -258,7 +258,7 @@ class LabNode(Node):
         return kb
 
     def destroy_node(self) -> None:
-        for close in getattr(self, '_closers', ()):
+        for close in self._closers:
             close()
         super().destroy_node()
 

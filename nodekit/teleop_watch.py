@@ -17,7 +17,7 @@ from sensor_msgs.msg import Joy
 from . import qos
 from .conversions import pressed
 from .params import Param
-from .teleop_state import DISABLED, ENABLED, TeleopStateMachine
+from .teleop_state import DISABLED, TeleopStateMachine
 
 if TYPE_CHECKING:
     from .node import LabNode
@@ -47,13 +47,14 @@ class TeleopWatch:
                                      lambda m, d=dev: self._on_device(d, m), qos.STATE)
             self._watchdogs[dev] = node.create_watchdog(
                 f'{dev}/operating_state', state_timeout_s, 'hold',
-                stale_cb=lambda _: self.update(), action='teleop disabled')
+                stale_cb=lambda _: self._apply(lambda: self.sm.update(self.node.now_s())),
+                action='teleop disabled')
         node.create_subscription(Joy, 'console/clutch', self._on_clutch, qos.STATE)
         node.create_subscription(Joy, 'console/operator_present', self._on_present, qos.STATE)
         node.create_subscription(StringStamped, 'teleop/state_command', self._on_command,
                                  qos.STATE)
         node.add_status('teleop state', lambda: (
-            0 if self.sm.state == ENABLED else 1 if self.sm.state == DISABLED else 0,
+            1 if self.sm.state == DISABLED else 0,
             self.sm.state, {'reason': self.sm.reason, 'transitions': self.sm.transitions}))
         self._publish()
 
@@ -61,23 +62,12 @@ class TeleopWatch:
     def following(self) -> bool:
         return self.sm.following
 
-    @property
-    def state(self) -> str:
-        return self.sm.state
-
     def _changed(self, old: str) -> None:
         new = self.sm.state
         self.node.get_logger().info(f'teleop {old} -> {new} ({self.sm.reason})')
         self._publish()
         if self._on_change:
             self._on_change(old, new)
-
-    def update(self, changed: bool | None = None) -> None:
-        old = self.sm.state
-        if changed is None:
-            changed = self.sm.update(self.node.now_s())
-        if changed:
-            self._changed(old)
 
     def _apply(self, fn: Callable[[], bool]) -> None:
         old = self.sm.state
@@ -104,7 +94,7 @@ class TeleopWatch:
         ok, why = self.sm.command(msg.string, self.node.now_s())
         if not ok:
             self.node.get_logger().warning(f'teleop command refused: {why}')
-        elif self.sm.state != old:
+        if self.sm.state != old:
             self._changed(old)
 
     def _publish(self) -> None:

@@ -10,7 +10,7 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Iterator, Sequence
 
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -67,17 +67,24 @@ def stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 10.0
     return proc.returncode, out, err
 
 
+def spin_executor_until(executor: Any, predicate: Callable[[], bool] | None,
+                        timeout: float, step_s: float = 0.02) -> bool:
+    """Spin ``executor`` until ``predicate()`` holds (returns True) or ``timeout`` passes
+    (returns the predicate then; False without one)."""
+    t_end = time.monotonic() + timeout
+    while time.monotonic() < t_end:
+        if predicate is not None and predicate():
+            return True
+        executor.spin_once(timeout_sec=step_s)
+    return predicate is not None and predicate()
+
+
 def spin_until(node: Node, predicate: Callable[[], bool], timeout: float = 10.0) -> bool:
     """Spin ``node`` until ``predicate()`` holds or ``timeout`` passes."""
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        t_end = time.monotonic() + timeout
-        while time.monotonic() < t_end:
-            if predicate():
-                return True
-            executor.spin_once(timeout_sec=0.02)
-        return predicate()
+        return spin_executor_until(executor, predicate, timeout)
     finally:
         executor.remove_node(node)
 
@@ -120,12 +127,7 @@ class NodeRig:
 
     def spin(self, seconds: float, until: Callable[[], bool] | None = None) -> bool:
         """Spin both nodes for ``seconds`` or until ``until()`` holds (returns it)."""
-        t_end = time.monotonic() + seconds
-        while time.monotonic() < t_end:
-            if until is not None and until():
-                return True
-            self.ex.spin_once(timeout_sec=0.002)
-        return until is not None and until()
+        return spin_executor_until(self.ex, until, seconds, step_s=0.002)
 
     def command(self, word: str, state: str) -> None:
         """Send a state command; return as soon as the device's own state changed (its

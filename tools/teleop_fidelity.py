@@ -79,7 +79,8 @@ def session(robot: str, bag: Path) -> dict[str, Any]:
     sp0_p, sp0_r = _at(*sp, np.array([t_on]))
     hp, hr = _at(*h, when)
     spp, spr = _at(*sp, when)
-    tp, tr = tool[1][np.searchsorted(tool[0], when)], tool[2][np.searchsorted(tool[0], when)]
+    at_tool = np.searchsorted(tool[0], when)        # ``when`` are the tool's own stamps
+    tp, tr = tool[1][at_tool], tool[2][at_tool]
     if robot == 'esd':
         from esd_robot.nodes.teleop import Teleop
         scale = Teleop.PARAMS['scale'].default

@@ -31,19 +31,23 @@ from nodekit.teleop_watch import TELEOP_PARAMS, TeleopWatch
 
 HAND_OF = {'lifter': 'left', 'dissector': 'right'}   # arm -> console hand
 MM = 1e-3
+_TC = TeleopConfig()       # the mapping's defaults are the node's
 
 
 class Teleop(LabNode):
     PARAMS = {
         'rate_hz': Param(200.0, 'console sample rate (filter design)', range=(10.0, 2000.0)),
-        'scale': Param(0.25, 'arm mm per master mm', range=(0.01, 10.0), live=True),
-        'tremor_cutoff_hz': Param(8.0, 'tremor filter cut-off', range=(0.5, 100.0)),
+        'scale': Param(_TC.scale, 'arm mm per master mm', range=(0.01, 10.0), live=True),
+        'tremor_cutoff_hz': Param(_TC.tremor_cutoff_hz, 'tremor filter cut-off',
+                                  range=(0.5, 100.0)),
         'arm_length_mm': ARM_LENGTH,
         'home_insertion_mm': HOME_INSERTION,
         'insertion_min_mm': INSERTION_MIN,
         'insertion_max_mm': INSERTION_MAX,
-        'tool_rate_rad_s': Param(1.5, 'jaw/knife rate limit', range=(0.01, 20.0), live=True),
-        'spring_n_per_mm': Param(0.5, 'boundary force stiffness', range=(0.0, 10.0), live=True),
+        'tool_rate_rad_s': Param(_TC.tool_rate_rad_s, 'jaw/knife rate limit',
+                                 range=(0.01, 20.0), live=True),
+        'spring_n_per_mm': Param(_TC.spring_n_per_mm, 'boundary force stiffness',
+                                 range=(0.0, 10.0), live=True),
         'publish_every': Param(5, 'publish the tip setpoints every N console samples '
                                '(filtered at the console rate)', range=(1, 1000), live=True),
         'tool_publish_every': Param(25, 'publish tool setpoints and forces every N samples',

@@ -28,7 +28,7 @@ from delta_robot.parameters import POSE_NAMES
 from delta_robot.pose import pose_from_msg
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
                                  run_health)
-from nodekit.experiment import add_run_arguments, emit_report, record_run, set_params
+from nodekit.experiment import add_run_arguments, record_run, run_then_report, set_params
 from nodekit.stamps import stamp_to_s
 
 SETPOINT, MEASURED, SEGMENT = f'{NS}/setpoint_cp', f'{NS}/measured_cp', f'{NS}/trajectory/segment'
@@ -213,14 +213,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--cycles', type=int, default=117)
     add_run_arguments(ap)
     args = ap.parse_args(argv)
-    import matplotlib
-    matplotlib.use('Agg')
-    bags = []
-    for load in args.loads:
-        bag = args.bags / f'delta_{args.experiment}_{load:g}kg'
-        bags.append(bag)
-        if args.report_only:
-            continue
+    bags = {f'{load:g} kg': args.bags / f'delta_{args.experiment}_{load:g}kg'
+            for load in args.loads}
+
+    def run_load(load: float, bag: Path) -> int:
         clock = ['--clock', args.clock, '--real-time-factor', str(args.real_time_factor)]
         if args.experiment == 'tracking':
             launch = [*clock, '--mode', 'tracking', '--payload', str(load), '--periods',
@@ -230,11 +226,12 @@ def main(argv: list[str] | None = None) -> int:
             launch = [*clock, '--mode', 'repeatability', '--payload', str(load), '--cycles',
                       str(args.cycles)]
             timeout = 30.0 + args.cycles * 50.0 + 10.0
-        if run(bag, launch, timeout, args.set) != 0:
-            print(f'[experiment] the run with {load:g} kg failed', file=sys.stderr)
-            return 1
+        return run(bag, launch, timeout, args.set)
+    runs = {label: (lambda load=load, bag=bag: run_load(load, bag))
+            for load, (label, bag) in zip(args.loads, bags.items())}
     make = tracking_report if args.experiment == 'tracking' else repeatability_report
-    return emit_report(lambda: make(bags), args.out)
+    return run_then_report(runs, lambda: make(list(bags.values())), args.out,
+                           args.report_only)
 
 
 if __name__ == '__main__':

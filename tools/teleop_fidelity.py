@@ -29,7 +29,7 @@ from scipy.spatial.transform import Rotation
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # run as a script from anywhere
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
                                  run_health)
-from nodekit.experiment import emit_report, record_run
+from nodekit.experiment import record_run, run_then_report
 from nodekit.stamps import stamp_to_s
 
 MASTER_TO_BASE = Rotation.from_euler('x', np.pi)      # delta_robot.teleop_core: device -> U0
@@ -176,11 +176,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--clock', choices=('lockstep', 'realtime'), default='lockstep')
     args = ap.parse_args(argv)
     bags = {robot: args.bags / f'{robot}_teleop' for robot in args.robots}
-    for robot, bag in bags.items():
-        if not args.report_only and run(robot, bag, args.cycles, args.clock):
-            print(f'[experiment] the {robot} session failed', file=sys.stderr)
-            return 1
-    return emit_report(lambda: report({r: session(r, b) for r, b in bags.items()}), args.out)
+    runs = {f'{r} session': (lambda r=r, b=b: run(r, b, args.cycles, args.clock))
+            for r, b in bags.items()}
+    return run_then_report(runs, lambda: report({r: session(r, b) for r, b in bags.items()}),
+                           args.out, args.report_only)
 
 
 if __name__ == '__main__':

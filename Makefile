@@ -24,7 +24,7 @@ PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots
 
 .PHONY: all env demo demo-graph test lint bench experiment-esd experiment-delta-tracking \
         experiment-delta-repeatability experiment-delta-sensitivity experiment-urchin \
-        experiment-teleop \
+        experiment-teleop experiment-faults fuzz \
         clean distclean
 all: env
 env: $(KERNEL_STAMP)
@@ -72,6 +72,16 @@ test: env
 
 lint: env
 	$(PY) -m ruff check .
+
+# every process of the three graphs killed (SIGKILL) and hung (SIGSTOP) mid-motion, in real
+# time: README, "Faults" (about 8 minutes on a quiet two-core machine)
+experiment-faults: env
+	$(PY) tools/fault_injection.py --report results/fault_injection.json
+
+# every input topic of the three graphs, 1,000 hypothesis-drawn messages each, while the
+# robot moves: README, "Faults" (about 20 minutes)
+fuzz: env
+	$(PY) tools/fuzz_inputs.py --per-topic 1000 --report results/fuzz_inputs.json
 
 bench: env
 	$(PY) bench/bench_node_cost.py

@@ -63,3 +63,14 @@ class Transmission:
 
     def insertion_from_motor(self, phi: float) -> float:
         return phi * self.lead_mm_per_rev / (2.0 * np.pi)
+
+
+def motor_limits(tr: Transmission, insertion_mm: tuple[float, float], pair_limit_mm: float,
+                 tool_limit_rad: float, n_tools: int) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) of one arm's motor angles, rad: [insertion, pair x, pair y, tools...]: the
+    servo drive's clamp, and what a command outside of is out of limits."""
+    lo_ins, hi_ins = (tr.motor_from_insertion(x) for x in insertion_mm)
+    pair = tr.motor_from_pair(pair_limit_mm)
+    lo = np.array([lo_ins, -pair, -pair] + [-tool_limit_rad] * n_tools)
+    hi = np.array([hi_ins, pair, pair] + [tool_limit_rad] * n_tools)
+    return lo, hi

@@ -6,8 +6,19 @@ namespace, parameter files, parameters and remaps; prefixes every line a node pr
 ``[name]``; on Ctrl-C (SIGINT), SIGTERM or SIGHUP (its terminal closed) stops all nodes
 (SIGINT, then SIGTERM, then SIGKILL after grace periods); and exits non-zero, naming the
 node, when a *required* node dies. A node that is not required may die without taking the
-others down (it is reported, and restarted if ``respawn`` is set). Every node ends by
-itself when the launcher is gone, even after a SIGKILL of the launcher (nodekit.lifeline).
+others down (it is reported, and restarted ``respawn_delay_s`` later if ``respawn`` is set
+and it had run ``RESPAWN_MIN_UPTIME_S``: a node that dies at its start is not restarted in a
+loop). A death is reported with the node's name and its exit code or signal; a node that
+stops running without dying (SIGSTOP, a debugger) is reported by name when it stops and when
+it resumes. Every node ends by itself when the launcher is gone, even after a SIGKILL of the
+launcher (nodekit.lifeline).
+
+Restart policy of the robots' graphs (README, "Faults"): the mock hardware is required
+(its death ends the graph, as an unplugged robot would); the control and drive processes
+are required (a controller restarted mid-motion knows nothing of the arm it drove: the
+graph stops, and the devices' watchdogs have already held the actuators); the master
+consoles respawn (the teleop disengages when the console goes quiet and re-engages only when
+the operator does); experiments, players and recorders are not restarted.
 
 The one node with ``terminal=True`` (a keyboard console) gets the launcher's terminal as
 its standard input, every other node /dev/null; the terminal's settings are restored when
@@ -37,6 +48,7 @@ from typing import Callable, Sequence
 from .lifeline import ENV as LAUNCHER_PID_ENV
 
 REPO = Path(__file__).resolve().parent.parent
+RESPAWN_MIN_UPTIME_S = 3.0        # a node that died sooner is not restarted (a start loop)
 
 
 def config_path(name: str) -> str:
@@ -64,6 +76,7 @@ class NodeSpec:
     remaps: dict[str, str] = field(default_factory=dict)
     required: bool = True                        # its death stops the graph, non-zero exit
     respawn: bool = False                        # restart a non-required node that died
+    respawn_delay_s: float = 1.0                 # ... this long after its death
     exit_ends_graph: bool = False                # its clean exit ends the graph (exit 0)
     env: dict[str, str] = field(default_factory=dict)
     args: Sequence[str] = ()                     # extra arguments before --ros-args
@@ -120,6 +133,18 @@ class _Proc:
         self.spec, self._out = spec, out
         self.popen: subprocess.Popen | None = None
         self.threads: list[threading.Thread] = []
+        self.started_at = 0.0
+        self.died_at: float | None = None       # dead, waiting for its respawn
+        self.reported = False
+        self.stopped = False                    # not running without having died (SIGSTOP)
+
+    def running_state(self) -> str:
+        """The process's state letter in /proc (R, S, D, T stopped, t traced, Z ...)."""
+        try:
+            with open(f'/proc/{self.popen.pid}/stat', 'rb') as f:
+                return f.read().rsplit(b')', 1)[1].split()[0].decode()
+        except (OSError, IndexError):
+            return '?'
 
     def start(self, stdin: int | None = None) -> None:
         env = dict(os.environ, PYTHONUNBUFFERED='1', **self.spec.env)
@@ -131,6 +156,7 @@ class _Proc:
                                       stderr=subprocess.STDOUT,
                                       stdin=subprocess.DEVNULL if stdin is None else stdin,
                                       env=env, cwd=str(REPO), start_new_session=True)
+        self.started_at, self.died_at, self.stopped = time.monotonic(), None, False
         t = threading.Thread(target=self._pump, daemon=True)
         t.start()
         self.threads = [t]
@@ -146,6 +172,16 @@ class _Proc:
                 os.killpg(self.popen.pid, sig)
             except ProcessLookupError:
                 pass
+
+
+def exit_text(rc: int) -> str:
+    """``exit code 1`` or ``killed by SIGKILL``: how a process ended, from Popen's code."""
+    if rc < 0:
+        try:
+            return f'killed by {signal.Signals(-rc).name}'
+        except ValueError:
+            return f'killed by signal {-rc}'
+    return f'exit code {rc}'
 
 
 def failure_lines(lines: Sequence[str]) -> list[str]:
@@ -249,30 +285,51 @@ class Launcher:
                     code = 1
                 break
             for p in self.procs:
-                rc = p.popen.poll()
-                if rc is None:
-                    continue
-                if p.spec.exit_ends_graph and rc == 0:
-                    self.reason = f'{p.spec.name} finished'
-                    self._stop.set()
-                elif p.spec.required:
-                    self.reason = f'required node {p.spec.name} died (exit code {rc})'
-                    self._out(f'[launch] ERROR: {self.reason}; stopping the graph')
-                    code = 1
-                    self._stop.set()
-                elif p.spec.respawn:
-                    self._out(f'[launch] {p.spec.name} died (exit code {rc}); respawning')
-                    p.start(self._terminal_for(p.spec))
-                elif not getattr(p, 'reported', False):
-                    self._out(f'[launch] {p.spec.name} died (exit code {rc}); '
-                              'not required, the graph goes on')
-                    p.reported = True
+                code = self._watch(p) or code
             self._stop.wait(0.05)
         self._out(f'[launch] shutting down: {self.reason}')
         self.shutdown()
         if code:
             self._out(f'[launch] exit 1: {self.reason}')
         return code
+
+    def _watch(self, p: _Proc) -> int:
+        """One look at one node: its death (stop the graph, respawn or report), its
+        respawn when due, a stop (SIGSTOP) or resumption; returns 1 when the graph fails."""
+        now = time.monotonic()
+        if p.died_at is not None:
+            if now - p.died_at >= p.spec.respawn_delay_s:
+                p.start(self._terminal_for(p.spec))
+                self._out(f'[launch] respawned {p.spec.name} (pid {p.popen.pid})')
+            return 0
+        rc = p.popen.poll()
+        if rc is None:
+            stopped = p.running_state() in ('T', 't')
+            if stopped != p.stopped:
+                p.stopped = stopped
+                self._out(f'[launch] WARNING: {p.spec.name} (pid {p.popen.pid}) is stopped: '
+                          'not running, not dead' if stopped else
+                          f'[launch] {p.spec.name} (pid {p.popen.pid}) runs again')
+            return 0
+        how = exit_text(rc)
+        if p.spec.exit_ends_graph and rc == 0:
+            self.reason = f'{p.spec.name} finished'
+            self._stop.set()
+        elif p.spec.required:
+            self.reason = f'required node {p.spec.name} died ({how})'
+            self._out(f'[launch] ERROR: {self.reason}; stopping the graph')
+            self._stop.set()
+            return 1
+        elif p.spec.respawn and now - p.started_at >= RESPAWN_MIN_UPTIME_S:
+            self._out(f'[launch] ERROR: {p.spec.name} died ({how}); respawning in '
+                      f'{p.spec.respawn_delay_s:g} s')
+            p.died_at = now
+        elif not p.reported:
+            why = (f'not respawned: it ran only {now - p.started_at:.1f} s' if p.spec.respawn
+                   else 'not required')
+            self._out(f'[launch] ERROR: {p.spec.name} died ({how}); {why}, the graph goes on')
+            p.reported = True
+        return 0
 
     def shutdown(self) -> None:
         for sig, wait in ((signal.SIGINT, self.grace_s), (signal.SIGTERM, 2.0),
@@ -282,6 +339,8 @@ class Launcher:
                 break
             for p in alive:
                 p.signal(sig)
+                if p.stopped or p.running_state() in ('T', 't'):
+                    p.signal(signal.SIGCONT)     # a stopped process cannot end by itself
             deadline = time.monotonic() + wait
             while time.monotonic() < deadline and any(p.popen.poll() is None for p in alive):
                 time.sleep(0.02)

@@ -203,6 +203,7 @@ class LabNode(Node):
         self._next_deadline, self._checked = 0.0, -1
         self.device_state: OperatingState | None = None
         self._state_pub = None
+        self._busy, self._busy_ns = False, None    # CRTK is_busy: the actuators are driven
         self.traffic: dict[str, int] = {}
         self._latency: dict[str, SampleWindow] = {}
         self.reports = ReportThrottle(clock=self.now_s)   # recurring warnings, counted
@@ -436,6 +437,37 @@ class LabNode(Node):
             {'reason': self.device_state.reason}))
         self.publish_operating_state()
 
+    def follow_devices(self, names: Sequence[str]) -> None:
+        """Pause while any node of ``names`` (device nodes of this namespace, e.g. the
+        mock or real hardware this node commands) reports anything but ENABLED on its
+        ``operating_state``, and resume when they all do again: a drive does not wind up
+        against hardware that takes no commands, and what watches this node (a teleop)
+        stops with it. A device never heard from counts as ENABLED (a graph without it, and
+        lockstep runs, go on as before). Needs ``setup_operating_state`` first."""
+        self._device_states = {n: 'ENABLED' for n in names}
+        self._paused_for = ''
+        for n in names:
+            self.create_subscription(OperatingStateMsg, f'{n}/operating_state',
+                                     lambda m, n=n: self._on_device_state(n, m.state),
+                                     qos.STATE)
+
+    def _on_device_state(self, name: str, state: str) -> None:
+        if self._device_states.get(name) == state:
+            return
+        self._device_states[name] = state
+        blocking = next((f'{n} {s}' for n, s in self._device_states.items()
+                         if s != 'ENABLED'), '')
+        old = self.device_state.state
+        if blocking and old == 'ENABLED':
+            self.device_state.command('pause')
+            self.device_state.reason = self._paused_for = f'paused: {blocking}'
+        elif not blocking and self._paused_for and old == 'PAUSED':
+            self.device_state.command('resume')
+            self._paused_for = ''
+        elif blocking and self._paused_for:
+            self.device_state.reason = self._paused_for = f'paused: {blocking}'
+        self._state_changed(old)
+
     def _on_state_command(self, msg: StringStamped) -> None:
         old = self.device_state.state
         ok, why = self.device_state.command(msg.string)
@@ -457,10 +489,21 @@ class LabNode(Node):
                 self._state_change_cb(old, new)
         self.publish_operating_state()
 
+    def set_busy(self, busy: bool, t_ns: int) -> None:
+        """CRTK ``is_busy``: whether commands drive the actuators now (False: held by the
+        device itself). A change is published at once, stamped with the device cycle
+        ``t_ns`` it happened at: the instant a tool can measure the time to safe from."""
+        if busy != self._busy:
+            self._busy, self._busy_ns = busy, t_ns
+            self.publish_operating_state()
+
     def publish_operating_state(self) -> None:
         msg = OperatingStateMsg(state=self.device_state.state, reason=self.device_state.reason,
-                                is_homed=True, is_busy=False)
-        msg.header.stamp = self.stamp_now()
+                                is_homed=True, is_busy=self._busy)
+        # a change of is_busy carries the cycle it happened at; the heartbeat the time now
+        t = self._busy_ns if self._busy_ns is not None else self.now_ns()
+        msg.header.stamp = stamp_from_ns(t)
+        self._busy_ns = None
         self._state_pub.publish(msg)
 
 

@@ -116,14 +116,19 @@ class NodeRig:
         from . import qos
         self.node, self.dev = node, device
         self.states: list[str] = []
+        self.messages: list[OperatingState] = []     # every ~/operating_state heard
         name = device.get_fully_qualified_name()
         self._word = StringStamped
         self.cmd = node.create_publisher(StringStamped, f'{name}/state_command', qos.STATE)
         node.create_subscription(OperatingState, f'{name}/operating_state',
-                                 lambda m: self.states.append(m.state), qos.STATE)
+                                 self._on_state, qos.STATE)
         self.ex = SingleThreadedExecutor()
         self.ex.add_node(node)
         self.ex.add_node(device)
+
+    def _on_state(self, msg: Any) -> None:
+        self.messages.append(msg)
+        self.states.append(msg.state)
 
     def spin(self, seconds: float, until: Callable[[], bool] | None = None) -> bool:
         """Spin both nodes for ``seconds`` or until ``until()`` holds (returns it)."""

@@ -57,3 +57,77 @@ class Watchdog:
             self._fresh_cb(self)
         self.stale = stale
         return stale
+
+
+class DriveState(str, Enum):
+    """What a drive's communication watchdog lets the actuators do."""
+
+    IDLE = 'idle'              # no command yet since power-on / enable: held, not armed
+    LIVE = 'live'              # the last command is fresh: it drives the actuators
+    HOLD = 'hold'              # command timeout: hold (brake / relaxed pair)
+    QUICK_STOP = 'quick_stop'  # held for quick_stop_s more: the device FAULTs
+
+
+class DriveWatchdog:
+    """A drive's communication watchdog on *device* time, as EtherCAT/CANopen drives and
+    dVRK's controllers have it: a command drives the actuators for at most
+    ``command_timeout_s`` after the device cycle it answered, then the drive holds (HOLD);
+    ``quick_stop_s`` later it quick-stops (QUICK_STOP, reported once: the device FAULTs and
+    takes commands again only after ``rearm()``, i.e. an explicit enable).
+
+    ``command(cycle_ns, now_ns)`` takes a command answering device cycle ``cycle_ns``; it is
+    refused (False) when that cycle is more than the timeout before the device's present
+    ``now_ns`` (a late command: stale already) or more than ``FUTURE_S`` after it (a stamp no
+    cycle of this device has had; a device thread that ran late is behind the wall clock by
+    less). A command stamped ahead ages from ``now_ns``: a future stamp does not extend its
+    life. ``update(now_ns)`` returns the state at ``now_ns``. Pure logic, integer ns."""
+
+    FUTURE_S = 1.0
+
+    def __init__(self, command_timeout_s: float, quick_stop_s: float) -> None:
+        if not command_timeout_s > 0.0:
+            raise ValueError(f'command_timeout_s must be positive, got {command_timeout_s}')
+        if not quick_stop_s >= 0.0:
+            raise ValueError(f'quick_stop_s must be >= 0, got {quick_stop_s}')
+        self.timeout_ns = int(round(command_timeout_s * 1e9))
+        self.quick_stop_ns = int(round(quick_stop_s * 1e9))
+        self.future_ns = int(self.FUTURE_S * 1e9)
+        self.last_ns: int | None = None     # when the last command taken began to age
+        self.state = DriveState.IDLE
+        self.refused = self.holds = self.quick_stops = 0
+
+    def command(self, cycle_ns: int, now_ns: int) -> bool:
+        if self.state == DriveState.QUICK_STOP or now_ns - cycle_ns > self.timeout_ns \
+                or cycle_ns - now_ns > self.future_ns:
+            self.refused += 1
+            return False
+        self.last_ns = min(cycle_ns, now_ns)
+        self.state = DriveState.LIVE
+        return True
+
+    def update(self, now_ns: int) -> DriveState:
+        """The state at ``now_ns``; entering QUICK_STOP counts ``quick_stops`` once (a
+        device FAULTs when it grows: a hardware thread and an enable may race on ``state``,
+        the count says the transition happened on this call)."""
+        last = self.last_ns                   # rearm() may run in another thread
+        if last is None or self.state in (DriveState.IDLE, DriveState.QUICK_STOP):
+            return self.state
+        age = now_ns - last
+        if age > self.timeout_ns + self.quick_stop_ns:
+            self.quick_stops += 1
+            self.state = DriveState.QUICK_STOP
+        elif age > self.timeout_ns:
+            if self.state == DriveState.LIVE:
+                self.holds += 1
+            self.state = DriveState.HOLD
+        else:
+            self.state = DriveState.LIVE
+        return self.state
+
+    @property
+    def live(self) -> bool:
+        return self.state == DriveState.LIVE
+
+    def rearm(self) -> None:
+        """Enabled again: commands are taken from the next one on (IDLE until then)."""
+        self.last_ns, self.state = None, DriveState.IDLE

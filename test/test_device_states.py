@@ -122,3 +122,70 @@ def test_master_console_disable_renders_no_force(rig, node):
     assert not dev.rendered['left'].any()
     r.command('enable', 'ENABLED')
     assert r.spin(5.0, lambda: (send(3.0), dev.rendered['left'][0] == 3.0)[1])
+
+
+def _command_for(kind):
+    """(device class, command topic, a valid command's JointState fields, watchdogs)."""
+    if kind == 'esd':
+        from esd_robot.nodes.mock_arm import MockArm
+        from esd_robot.plant import ARMS
+
+        def fields(dev):
+            m = dev.arms['lifter']
+            return dict(name=m.names, position=m.motors.phi.tolist())
+        return MockArm, '/lifter/actuators/servo_jp', fields, lambda d: [d.watchdog[ARMS[0]]]
+    if kind == 'delta':
+        from delta_robot.nodes.mock_delta import MockDelta
+        from delta_robot.parameters import MUSCLES
+        return (MockDelta, '/valves/command',
+                lambda dev: dict(name=MUSCLES, effort=list(dev.u)), lambda d: [d.watchdog])
+    from urchin_robot.nodes.mock_urchin import MockUrchin
+    from urchin_robot.parameters import JOINTS
+    return (MockUrchin, '/servo_jf', lambda dev: dict(name=JOINTS, effort=[0.0] * 36),
+            lambda d: [d.watchdog])
+
+
+@pytest.mark.parametrize('kind', ['esd', 'delta', 'urchin'])
+def test_drive_watchdog_holds_quick_stops_and_needs_an_enable(rig, node, kind):
+    """The device's communication watchdog over DDS: commands stop -> is_busy false,
+    stamped within the timeout (+ two bus cycles) of the last command's cycle; quick_stop_s
+    later FAULT, and commands are refused until enable; a command stamped in the future is
+    refused."""
+    cls, topic, fields, watchdogs = _command_for(kind)
+    r = rig(cls)
+    dev = r.dev
+    wd = watchdogs(dev)[0]
+    pub = node.create_publisher(JointState, topic, qos.STREAM)
+    last = {}
+
+    def send(ahead_s=0.0):
+        # a command answering the device's present cycle (as the drive would)
+        m = JointState(**fields(dev))
+        t = dev.now_ns() + int(ahead_s * 1e9)
+        m.header.stamp.sec, m.header.stamp.nanosec = divmod(t, 1_000_000_000)
+        last['t'] = t
+        pub.publish(m)
+    assert r.spin(5.0, lambda: (send(), wd.live)[1]), 'commands not taken'
+    assert r.spin(2.0, lambda: r.messages and r.messages[-1].is_busy), 'is_busy never true'
+    for _ in range(20):
+        send()
+        r.spin(0.005)
+    t_last, n = last['t'], len(r.messages)
+    assert r.spin(2.0, lambda: any(not m.is_busy for m in r.messages[n:])), 'never held'
+    held = next(m for m in r.messages[n:] if not m.is_busy)
+    after_ms = (held.header.stamp.sec * 1e9 + held.header.stamp.nanosec - t_last) / 1e6
+    timeout_ms = dev.p.command_timeout_s * 1e3
+    period_ms = 1e3 / dev.p.rate_hz           # a command ages from the cycle it came in
+    assert timeout_ms - period_ms - 1 <= after_ms <= timeout_ms + 2 * period_ms + 5, after_ms
+    assert dev.device_state.state == 'ENABLED'           # held, not yet quick-stopped
+    assert r.spin(3.0, lambda: dev.device_state.state == 'FAULT'), 'no quick stop'
+    assert 'quick stop' in dev.device_state.reason
+    for _ in range(5):
+        send()
+        r.spin(0.01)
+    assert not wd.live                                   # FAULT: not taken until enable
+    r.command('enable', 'ENABLED')
+    refused = wd.refused
+    send(ahead_s=5.0)                                    # stamped 5 s ahead: refused
+    assert r.spin(1.0, lambda: wd.refused == refused + 1) and not wd.live
+    assert r.spin(5.0, lambda: (send(), wd.live)[1]), 'not re-armed by enable'

@@ -95,3 +95,51 @@ def test_discovery_is_this_host_only_unless_asked(monkeypatch):
         launcher.request_stop()
         t.join(timeout=40)
     assert result['rc'] == 0
+
+
+def _wait_line(lines, pred, timeout=20.0):
+    t_end = time.monotonic() + timeout
+    while time.monotonic() < t_end:
+        if any(pred(line) for line in lines):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_respawn_names_the_signal_and_a_stopped_node_is_reported():
+    """A respawning node killed after it ran is restarted respawn_delay_s later, its death
+    named with the signal; one dying at its start is not restarted; a SIGSTOPped node is
+    reported stopped and running again, and a stopped node does not block the shutdown."""
+    lines = []
+    nodes = [NodeSpec('dev', 'nodekit.demo.device', namespace='/l3'),
+             NodeSpec('mon', 'nodekit.demo.monitor', namespace='/l3', required=False,
+                      respawn=True, respawn_delay_s=0.5, params={'device': 'dev'}),
+             NodeSpec('broken', 'nodekit.no_such_module', namespace='/l3', required=False,
+                      respawn=True)]
+    launcher = Launcher(nodes, out=lines.append, duration_s=60.0, grace_s=3.0)
+    t, result = _run(launcher)
+    _wait_started(launcher)
+    mon = launcher.procs[1]
+    assert _wait_line(lines, lambda l: 'broken died (exit code 1); not respawned' in l), lines
+    time.sleep(max(0.0, 3.2 - (time.monotonic() - mon.started_at)))     # past the min uptime
+    first = mon.popen.pid
+    os.kill(first, signal.SIGKILL)
+    assert _wait_line(lines, lambda l: 'mon died (killed by SIGKILL); respawning in 0.5 s' in l)
+    assert _wait_line(lines, lambda l: 'respawned mon' in l), lines
+    assert mon.popen.pid != first and mon.popen.poll() is None
+    dev = launcher.procs[0]
+    os.kill(dev.popen.pid, signal.SIGSTOP)
+    assert _wait_line(lines, lambda l: 'dev' in l and 'is stopped' in l, 5.0), lines
+    os.kill(dev.popen.pid, signal.SIGCONT)
+    assert _wait_line(lines, lambda l: 'dev' in l and 'runs again' in l, 5.0), lines
+    os.kill(dev.popen.pid, signal.SIGSTOP)
+    t_end = time.monotonic() + 5.0
+    while sum('dev (pid' in l and 'is stopped' in l for l in lines) < 2:
+        assert time.monotonic() < t_end, lines
+        time.sleep(0.05)
+    t0 = time.monotonic()
+    launcher.request_stop()
+    t.join(timeout=30)
+    assert not t.is_alive() and result['rc'] == 0
+    assert dev.popen.returncode == 0, 'the stopped device was not resumed to end by itself'
+    assert time.monotonic() - t0 < 10.0

@@ -8,7 +8,7 @@ from nodekit.operating_state import DISABLED, ENABLED, FAULT, PAUSED, OperatingS
 from nodekit.params import Param, ParameterError
 from nodekit.period_stats import PeriodStats
 from nodekit import teleop_state as ts
-from nodekit.watchdog import Watchdog
+from nodekit.watchdog import DriveState, DriveWatchdog, Watchdog
 
 
 def test_param_range_and_message():
@@ -52,6 +52,32 @@ def test_watchdog_transitions():
         Watchdog('x', 0.0, 'stop')
     with pytest.raises(ValueError):
         Watchdog('x', 1.0, 'explode')
+
+
+def test_drive_watchdog_holds_then_quick_stops_and_refuses_stale_commands():
+    ms = 1_000_000
+    wd = DriveWatchdog(command_timeout_s=0.03, quick_stop_s=0.5)
+    assert wd.update(0) == DriveState.IDLE and not wd.live     # never commanded: not armed
+    assert wd.update(10_000 * ms) == DriveState.IDLE            # ... and never quick-stops
+    assert not wd.command(9_900 * ms, 10_000 * ms)             # a command 100 ms late
+    assert not wd.command(11_001 * ms, 10_000 * ms)            # stamped over 1 s ahead
+    assert wd.refused == 2 and wd.update(10_000 * ms) == DriveState.IDLE
+    assert wd.command(10_300 * ms, 10_000 * ms)                # ahead (device thread late)
+    assert wd.update(10_031 * ms) == DriveState.HOLD            # ... ages from now
+    assert wd.command(10_000 * ms, 10_002 * ms) and wd.live
+    assert wd.update(10_030 * ms) == DriveState.LIVE            # 30 ms: still the command
+    assert wd.update(10_031 * ms) == DriveState.HOLD and wd.holds == 2
+    assert wd.command(10_040 * ms, 10_041 * ms) and wd.live     # commands again: live
+    assert wd.update(10_500 * ms) == DriveState.HOLD and wd.holds == 3
+    assert wd.update(10_570 * ms) == DriveState.HOLD            # 530 ms: not yet
+    assert wd.update(10_571 * ms) == DriveState.QUICK_STOP and wd.quick_stops == 1
+    assert not wd.command(10_571 * ms, 10_571 * ms)            # until re-armed (enable)
+    assert wd.update(20_000 * ms) == DriveState.QUICK_STOP and wd.quick_stops == 1
+    wd.rearm()
+    assert wd.update(20_000 * ms) == DriveState.IDLE
+    assert wd.command(20_000 * ms, 20_000 * ms) and wd.live
+    with pytest.raises(ValueError, match='command_timeout_s'):
+        DriveWatchdog(0.0, 0.5)
 
 
 def test_operating_state_machine():

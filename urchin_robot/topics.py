@@ -14,6 +14,6 @@ TABLE = Table('/urchin', [
     Topic('measured_js', J, 'theta_1, theta_2: rad; d_3: m; velocities /s', '250 Hz',
           'encoder_driver'),
     Topic('odom', 'nav_msgs/msg/Odometry', 'm, m/s (odom frame)', '20 Hz', 'mock_urchin'),
-    *device_state_topics('mock_urchin'),
+    *device_state_topics('controller, mock_urchin'),
     *COMMON,
-], {'node': ('mock_urchin',)})
+], {'node': ('controller', 'mock_urchin')})

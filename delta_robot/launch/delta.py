@@ -50,7 +50,8 @@ def graph(args) -> list[NodeSpec]:
         nodes.append(NodeSpec('master_console', 'esd_robot.nodes.master_console', namespace=NS,
                               params={'source': args.console, 'rate_hz': 100.0,
                                       'motion': args.motion, 'cycles': 1000.0},
-                              terminal=keyboard, exit_ends_graph=keyboard))
+                              terminal=keyboard, exit_ends_graph=keyboard,
+                              required=False, respawn=True))
     if args.record:
         nodes.append(recorder(NS, args.record, args.record_regex))
     apply_clock(nodes, clock_of(args), args.real_time_factor)

@@ -13,11 +13,14 @@ master (nodekit.lockstep): /clock, and frame k + 1 only once the valve command a
 frame k (every ``answer_every``-th frame: the encoder driver's decimation) has arrived.
 
 Non-finite commands are rejected (the last valid one holds); commands outside 0-10 V are
-clipped by the valves and counted. The valve controller's communication watchdog: when the
-last command answered a frame older than ``command_timeout_s`` (device time), both valves of
-each drive go to the mean of their pair (no net torque, the co-contraction kept) until
-commands come again. The robot starts at the home pose with the voltages that hold it
-there. Every non-ideality is a parameter (config/delta.yaml).
+clipped by the valves and counted. The valve controller's communication watchdog
+(nodekit.watchdog.DriveWatchdog, device time): when the last command answered a frame older
+than ``command_timeout_s``, both valves of each drive go to the mean of their pair (no net
+torque, the co-contraction kept; ``~/operating_state`` says ``is_busy: false``, stamped with
+that frame) until commands come again; ``quick_stop_s`` later the controller FAULTs (pairs
+kept at their means) and takes commands only after ``enable``. A command older than the
+timeout (late) or stamped over 1 s ahead is refused. The robot starts at the home pose with the
+voltages that hold it there. Every non-ideality is a parameter (config/delta.yaml).
 """
 from __future__ import annotations
 
@@ -39,6 +42,7 @@ from delta_robot.trajectories import NOMINAL
 from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
 from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param
+from nodekit.watchdog import DriveWatchdog
 
 
 def default_serial_link() -> str:
@@ -75,8 +79,10 @@ class MockDelta(LabNode):
         'frame_truncate_prob': Param(0.0, 'probability a frame is cut short', range=(0.0, 1.0)),
         'stuck_channel': Param(-1, 'encoder that stops updating (-1: none)', range=(-1, 5)),
         'command_timeout_s': Param(0.02, 'the valve controller relaxes each pair to its mean '
-                                   'when the last command answered a frame older than this',
-                                   range=(0.001, 10.0), live=True),
+                                   'when the last command answered a frame older than this '
+                                   '(10 frames)', range=(0.001, 10.0)),
+        'quick_stop_s': Param(0.5, 'relaxed this long without commands, the valve controller '
+                              'FAULTs (until enable)', range=(0.0, 60.0)),
         'seed': Param(0, 'random seed of the noise', range=(0, 1 << 30)),
     }
 
@@ -100,9 +106,8 @@ class MockDelta(LabNode):
         self.force = ForceSensorParams(noise_v=p.force_noise_v)
         # switched on at the home pose, where the drives have been holding it
         self.u = self.plant.holding_voltages()
-        self.cmd_stamp: int | None = None     # the frame the last command answered
-        self.relaxed = False
-        self.relaxations = 0
+        self.watchdog = DriveWatchdog(p.command_timeout_s, p.quick_stop_s)
+        self.frame_ns: int | None = None      # the present frame
         self.rejected = 0
         self._frames = 0
         self._force_block = np.zeros((p.force_every * p.force_samples, 12), dtype=np.float32)
@@ -121,7 +126,8 @@ class MockDelta(LabNode):
         self.clock = ClockMaster.of(self, self.tick)
         self.add_status('hardware', lambda: (0, 'simulating', {
             'q_rad': np.array2string(self.plant.q, precision=4),
-            'rejected_commands': self.rejected, 'watchdog_relaxations': self.relaxations,
+            'rejected_commands': self.rejected, 'watchdog_relaxations': self.watchdog.holds,
+            'refused_commands': self.watchdog.refused,
             'clipped_commands': self.plant.clipped_commands,
             'serial_link': str(self.converter.link),
             'frames_sent': self.converter.sent, 'frames_dropped': self.converter.dropped,
@@ -146,8 +152,8 @@ class MockDelta(LabNode):
             return
         if not self.lockstep:
             self.record_latency(msg.header.stamp, 'frame_to_command')
-        self.u = u                       # the valves clip to 0-10 V (counted by the plant)
-        self.cmd_stamp = t
+        if self.frame_ns is not None and self.watchdog.command(t, self.frame_ns):
+            self.u = u                   # the valves clip to 0-10 V (counted by the plant)
         self.clock.answer('valves/command', t)
 
     def relax(self) -> None:
@@ -159,26 +165,33 @@ class MockDelta(LabNode):
     def on_state(self, old: str, new: str) -> None:
         """CRTK states act on the valves: anything but ENABLED relaxes every pair to its
         mean (from the next frame) and ignores commands; enabling keeps them there until the
-        next command, so re-arming never jumps to a command from before."""
+        next command (the watchdog re-armed), so re-arming never jumps to a command from
+        before."""
         if new != 'ENABLED':
             self.relax()
+        else:
+            self.watchdog.rearm()
 
     def _watchdog(self, t_ns: int) -> None:
         """The valve controller's communication watchdog, on device time."""
-        fresh = self.cmd_stamp is not None and \
-            t_ns - self.cmd_stamp <= self.p.command_timeout_s * 1e9
-        if not fresh and not self.relaxed and self.cmd_stamp is not None:
-            self.relaxations += 1
+        wd = self.watchdog
+        was_live, stops = wd.live, wd.quick_stops
+        wd.update(t_ns)
+        if was_live and not wd.live:
             self.relax()
             self.report_recurring('watchdog', f'no valve command for '
                                   f'{self.p.command_timeout_s:g} s of device time: every pair '
                                   'relaxed to its mean')
-        self.relaxed = not fresh
+        if stops != wd.quick_stops:
+            self.fault(f'no valve command for {self.p.command_timeout_s + self.p.quick_stop_s:g}'
+                       ' s of device time: quick stop')
+        self.set_busy(self.device_state.enabled and wd.live, t_ns)
 
     def tick(self, t_ns: int) -> None:
         """One converter frame ending at t_ns: the frame out, physics, force samples."""
         if self.last_ns is None:
             self.last_ns = t_ns - self.period_ns
+        self.frame_ns = t_ns
         self._watchdog(t_ns)
         # the frame carries the angles sampled at the start of the tick: the board's latency
         if self.lockstep:          # frame k, sent at k / rate_hz, carries k mod 256

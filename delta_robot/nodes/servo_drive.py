@@ -91,6 +91,8 @@ class ServoDrive(LabNode):
                                   'this, at least one trajectory period', range=(0.0, 1.0)),
         'force_delay_s': Param(0.004, 'lockstep: the frame at t uses the tensions of t - this, '
                                'at least one force block period', range=(0.0, 1.0)),
+        'devices': Param(['mock_delta'], 'the hardware nodes it commands: PAUSED (pairs '
+                         'relaxed to their means) while one of them is not ENABLED'),
     }
 
     def __init__(self) -> None:
@@ -132,6 +134,7 @@ class ServoDrive(LabNode):
         self.wd_force = self.create_watchdog('muscles/measured_force', p.force_timeout_s,
                                              'hold', action='tension feedback off')
         self.setup_operating_state('ENABLED', self.on_state)
+        self.follow_devices(self.p.devices)
         self.add_status('servo', lambda: (0, 'running', {
             'rejected_setpoints': self.rejected, 'lockstep_waits': self.join.waits,
             'u_v': np.array2string(self.core.u, precision=2),

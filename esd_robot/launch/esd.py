@@ -47,8 +47,11 @@ def graph(args) -> list[NodeSpec]:
                               exit_ends_graph=args.until_console_done))
     else:
         keyboard = args.console == 'keyboard'        # its q ends the session
+        # the console respawns (the teleop re-engages only with the operator: README,
+        # Faults), but not an experiment's script (its death fails the experiment)
         nodes.append(node('master_console', params=console_params, terminal=keyboard,
-                          exit_ends_graph=args.until_console_done or keyboard))
+                          exit_ends_graph=args.until_console_done or keyboard,
+                          required=args.until_console_done, respawn=not args.until_console_done))
     if args.record:
         nodes.append(recorder(NS, args.record, f'^({NS}/.*|/clock)$'))
     apply_clock(nodes, clock_of(args), args.real_time_factor)

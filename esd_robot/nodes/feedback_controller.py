@@ -67,6 +67,8 @@ class FeedbackController(LabNode):
                           'or a gap)', range=(1e-4, 1.0), live=True),
         'tracking_error_time_s': Param(0.5, 'how long the error may stay above the limit',
                                        range=(0.01, 60.0), live=True),
+        'devices': Param(['servo_drive', 'mock_arm'], 'the drive and hardware below it: '
+                         'PAUSED (holding, not integrating) while one is not ENABLED'),
     }
 
     def __init__(self) -> None:
@@ -100,6 +102,7 @@ class FeedbackController(LabNode):
                 f'{a}/measured_cp', p.measurement_timeout_s, 'hold',
                 action='tracker lost, open-loop fallback' if p.mode == CLOSED_LOOP else None)
         self.setup_operating_state('ENABLED', self.on_state)
+        self.follow_devices(self.p.devices)
         self.add_status('control', lambda: (0, self.p.mode, {
             **{f'{a}_loop': ('closed' if self.p.mode == CLOSED_LOOP and
                              not self.tracker_wd[a].stale else 'open') for a in ARMS},

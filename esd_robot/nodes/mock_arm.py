@@ -15,10 +15,14 @@ both arms' commands answering this one have arrived and feedback_controller has
 acknowledged every tracker frame delivered; ``real_time_factor`` paces it (0: as fast as
 the graph goes); an answer missing for ``lockstep_timeout_s`` is a FAULT that names it.
 
-Commands are clamped to the motors' end stops; non-finite ones are rejected. The drives apply
-a command for at most ``command_timeout_s`` of device time after the bus cycle it answered,
-then hold position (their communication watchdog); DISABLED switches them off. Every
-non-ideality is a parameter (config/esd.yaml).
+Commands are clamped to the motors' end stops; non-finite ones are rejected. The drives'
+communication watchdog (nodekit.watchdog.DriveWatchdog, on bus time): a command drives the
+motors for at most ``command_timeout_s`` after the bus cycle it answered, then the drives hold
+position with the brake (``~/operating_state`` says ``is_busy: false``, stamped with that
+cycle), and ``quick_stop_s`` later they quick-stop: FAULT, motors off, commands refused until
+``enable``. A command older than the timeout (late) or stamped over 1 s ahead is refused.
+DISABLED switches the drives off. Every non-ideality is a
+parameter (config/esd.yaml).
 """
 from __future__ import annotations
 
@@ -38,6 +42,7 @@ from nodekit.conversions import finite_joint_values
 from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
 from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param
+from nodekit.watchdog import DriveWatchdog
 
 MM = 1e-3          # topics in m (REP 103), the core in mm (the seed's unit)
 
@@ -81,8 +86,10 @@ class MockArm(LabNode):
         'tracker_dropout_s': Param(_TRK.dropout_s, 'dropout duration', range=(0.0, 10.0)),
         'marker_radius_mm': Param(8.0, 'marker triangle radius', range=(0.5, 100.0)),
         'command_timeout_s': Param(0.03, 'the drives hold position when their last command '
-                                   'answered a bus cycle older than this', range=(0.001, 10.0),
-                                   live=True),
+                                   'answered a bus cycle older than this (dVRK: 30 ms)',
+                                   range=(0.001, 10.0)),
+        'quick_stop_s': Param(0.5, 'held this long without commands, the drives quick-stop '
+                              '(FAULT until enable)', range=(0.0, 60.0)),
         'seed': Param(0, 'random seed of the noise', range=(0, 1 << 30)),
     }
 
@@ -107,9 +114,8 @@ class MockArm(LabNode):
             arm.step(1e-4, arm.motors.phi.copy(), np.zeros_like(arm.motors.phi), True)
         self.phi_cmd = {a: m.motors.phi.copy() for a, m in self.arms.items()}
         self.omega_cmd = {a: np.zeros_like(m.motors.phi) for a, m in self.arms.items()}
-        self.cmd_stamp = {a: None for a in ARMS}         # the bus cycle a command answered
-        self.holding = {a: True for a in ARMS}           # the drives' watchdog holds
-        self.holds = 0
+        self.watchdog = {a: DriveWatchdog(p.command_timeout_s, p.quick_stop_s) for a in ARMS}
+        self.bus_ns: int | None = None                   # the present bus cycle
         self.rejected = 0
         self.enc_msg = {a: JointState(name=m.names) for a, m in self.arms.items()}
         self.enc_pub = {a: self.create_publisher(JointState, f'{a}/actuators/measured_js',
@@ -128,7 +134,9 @@ class MockArm(LabNode):
         self.last_ns: int | None = None
         self.clock = ClockMaster.of(self, self.tick)
         self.add_status('hardware', lambda: (0, 'simulating', {
-            'rejected_commands': self.rejected, 'watchdog_holds': self.holds,
+            'rejected_commands': self.rejected,
+            'watchdog_holds': sum(w.holds for w in self.watchdog.values()),
+            'refused_commands': sum(w.refused for w in self.watchdog.values()),
             **{f'{a}_theta_rad': np.array2string(m.theta, precision=4)
                for a, m in self.arms.items()}}))
 
@@ -145,35 +153,40 @@ class MockArm(LabNode):
             return
         if not self.lockstep:
             self.record_latency(msg.header.stamp, 'sample_to_command')   # the drive's answer
-        lim = self.p.motor_limit_rad
-        self.phi_cmd[arm] = np.clip(q, -lim, lim)
-        vel = np.array(msg.velocity) if len(msg.velocity) == len(q) else np.zeros_like(q)
-        self.omega_cmd[arm] = np.where(np.isfinite(vel), vel, 0.0)
-        self.cmd_stamp[arm] = t
+        if self.bus_ns is not None and self.watchdog[arm].command(t, self.bus_ns):
+            lim = self.p.motor_limit_rad
+            self.phi_cmd[arm] = np.clip(q, -lim, lim)
+            vel = np.array(msg.velocity) if len(msg.velocity) == len(q) else np.zeros_like(q)
+            self.omega_cmd[arm] = np.where(np.isfinite(vel), vel, 0.0)
         self.clock.answer(f'{arm}/actuators/servo_jp', t)
 
     def on_state(self, old: str, new: str) -> None:
         """CRTK states act on the drives: anything but ENABLED turns them off (dynamic
-        braking, from the next physics step); enabling holds the motors where they are now,
-        so re-arming never jumps to a command from before."""
+        braking, from the next physics step); enabling holds the motors where they are now
+        and re-arms the watchdogs, so re-arming never jumps to a command from before."""
         if new == 'ENABLED':
-            for a, model in self.arms.items():
-                self.phi_cmd[a] = model.motors.phi.copy()
-                self.omega_cmd[a][:] = 0.0
+            for a in self.arms:
+                self._hold(a)
+                self.watchdog[a].rearm()
 
-    def _command_fresh(self, arm: str, t_ns: int) -> bool:
-        """The drives' communication watchdog, on device time."""
-        c = self.cmd_stamp[arm]
-        fresh = c is not None and t_ns - c <= self.p.command_timeout_s * 1e9
-        if not fresh and not self.holding[arm]:
-            self.holds += 1
-            model = self.arms[arm]
-            self.phi_cmd[arm] = model.motors.phi.copy()      # hold where they are
-            self.omega_cmd[arm][:] = 0.0
-            self.report_recurring(f'{arm} command', f'{arm}: no command for '
-                                  f'{self.p.command_timeout_s:g} s of bus time: drives hold')
-        self.holding[arm] = not fresh
-        return fresh
+    def _hold(self, arm: str) -> None:
+        self.phi_cmd[arm] = self.arms[arm].motors.phi.copy()
+        self.omega_cmd[arm][:] = 0.0
+
+    def _drive_watchdogs(self, t_ns: int) -> None:
+        """The drives' communication watchdogs, on bus time."""
+        for a, wd in self.watchdog.items():
+            was_live, stops = wd.live, wd.quick_stops
+            wd.update(t_ns)
+            if was_live and not wd.live:
+                self._hold(a)                                # hold where they are
+                self.report_recurring(f'{a} command', f'{a}: no command for '
+                                      f'{self.p.command_timeout_s:g} s of bus time: drives hold')
+            if stops != wd.quick_stops:
+                self.fault(f'{a}: no command for {self.p.command_timeout_s + self.p.quick_stop_s:g}'
+                           ' s of bus time: quick stop')
+        self.set_busy(self.device_state.enabled and
+                      any(w.live for w in self.watchdog.values()), t_ns)
 
     def tick(self, t_ns: int) -> None:
         """One bus cycle ending at t_ns: physics, encoders out, tracker frames out."""
@@ -186,11 +199,12 @@ class MockArm(LabNode):
         self.last_ns = t_ns
         n_steps = max(1, int(np.ceil(elapsed * p.rate_hz * p.substeps - 1e-9)))
         dt = elapsed / n_steps
-        enabled = self.device_state.enabled
         t = (t_ns - self.t0_ns) * 1e-9                 # device time since power-on
         stamp = stamp_from_ns(t_ns)
+        self.bus_ns = t_ns
+        self._drive_watchdogs(t_ns)
+        enabled = self.device_state.enabled
         for a, model in self.arms.items():
-            self._command_fresh(a, t_ns)
             for _ in range(n_steps):
                 model.step(dt, self.phi_cmd[a], self.omega_cmd[a], enabled)
             msg = self.enc_msg[a]

@@ -11,7 +11,10 @@ extrapolates it with its velocity from its own stamp to the sample's (at most
 moves toward its target at most max_speed * dt, dt from the sample stamps) and watches the
 following error (FAULT + hold past ``following_error_limit_rad`` for
 ``following_error_time_s``). Silent setpoints, FAULT, PAUSED and DISABLED hold the motors
-where they are commanded. Non-finite setpoints are rejected.
+where they are commanded. Non-finite setpoints are rejected. While the hardware in
+``devices`` is not ENABLED (its watchdog quick-stopped it, or it was disabled) the drive is
+PAUSED, so the teleop watching it stops too; when the hardware is enabled again the drive
+resumes from where the motors are.
 
 Under sim time (lockstep) the bus cycle at t uses the actuator setpoint stamped at or before
 ``t - setpoint_delay_s`` and waits until the setpoint stream has reached that instant
@@ -24,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from sensor_msgs.msg import JointState
 
-from esd_robot.actuation import Transmission
+from esd_robot.actuation import Transmission, motor_limits
 from esd_robot.plant import ACTUATOR_NAMES, ARMS, TOOLS, motor_names
 from esd_robot.parameters import DRUM_RADIUS, INSERTION_MAX, INSERTION_MIN, LEAD
 from nodekit.conversions import finite_joint_values
@@ -61,6 +64,8 @@ class ServoDrive(LabNode):
                                   't - this, at least one console period', range=(0.0, 1.0)),
         'max_dt_s': Param(0.02, 'longest step between two samples integrated',
                           range=(1e-4, 1.0), live=True),
+        'devices': Param(['mock_arm'], 'the hardware nodes it commands: PAUSED (holding '
+                         'where the motors are) while one of them is not ENABLED'),
     }
 
     def __init__(self) -> None:
@@ -96,6 +101,7 @@ class ServoDrive(LabNode):
             self.wd[a] = self.create_watchdog(f'{a}/actuators/setpoint_js',
                                               p.setpoint_timeout_s, 'hold')
         self.setup_operating_state('ENABLED', self.on_state)
+        self.follow_devices(p.devices)
         self.add_status('servo', lambda: (0, 'servoing', {
             'rejected_setpoints': self.rejected,
             'lockstep_waits': sum(j.waits for j in self.join.values()),
@@ -116,13 +122,11 @@ class ServoDrive(LabNode):
         """The motor limits from the live insertion, pair and tool limits (the speed limit,
         following-error limits and timeouts are read at each cycle)."""
         p = self.p
-        lo_ins, hi_ins = (self.tr.motor_from_insertion(x)
-                          for x in (p.insertion_min_mm, p.insertion_max_mm))
-        pair = self.tr.motor_from_pair(p.pair_limit_mm)
-        self.lo = {a: np.array([lo_ins, -pair, -pair] + [-p.tool_limit_rad] * len(TOOLS[a]))
-                   for a in ARMS}
-        self.hi = {a: np.array([hi_ins, pair, pair] + [p.tool_limit_rad] * len(TOOLS[a]))
-                   for a in ARMS}
+        self.lo, self.hi = {}, {}
+        for a in ARMS:
+            self.lo[a], self.hi[a] = motor_limits(
+                self.tr, (p.insertion_min_mm, p.insertion_max_mm), p.pair_limit_mm,
+                p.tool_limit_rad, len(TOOLS[a]))
         for wd in getattr(self, 'wd', {}).values():
             wd.timeout_s = p.setpoint_timeout_s
 

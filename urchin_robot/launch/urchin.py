@@ -32,7 +32,8 @@ def graph(args) -> list[NodeSpec]:
     # them, each still its own node): the CPU budget (README, Rates)
     nodes += [container('control', control)] if args.compose else control
     nodes.append(node('master_console', params=console, terminal=args.console == 'keyboard',
-                      exit_ends_graph=args.until_console_done or args.console == 'keyboard'))
+                      exit_ends_graph=args.until_console_done or args.console == 'keyboard',
+                      required=args.until_console_done, respawn=not args.until_console_done))
     if args.record:
         nodes.append(recorder(NS, args.record, args.record_regex))
     apply_clock(nodes, args.clock or ('realtime' if args.console == 'keyboard' else 'lockstep'),

@@ -10,6 +10,9 @@ holds); a setpoint older than ``setpoint_timeout_s`` holds at zero velocity (by 
 silent sensors stop the commands (the hardware's watchdog then brakes the joints); outputs
 are clamped to the actuator limits. Under sim time (lockstep) the step at t uses the
 setpoint stamped at or before ``t - setpoint_delay_s`` and waits for the stream to reach it.
+CRTK ``operating_state``: while the hardware in ``devices`` is not ENABLED (its watchdog
+quick-stopped it, or it was disabled) the controller is PAUSED: zero efforts and the law
+reset (no integrator winds up against braked joints), resuming when the hardware does.
 """
 from __future__ import annotations
 
@@ -55,6 +58,8 @@ class Controller(LabNode):
                                 range=(1.0, 5000.0)),
         'setpoint_delay_s': Param(0.02, 'lockstep: the step at t uses the setpoint of t - '
                                   'this, at least one gait period', range=(0.0, 1.0)),
+        'devices': Param(['mock_urchin'], 'the hardware nodes it commands: PAUSED (zero '
+                         'effort, the law reset) while one of them is not ENABLED'),
     }
 
     def __init__(self) -> None:
@@ -82,6 +87,8 @@ class Controller(LabNode):
         self.wd_sp = self.create_watchdog('setpoint_js', p.setpoint_timeout_s, 'hold')
         self.wd_meas = self.create_watchdog('measured_js', 0.25, 'stop',
                                             action='no commands: the brakes hold')
+        self.setup_operating_state('ENABLED', lambda old, new: self.law.reset())
+        self.follow_devices(p.devices)
         self.add_status('controller', lambda: (0, p.mode, {
             'rejected_setpoints': self.rejected, 'lockstep_waits': self.join.waits}))
 
@@ -130,6 +137,9 @@ class Controller(LabNode):
                 dt = min((t - self.t_last) * 1e-9, p.max_dt_s)
             self.t_last = t
             sp = self.gate.at(t)
+            if not self.device_state.enabled:             # PAUSED / DISABLED / FAULT
+                self.law.reset()
+                return self.publish(self.zero, stamp)
             if sp is None:
                 if self.hold_q is None:
                     self.hold_q = q.copy()
@@ -139,12 +149,14 @@ class Controller(LabNode):
                 if t - t_sp > p.setpoint_timeout_s * 1e9:
                     v_sp = self.zero                      # a silent setpoint stream: hold
                 q_now = extrapolated(q_sp, v_sp, t, t_sp, p.max_extrapolation_s)
-            tau = self.law(dt, q_now, v_sp, q, qd)
-            out = self.out
-            out.header.stamp = stamp
-            out.effort = tau.ravel().tolist()
-            self.pub.publish(out)
-            self.count('servo_jf')
+            self.publish(self.law(dt, q_now, v_sp, q, qd), stamp)
+
+    def publish(self, tau: np.ndarray, stamp) -> None:
+        out = self.out
+        out.header.stamp = stamp
+        out.effort = tau.ravel().tolist()
+        self.pub.publish(out)
+        self.count('servo_jf')
 
 
 def main() -> None:

@@ -42,7 +42,8 @@ class Gait(LabNode):
                                    'the foot overshoot into the ground before touchdown)',
                                    range=(-1.0, 1.0)),
         'max_speed': Param(0.01, 'walking speed limit, m/s', range=(0.0, 1.0), live=True),
-        'cmd_timeout_s': Param(0.5, 'stop when cmd_vel is older', range=(0.01, 60.0), live=True),
+        'cmd_timeout_s': Param(0.15, 'stop when cmd_vel (20 Hz) is older', range=(0.01, 60.0),
+                               live=True),
         'kick_s': Param(0.5, 'duration of a rolling kick', range=(0.05, 10.0), live=True),
         'cmd_delay_s': Param(0.05, 'lockstep: the sample at t uses the walk command of t - '
                              'this, at least one console period', range=(0.0, 10.0)),

@@ -13,10 +13,13 @@ master (nodekit.lockstep): /clock, and the next tick only once the controller's 
 answering this one have arrived. Non-finite commands are
 rejected (the last valid one holds); commands beyond the actuator limits are clipped (and
 counted); the joints' brakes hold them until the first command and whenever the command
-stream goes silent. The drives apply a command for at most ``command_timeout_s`` of
-simulated time, counted physics step by physics step: a tick that runs late (the process was
-not scheduled) does not integrate a stale torque through the whole stall, it brakes after
-the timeout as a drive's command watchdog would.
+stream goes silent. The drives' communication watchdog (nodekit.watchdog.DriveWatchdog):
+a command drives the joints for at most ``command_timeout_s`` of simulated time after the
+sample it answered, counted physics step by physics step (a tick that runs late, the process
+not scheduled, does not integrate a stale torque through the whole stall), then the brakes
+engage (``~/operating_state`` says ``is_busy: false``, stamped with that step's time);
+``quick_stop_s`` later the drives FAULT and take commands only after ``enable``. A command
+older than the timeout (late) or stamped over 1 s ahead is refused.
 """
 from __future__ import annotations
 
@@ -28,6 +31,7 @@ from sensor_msgs.msg import JointState
 from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
 from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param
+from nodekit.watchdog import DriveState, DriveWatchdog
 from urchin_robot.kinematics import ik
 from urchin_robot.parameters import GEOMETRY, JOINTS
 from urchin_robot.plant import PlantParams, SpikePlant
@@ -63,7 +67,9 @@ class MockUrchin(LabNode):
         'linear_noise_m': Param(2e-6, 'potentiometer noise', range=(0.0, 0.01), live=True),
         'command_timeout_s': Param(0.02, 'servo_jf watchdog: a command drives the joints '
                                    'this long (simulated time), then the brakes engage',
-                                   range=(0.001, 10.0), live=True),
+                                   range=(0.001, 10.0)),
+        'quick_stop_s': Param(0.5, 'braked this long without commands, the drives FAULT '
+                              '(until enable)', range=(0.0, 60.0)),
         'seed': Param(0, 'random seed', range=(0, 1 << 30)),
     }
 
@@ -82,7 +88,8 @@ class MockUrchin(LabNode):
         self.rng = np.random.default_rng(p.seed)
         self.tau = np.zeros((12, 3))
         self.braked = True               # the actuators' brakes hold until commands arrive
-        self.command_age = 0.0           # simulated time the present command has driven
+        self.watchdog = DriveWatchdog(p.command_timeout_s, p.quick_stop_s)
+        self.sample_ns: int | None = None     # the present sensor sample
         self.brakings = 0
         self.rejected = 0
         self.raw_msg = JointState(name=list(JOINTS))
@@ -100,6 +107,7 @@ class MockUrchin(LabNode):
         self.add_status('hardware', lambda: (0, 'simulating', {
             'braked': self.braked, 'brakings': self.brakings,
             'rejected_commands': self.rejected, 'clipped_commands': self.plant.clipped,
+            'refused_commands': self.watchdog.refused,
             'odometry_m': np.array2string(self.plant.odometry, precision=4),
             'feet_on_ground': int(self.plant.in_contact[:6].sum())}))
 
@@ -116,6 +124,8 @@ class MockUrchin(LabNode):
         if new != 'ENABLED':
             self.tau[:] = 0.0
             self.brake()
+        else:
+            self.watchdog.rearm()
 
     def on_command(self, msg: JointState) -> None:
         self.count('servo_jf')
@@ -132,10 +142,11 @@ class MockUrchin(LabNode):
             return
         if not self.lockstep:
             self.record_latency(msg.header.stamp, 'sample_to_command')
-        self.tau = tau.reshape(12, 3)
-        self.braked = False
-        self.command_age = 0.0
-        self.clock.answer('servo_jf', stamp_ns(msg.header.stamp))
+        t = stamp_ns(msg.header.stamp)
+        if self.sample_ns is not None and self.watchdog.command(t, self.sample_ns):
+            self.tau = tau.reshape(12, 3)
+            self.braked = False
+        self.clock.answer('servo_jf', t)
 
     def tick(self, t_ns: int) -> None:
         """One tick of the sensor bus ending at t_ns: physics, the sensors, the odometry."""
@@ -147,15 +158,17 @@ class MockUrchin(LabNode):
         steps = min(max(int(round((t_ns - self.last_ns) * 1e-9 / self.dt)), 1),
                     20 * p.substeps)
         crossed_odom = t_ns // self.odom_period_ns != self.last_ns // self.odom_period_ns
-        self.last_ns = t_ns
-        for _ in range(steps):
+        dt_ns = int(round(self.dt * 1e9))
+        for i in range(steps):
             if self.braked:
                 break
-            if self.command_age > p.command_timeout_s:
-                self.brake()
+            t_step = self.last_ns + i * dt_ns
+            if not self._drives_live(t_step):
                 break
             self.plant.step(self.tau)
-            self.command_age += self.dt
+        self.last_ns = t_ns
+        self.sample_ns = t_ns
+        self._drives_live(t_ns)
         q = self.plant.q
         ang = q[:, :2] + self.rng.normal(0.0, p.angle_noise_rad, (12, 2))
         lin = q[:, 2] + self.rng.normal(0.0, p.linear_noise_m, 12)
@@ -171,6 +184,19 @@ class MockUrchin(LabNode):
         self.clock.expect('servo_jf')
         if crossed_odom:
             self.publish_odom(stamp)
+
+    def _drives_live(self, t_ns: int) -> bool:
+        """The drives' communication watchdog at device time t_ns: brakes on a timeout,
+        FAULT on a quick stop; is_busy as it says."""
+        wd = self.watchdog
+        stops = wd.quick_stops
+        if wd.update(t_ns) != DriveState.LIVE:
+            self.brake()
+        if stops != wd.quick_stops:
+            self.fault(f'no servo_jf for {self.p.command_timeout_s + self.p.quick_stop_s:g} s '
+                       'of device time: quick stop')
+        self.set_busy(self.device_state.enabled and not self.braked, t_ns)
+        return not self.braked
 
     def publish_odom(self, stamp) -> None:
         msg = Odometry()

@@ -1,0 +1,70 @@
+"""nodekit.faults: what a fault did, from time series (pure); and one kill trial of
+tools/fault_injection.py on a running ESD graph."""
+import numpy as np
+
+from nodekit import faults
+
+MS = 1_000_000
+
+
+def test_first_hold_takes_the_first_not_busy_after_the_fault_and_the_last_command_before():
+    busy = [(0, True), (500 * MS, False), (900 * MS, True), (1_040 * MS, False)]
+    commands = list(range(900 * MS, 1_006 * MS, 5 * MS))
+    held = faults.first_hold(busy, commands, fault_ns=1_000 * MS, window_ns=500 * MS)
+    assert held.at_ns == 1_040 * MS and held.last_command_ns == 1_005 * MS
+    assert abs(held.after_last_command_ms - 35.0) < 1e-9
+    assert faults.first_hold(busy[:3], commands, 1_000 * MS, 500 * MS) is None
+
+
+def test_still_after_is_the_last_change_after_the_fault():
+    s = [(t * MS, np.array([min(t, 1_030) * 1e-3])) for t in range(0, 2_000, 5)]
+    assert abs(faults.still_after(s, 1_000 * MS, 500 * MS, 1e-6) - 30.0) < 1e-9
+    assert faults.still_after(s, 1_500 * MS, 400 * MS, 1e-6) == 0.0     # already still
+    assert faults.still_after(s[:10], 1_500 * MS, 400 * MS, 1e-6) == 0.0  # stopped coming
+    assert faults.still_after([], 1_500 * MS, 400 * MS, 1e-6) is None
+
+
+def test_jump_ratio_compares_the_fastest_moves_before_and_after():
+    t = np.arange(0, 10_000, 5)
+    smooth = [(k * MS, np.array([np.sin(k * 1e-3)])) for k in t]
+    assert 0.5 < faults.jump_ratio(smooth, 4_000 * MS, 5_000 * MS) < 1.5
+    jumped = [(k, v + (0.5 if k >= 5_500 * MS else 0.0)) for k, v in smooth]
+    assert faults.jump_ratio(jumped, 4_000 * MS, 5_000 * MS) > 3.0
+    still = [(k * MS, np.zeros(1)) for k in t]
+    assert faults.jump_ratio(still, 4_000 * MS, 5_000 * MS) is None
+
+
+def test_out_of_limits():
+    lo, hi = np.zeros(3), np.ones(3)
+    assert not faults.out_of_limits(np.array([0.0, 0.5, 1.0]), lo, hi)
+    assert faults.out_of_limits(np.array([0.0, 1.5, 1.0]), lo, hi)
+    assert faults.out_of_limits(np.array([0.0, np.nan, 1.0]), lo, hi)
+
+
+def test_a_hung_esd_control_process_leaves_the_arm_held_and_resumes_after_enable(ros):
+    """tools/fault_injection.py, one trial: the ESD control container SIGSTOPped mid-motion.
+    The arm's drives hold by themselves (their watchdog, on device stamps), every command
+    stays in limits, the launcher names the process, the device FAULTs (quick stop) and
+    after SIGCONT and an explicit enable the arm moves again. The 100 ms bar of every
+    process is measured by `make experiment-faults` (README, Faults), not here."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+    path = Path(__file__).resolve().parent.parent / 'tools' / 'fault_injection.py'
+    spec = importlib.util.spec_from_file_location('fault_injection', path)
+    fi = importlib.util.module_from_spec(spec)
+    sys.modules['fault_injection'] = fi          # its dataclasses look their module up
+    spec.loader.exec_module(fi)
+    graph = fi.esd_spec()
+    mon = fi.Monitor(graph)
+    try:
+        r = fi.trial(graph, mon, 'control', 'STOP', warm_s=3.0, hang_s=1.5)
+    finally:
+        mon.close()
+    print({k: v for k, v in r.items() if k != 'events'})
+    assert 'error' not in r, r
+    assert r['out_of_limits'] == 0 and r['checked_commands'] > 500
+    assert r['named'], r['launcher_lines']
+    assert r['safe_by'] == 'device watchdog' and r['safe_ms'] < 1000.0, r
+    assert r['device_state_before_enable'] == 'FAULT' and r['enabled'], r['events']
+    assert r['resumed'], r['events']

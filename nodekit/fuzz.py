@@ -6,7 +6,6 @@ one stamp moved) so most of a message stays plausible and reaches deep into a no
 """
 from __future__ import annotations
 
-import importlib
 import time
 from typing import Any
 
@@ -43,10 +42,10 @@ def _stamp() -> st.SearchStrategy:
 
 
 def message_class(type_name: str) -> type:
-    """``pkg/msg/Type`` or ``pkg/Type`` -> the generated Python class."""
-    parts = type_name.split('/')
-    pkg, name = parts[0], parts[-1]
-    return getattr(importlib.import_module(f'{pkg}.msg'), name)
+    """``pkg/msg/Type`` or ``pkg/Type`` (a nested field's type) -> the Python class."""
+    from .bags.types import message_class as of_type
+    return of_type(type_name if type_name.count('/') == 2 else
+                   type_name.replace('/', '/msg/', 1))
 
 
 def _element(t: str) -> st.SearchStrategy:

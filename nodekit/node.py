@@ -220,6 +220,15 @@ class LabNode(Node):
         """The node's clock (ROS time: simulated under use_sim_time), in ns."""
         return self._clock_handle.get_now().nanoseconds
 
+    FUTURE_TOLERANCE_S = 1.0
+
+    def stamp_plausible(self, t_ns: int) -> bool:
+        """Whether a sample stamped ``t_ns`` can be real: not more than
+        ``FUTURE_TOLERANCE_S`` ahead of this node's clock. A loop that refuses samples at or
+        before the last one it answered would refuse every later sample after one stamped
+        in the far future (found by tools/fuzz_inputs.py): such a sample is refused first."""
+        return t_ns - self.now_ns() <= self.FUTURE_TOLERANCE_S * 1e9
+
     def now_s(self) -> float:
         return self._clock_handle.get_now().nanoseconds * 1e-9
 

@@ -145,3 +145,41 @@ class NodeRig:
         self.ex.remove_node(self.dev)
         self.ex.remove_node(self.node)
         self.dev.destroy_node()
+
+
+@contextlib.contextmanager
+def network_namespaces() -> Iterator[tuple[str, str, str, str]]:
+    """Two network namespaces joined by a veth pair, with addresses of their own and
+    multicast routed over the pair (DDS discovery), removed afterwards: two hosts on one
+    machine, nothing leaves them. Yields (namespace a, namespace b, address a, address b).
+    Needs root and iproute2."""
+    tag = os.getpid()
+    a, b = f'lr{tag}a', f'lr{tag}b'
+    va, vb = f'v{tag % 100000}a', f'v{tag % 100000}b'
+    net = f'10.{tag % 200 + 20}.0'
+    cmds = [['netns', 'add', a], ['netns', 'add', b],
+            ['link', 'add', va, 'type', 'veth', 'peer', 'name', vb],
+            ['link', 'set', va, 'netns', a], ['link', 'set', vb, 'netns', b],
+            ['-n', a, 'addr', 'add', f'{net}.1/24', 'dev', va],
+            ['-n', b, 'addr', 'add', f'{net}.2/24', 'dev', vb]]
+    for ns, dev in ((a, va), (b, vb)):
+        cmds += [['-n', ns, 'link', 'set', dev, 'up'], ['-n', ns, 'link', 'set', 'lo', 'up'],
+                 ['-n', ns, 'route', 'add', '224.0.0.0/4', 'dev', dev]]
+    try:
+        for c in cmds:
+            subprocess.run(['ip', *c], check=True, capture_output=True)
+        yield a, b, f'{net}.1', f'{net}.2'
+    finally:
+        for ns in (a, b):
+            subprocess.run(['ip', 'netns', 'delete', ns], capture_output=True)
+
+
+def in_namespace(ns: str, args: Sequence[str], env: Sequence[str],
+                 unset: Sequence[str] = ()) -> subprocess.Popen:
+    """``python args`` in network namespace ``ns`` with ``env`` (NAME=value) added and the
+    ``unset`` variables removed, from the repository, output (text) piped."""
+    opts = [x for name in unset for x in ('-u', name)]
+    return subprocess.Popen(['ip', 'netns', 'exec', ns, 'env', *opts, *env, sys.executable,
+                             *args], cwd=str(REPO), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+

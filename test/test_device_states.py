@@ -189,3 +189,32 @@ def test_drive_watchdog_holds_quick_stops_and_needs_an_enable(rig, node, kind):
     send(ahead_s=5.0)                                    # stamped 5 s ahead: refused
     assert r.spin(1.0, lambda: wd.refused == refused + 1) and not wd.live
     assert r.spin(5.0, lambda: (send(), wd.live)[1]), 'not re-armed by enable'
+
+
+def test_a_sample_stamped_in_the_far_future_does_not_stop_the_servo_loop(rig, node):
+    """A loop that answers each encoder sample refuses samples at or before the last it
+    answered: one sample stamped 11 days ahead (tools/fuzz_inputs.py sent such) would make
+    it refuse every real sample after. It is refused itself (LabNode.stamp_plausible)."""
+    from esd_robot.nodes.servo_drive import ServoDrive
+    from esd_robot.plant import motor_names
+    r = rig(ServoDrive)
+    names = motor_names('lifter')
+    answers = []
+    node.create_subscription(JointState, '/lifter/actuators/servo_jp',
+                             lambda m: answers.append(m.header.stamp.sec), qos.STREAM)
+    pub = node.create_publisher(JointState, '/lifter/actuators/measured_js', qos.STREAM)
+
+    def sample(ahead_s=0.0):
+        m = JointState(name=names, position=[0.0] * len(names))
+        t = r.dev.now_ns() + int(ahead_s * 1e9)
+        m.header.stamp.sec, m.header.stamp.nanosec = divmod(t, 1_000_000_000)
+        pub.publish(m)
+    assert r.spin(5.0, lambda: (sample(), r.spin(0.005), bool(answers))[2]), 'no answer'
+    sample(ahead_s=1e6)
+    r.spin(0.05)
+    assert max(answers) < r.dev.now_ns() // 1_000_000_000 + 10, 'the future sample answered'
+    n = len(answers)
+    for _ in range(10):
+        sample()
+        r.spin(0.005)
+    assert len(answers) >= n + 5, 'the loop stopped answering after a future sample'

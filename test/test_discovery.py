@@ -8,14 +8,12 @@ of the same device launched by the launcher with the default, while a participan
 device's own host still does. Needs root and iproute2 (skipped otherwise)."""
 import os
 import shutil
-import subprocess
-import sys
 import textwrap
 import time
 
 import pytest
 
-from nodekit.testing import REPO
+from nodekit.testing import in_namespace, network_namespaces
 
 pytestmark = pytest.mark.skipif(os.geteuid() != 0 or shutil.which('ip') is None,
                                 reason='needs root and iproute2 for network namespaces')
@@ -41,32 +39,11 @@ LAUNCH = ("import sys\nfrom nodekit.launcher import Launcher, NodeSpec\n"
 
 @pytest.fixture
 def two_hosts():
-    a, b = f'lr{os.getpid()}a', f'lr{os.getpid()}b'
-    va, vb = f'v{os.getpid() % 100000}a', f'v{os.getpid() % 100000}b'
-    net = f'10.{os.getpid() % 200 + 20}.0'
-    cmds = [['netns', 'add', a], ['netns', 'add', b],
-            ['link', 'add', va, 'type', 'veth', 'peer', 'name', vb],
-            ['link', 'set', va, 'netns', a], ['link', 'set', vb, 'netns', b],
-            ['-n', a, 'addr', 'add', f'{net}.1/24', 'dev', va],
-            ['-n', b, 'addr', 'add', f'{net}.2/24', 'dev', vb]]
-    for ns, dev in ((a, va), (b, vb)):
-        cmds += [['-n', ns, 'link', 'set', dev, 'up'], ['-n', ns, 'link', 'set', 'lo', 'up'],
-                 ['-n', ns, 'route', 'add', '224.0.0.0/4', 'dev', dev]]
-    try:
-        for c in cmds:
-            subprocess.run(['ip', *c], check=True, capture_output=True)
+    with network_namespaces() as (a, b, _, _):
         yield a, b
-    finally:
-        for ns in (a, b):
-            subprocess.run(['ip', 'netns', 'delete', ns], capture_output=True)
 
 
-def _in(ns, args, env, unset=()):
-    opts = [x for name in unset for x in ('-u', name)]
-    return subprocess.Popen(['ip', 'netns', 'exec', ns, 'env', *opts, *env, sys.executable,
-                             *args],
-                            cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)
+_in = in_namespace
 
 
 def _probe(ns, seconds, discovery, env):

@@ -93,16 +93,22 @@ def test_the_mock_drives_apply_a_command_only_for_its_timeout(node):
         cmd = node.create_publisher(JointState, 'servo_jf', qos.STREAM)
         assert spin_until(node, lambda: len(raw) > 10 and cmd.get_subscription_count() > 0,
                           30.0)
-        before = raw[-1].copy()
         tau = np.zeros((12, 3))
         tau[6:, 0] = 1.0                                   # theta_1 of the upper spikes
         msg = JointState(name=JOINTS, effort=tau.ravel().tolist())
-        msg.header.stamp = node.get_clock().now().to_msg()
-        cmd.publish(msg)
-        spin_until(node, lambda: False, 0.3)
-        held = raw[-1].copy()
+        # best effort, and a command that arrives later than the timeout after its stamp
+        # is refused (stale): under load one may not be taken; the next one is sent 0.3 s
+        # after (the brakes have long held by then)
+        for _ in range(5):
+            before = raw[-1].copy()
+            msg.header.stamp = node.get_clock().now().to_msg()
+            cmd.publish(msg)
+            spin_until(node, lambda: False, 0.3)
+            held = raw[-1].copy()
+            turned = (held - before).reshape(12, 3)[6:, 0] * 2 * np.pi / 65536
+            if np.any(turned > 0):
+                break
         spin_until(node, lambda: False, 0.5)
-        turned = (held - before).reshape(12, 3)[6:, 0] * 2 * np.pi / 65536
         assert np.all(turned > 0), 'the command did not drive the joints'
         assert np.all(turned < 0.005), f'driven too long: {turned} rad'
         assert np.array_equal(raw[-1], held), 'the brakes did not hold'

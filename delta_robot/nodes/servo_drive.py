@@ -179,7 +179,8 @@ class ServoDrive(LabNode):
         self.record_latency(msg.header.stamp, 'frame_to_servo')
         q = finite_joint_values(msg, ACTUATORS)
         t = stamp_ns(msg.header.stamp)
-        if q is None or (self.t_last is not None and t <= self.t_last):
+        if q is None or (self.t_last is not None and t <= self.t_last) or \
+                not self.stamp_plausible(t):
             return
         self.wd_enc.feed()
         q_dot = np.array(msg.velocity) if len(msg.velocity) == 6 else None

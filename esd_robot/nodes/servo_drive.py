@@ -158,7 +158,7 @@ class ServoDrive(LabNode):
         self.count(f'{arm}/measured_js')
         q = finite_joint_values(msg, self.names[arm])
         t = stamp_ns(msg.header.stamp)
-        if q is None or t <= self.last_ns[arm]:
+        if q is None or t <= self.last_ns[arm] or not self.stamp_plausible(t):
             return                                   # invalid, or a bus cycle answered
         self.enc[arm] = q
         if self.cmd[arm] is None:

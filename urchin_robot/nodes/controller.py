@@ -119,7 +119,8 @@ class Controller(LabNode):
         self.count('measured_js')
         q = finite_joint_values(msg, JOINTS)
         t = stamp_ns(msg.header.stamp)
-        if q is None or (self.t_last is not None and t <= self.t_last):
+        if q is None or (self.t_last is not None and t <= self.t_last) or \
+                not self.stamp_plausible(t):
             return
         self.wd_meas.feed()
         qd = np.array(msg.velocity).reshape(12, 3) if len(msg.velocity) == 36 else self.zero

@@ -27,10 +27,18 @@ class Held:
 
 def first_hold(busy: Sequence[tuple[int, bool]], command_stamps: Sequence[int],
                fault_ns: int, window_ns: int) -> Held | None:
-    """The first transition to not busy in [fault_ns, fault_ns + window_ns] of ``busy``
-    ((stamp, is_busy) in arrival order), with the latest command stamp at or before it."""
-    for t, b in busy:
-        if not b and fault_ns - 50_000_000 <= t <= fault_ns + window_ns:
+    """The hold in force at the end of the window after the fault: of ``busy`` ((stamp,
+    is_busy), heartbeats included), the first not-busy after the last busy up to
+    ``fault_ns + window_ns`` (it may precede the fault when the commands had already
+    stopped), with the latest command stamp at or before it; None when the device was busy
+    at the end of the window or held before it ever moved."""
+    end = fault_ns + window_ns
+    seen = sorted((t, b) for t, b in busy if t <= end)
+    last_busy = max((t for t, b in seen if b), default=None)
+    if last_busy is None:
+        return None
+    for t, b in seen:
+        if not b and t >= last_busy:
             before = [c for c in command_stamps if c <= t]
             return Held(t, max(before) if before else None)
     return None

@@ -7,13 +7,17 @@ from nodekit import faults
 MS = 1_000_000
 
 
-def test_first_hold_takes_the_first_not_busy_after_the_fault_and_the_last_command_before():
-    busy = [(0, True), (500 * MS, False), (900 * MS, True), (1_040 * MS, False)]
+def test_first_hold_is_the_hold_in_force_after_the_fault_with_the_last_command_before():
+    busy = [(0, True), (500 * MS, False), (900 * MS, True), (1_040 * MS, False),
+            (1_300 * MS, False)]                                  # a heartbeat, still held
     commands = list(range(900 * MS, 1_006 * MS, 5 * MS))
     held = faults.first_hold(busy, commands, fault_ns=1_000 * MS, window_ns=500 * MS)
     assert held.at_ns == 1_040 * MS and held.last_command_ns == 1_005 * MS
     assert abs(held.after_last_command_ms - 35.0) < 1e-9
-    assert faults.first_hold(busy[:3], commands, 1_000 * MS, 500 * MS) is None
+    assert faults.first_hold(busy[:3], commands, 1_000 * MS, 500 * MS) is None   # busy
+    # the commands had stopped before the fault: the hold in force then
+    early = faults.first_hold(busy[:2], commands, 1_000 * MS, 500 * MS)
+    assert early.at_ns == 500 * MS and early.last_command_ns is None
 
 
 def test_still_after_is_the_last_change_after_the_fault():

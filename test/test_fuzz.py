@@ -19,7 +19,7 @@ def test_strategies_serialise_and_reach_the_values_that_break_nodes():
     sample = JointState(name=['a', 'b'], position=[1.0, 2.0])
     sample.header.stamp.sec = 1_000_000
 
-    @settings(max_examples=300, database=None, deadline=None,
+    @settings(max_examples=300, database=None, deadline=None, derandomize=True,
               suppress_health_check=list(HealthCheck))
     @given(fuzz.fuzz_strategy(JointState, sample))
     def joint_states(m):

@@ -26,7 +26,7 @@ def pose_to_np(pose: Pose) -> tuple[np.ndarray, Rotation] | None:
         return None
     quat = np.array(v[3:])
     n = float(np.linalg.norm(quat))
-    if n < 1e-6:
+    if not 1e-6 <= n < math.inf:     # components near 1e308: the norm overflows (fuzzing)
         return None
     return np.array(v[:3]), Rotation.from_quat(quat / n)
 

@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from nodekit.testing import in_namespace, network_namespaces
+from nodekit.testing import REPO, in_namespace, network_namespaces
 
 pytestmark = pytest.mark.skipif(os.geteuid() != 0 or shutil.which('ip') is None,
                                 reason='needs root and iproute2 for network namespaces')
@@ -78,3 +78,26 @@ def test_a_launched_graph_is_not_reachable_from_another_host(two_hosts):
     finally:
         graph.terminate()
         graph.communicate(timeout=30)
+
+
+def test_the_esd_graph_split_across_two_hosts_runs_with_its_console_on_the_other():
+    """bench/bench_split_hosts.py, short: the master console on the other namespace (UDPv4
+    over the veth), the rest of the graph on this one, against the console beside the graph.
+    Across the hosts the console's samples reach the teleop and become motor commands, the
+    loops keep their rates, and the extra latency is measured; the loss and latency bars are
+    the benchmark's (README, Faults), not this test's."""
+    import importlib.util
+    path = REPO / 'bench' / 'bench_split_hosts.py'
+    spec = importlib.util.spec_from_file_location('bench_split_hosts', path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    r = bench.run(seconds=10.0, warmup=8.0)
+    for placement in ('one host', 'two hosts'):
+        p = r[placement]
+        assert not [e for e in p['errors'] if 'died' in e or 'Traceback' in e], p['errors']
+        lat = p['latency_ms']
+        assert 0.0 < lat['p50'] <= lat['p99'] < 1000.0, (placement, lat)
+        loss = [h['loss_pct'] for k, h in p['hops'].items() if k.startswith('master_console')]
+        assert loss and max(loss) < 50.0, (placement, p['hops'])
+        assert all(lp['rate_hz'] > 100.0 for lp in p['loops'].values()), p['loops']
+    assert all(abs(v) < 1000.0 for v in r['extra_latency_ms'].values()), r['extra_latency_ms']

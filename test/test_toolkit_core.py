@@ -218,3 +218,17 @@ def test_extrapolated_setpoint_goes_forward_at_most_max_s():
     np.testing.assert_allclose(extrapolated(q, v, 1_010_000_000, 1_000_000_000, 0.05), [1.02])
     np.testing.assert_allclose(extrapolated(q, v, 2_000_000_000, 1_000_000_000, 0.05), [1.1])
     np.testing.assert_allclose(extrapolated(q, v, 900_000_000, 1_000_000_000, 0.05), [1.0])
+
+
+def test_pose_to_np_refuses_what_it_cannot_normalise():
+    from geometry_msgs.msg import Pose
+
+    from nodekit.conversions import pose_parts, pose_to_np
+    ok = Pose()
+    ok.orientation.w = 2.0
+    p, r = pose_to_np(ok)
+    assert abs(r.as_quat()[3] - 1.0) < 1e-12
+    for q in ((0.0, 0.0, 0.0, 0.0), (1e308, 1e308, 0.0, 0.0), (float('nan'), 0.0, 0.0, 1.0)):
+        bad = Pose()
+        bad.orientation.x, bad.orientation.y, bad.orientation.z, bad.orientation.w = q
+        assert pose_to_np(bad) is None and pose_parts(bad) is None, q     # found by fuzzing

@@ -188,6 +188,8 @@ class Monitor:
             getattr(self.rec, kind).setdefault(topic, []).append((t, np.array(values)))
 
     def _on_state(self, m) -> None:
+        if f'{self.spec.device}/operating_state' in self.ignore:
+            return                                   # the fuzzer's, not the device's
         with self.lock:
             self.rec.busy.append((m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec,
                                   m.is_busy))

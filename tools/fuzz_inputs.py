@@ -26,6 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import fault_injection as fi  # noqa: E402
+from nodekit.launcher import failure_lines  # noqa: E402
 from nodekit.testing import isolate_dds  # noqa: E402
 
 SKIP = {'/parameter_events', '/clock', '/rosout'}
@@ -95,9 +96,10 @@ def fuzz_graph(spec: fi.GraphSpec, per_topic: int, gap_s: float, warm_s: float =
         mon.ignore = set()
         result['fuzz_s'] = time.monotonic() - t0
         time.sleep(2.0)
-        result['died'] = sorted({s.split('] ', 1)[1].split(' ', 1)[0] for _, s in lines
+        result['died'] = sorted({s.split(' died ', 1)[0].split()[-1] for _, s in lines
                                  if s.startswith('[launch]') and ' died ' in s})
         result['tracebacks'] = sum('Traceback' in s for _, s in lines)
+        result['failure'] = failure_lines([s for _, s in lines])[:60]
         result['device_state'] = mon.state()
         if mon.state() != 'ENABLED':
             mon.enable()
@@ -128,7 +130,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for g in args.graph:
             r = fuzz_graph(fi.SPECS[g](), args.per_topic, args.gap_s)
-            print(json.dumps({k: v for k, v in r.items() if k != 'topics'}), flush=True)
+            print(json.dumps({k: v for k, v in r.items() if k not in ('topics', 'failure')}),
+                  flush=True)
+            print('\n'.join(r.get('failure', [])), flush=True)
             results.append(r)
     finally:
         rclpy.try_shutdown()

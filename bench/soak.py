@@ -1,0 +1,134 @@
+#!/usr/bin/env python3
+"""Soak: one graph in real time for ``--minutes`` with a recorder on, the scripted console
+moving the robot; the first minute against the last (README, "Faults").
+
+    python bench/soak.py --graph esd|delta|urchin [--minutes 10]
+
+Every 10 s: the resident memory of every process of the graph (psutil), every loop's rate
+and every latency the nodes publish on /diagnostics (graph_probe: the probe reads
+/diagnostics only), and the bag's size on disk. Reported: RSS growth of the graph (and of its
+worst process) from the end of the first minute to the end; each loop rate's and each p99
+latency's drift, the last minute's mean over the first's; the bag's megabytes a minute.
+Bars (issue 15): RSS growth < 5 %, loop-rate and p99 drift < 10 %.
+Writes bench/results/soak_<graph>.json.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+from nodekit.testing import isolate_dds  # noqa: E402
+
+isolate_dds()
+
+import numpy as np  # noqa: E402
+import psutil  # noqa: E402
+
+GRAPHS = {
+    'esd': ('esd_robot.launch.esd', '/esd', ['--clock', 'realtime', '--cycles', '1000']),
+    'delta': ('delta_robot.launch.delta', '/delta',
+              ['--clock', 'realtime', '--mode', 'teleop']),
+    'urchin': ('urchin_robot.launch.urchin', '/urchin',
+               ['--clock', 'realtime', '--script', '2 0 0', '100000 0.004 0']),
+}
+EVERY_S = 10.0
+
+
+def dir_bytes(path: Path) -> int:
+    return sum(f.stat().st_size for f in path.rglob('*') if f.is_file())
+
+
+def sample(probe, ns: str, bag: Path) -> dict:
+    from graph_probe import latencies
+    snap = probe.snapshot()
+    rss = {}
+    for name, proc in probe.processes().items():
+        try:
+            rss[name] = proc.memory_info().rss
+        except psutil.Error:
+            pass
+    loops = {k: float(v['rate_hz']) for k, v in snap.items()
+             if ': loop ' in k and k.startswith(ns) and 'rate_hz' in v}
+    return {'t': time.monotonic(), 'rss': rss, 'loops': loops,
+            'latency': {k: v for k, v in latencies(snap, ns).items() if k.endswith('_p99')},
+            'bag_bytes': dir_bytes(bag) if bag.exists() else 0}
+
+
+def drift(first: list[dict], last: list[dict], key: str) -> dict[str, dict[str, float]]:
+    """Per series of ``key``: the first minute's mean, the last's, and last / first - 1 (%)."""
+    out = {}
+    for name in sorted(set().union(*(s[key] for s in first)) & set().union(
+            *(s[key] for s in last))):
+        a = np.mean([s[key][name] for s in first if name in s[key]])
+        b = np.mean([s[key][name] for s in last if name in s[key]])
+        out[name] = {'first': round(float(a), 4), 'last': round(float(b), 4),
+                     'drift_pct': round(100.0 * (b / a - 1.0), 2) if a else float('nan')}
+    return out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--graph', choices=sorted(GRAPHS), required=True)
+    ap.add_argument('--minutes', type=float, default=10.0)
+    args = ap.parse_args()
+    from graph_probe import GraphProbe
+    module, ns, launch_args = GRAPHS[args.graph]
+    launch = importlib.import_module(module)
+    tmp = Path(tempfile.mkdtemp(prefix='soak_'))
+    bag = tmp / 'bag'
+    nodes = launch.graph(launch.parser().parse_args([*launch_args, '--record', str(bag)]))
+    probe = GraphProbe(nodes)
+    samples = []
+    try:
+        probe.start(8.0)
+        t_end = time.monotonic() + args.minutes * 60.0
+        while time.monotonic() < t_end:
+            probe.spin_for(EVERY_S)
+            samples.append(sample(probe, ns, bag))
+            if not probe.thread.is_alive():
+                raise SystemExit('the graph ended: ' + '\n'.join(probe.lines[-20:]))
+        died = [line for line in probe.lines if ' died ' in line]
+    finally:
+        probe.stop()
+        shutil.rmtree(tmp, ignore_errors=True)
+    per_min = int(round(60.0 / EVERY_S))
+    first, last = samples[:per_min], samples[-per_min:]
+    rss0, rss1 = first[-1]['rss'], last[-1]['rss']
+    procs = {n: round(100.0 * (rss1[n] / rss0[n] - 1.0), 2) for n in rss0 if n in rss1}
+    minutes = (samples[-1]['t'] - samples[0]['t']) / 60.0
+    report = {
+        'graph': args.graph, 'minutes': args.minutes, 'samples': len(samples),
+        'rss_mb_first_minute': round(sum(rss0.values()) / 2**20, 1),
+        'rss_mb_end': round(sum(rss1.values()) / 2**20, 1),
+        'rss_growth_pct': round(100.0 * (sum(rss1.values()) / sum(rss0.values()) - 1.0), 2),
+        'rss_growth_pct_per_process': procs,
+        'loops': drift(first, last, 'loops'),
+        'latency_p99_ms': drift(first, last, 'latency'),
+        'bag_mb_per_minute': round((samples[-1]['bag_bytes'] - samples[0]['bag_bytes'])
+                                   / 2**20 / minutes, 2) if minutes > 0 else None,
+        'bag_mb': round(samples[-1]['bag_bytes'] / 2**20, 1),
+        'died': died,
+    }
+    out = ROOT / 'bench' / 'results' / f'soak_{args.graph}.json'
+    out.write_text(json.dumps(report, indent=1) + '\n')
+    worst_loop = max((abs(v['drift_pct']) for v in report['loops'].values()), default=0.0)
+    worst_lat = max((abs(v['drift_pct']) for v in report['latency_p99_ms'].values()),
+                    default=0.0)
+    print(f"{args.graph}: RSS {report['rss_mb_first_minute']} -> {report['rss_mb_end']} MB "
+          f"({report['rss_growth_pct']:+.2f} %, worst process "
+          f"{max(procs.values(), default=0.0):+.2f} %); loop rates drift at most "
+          f"{worst_loop:.2f} %, p99 latencies at most {worst_lat:.2f} %; bag "
+          f"{report['bag_mb_per_minute']} MB/min; {len(died)} deaths; {out}")
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

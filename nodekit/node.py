@@ -54,6 +54,9 @@ StatusFn = Callable[[], tuple[bytes, str, dict[str, Any]]]
 
 EXIT_BAD_PARAMETER = 2
 _NS = 1_000_000_000
+# a gap in a loop's own cycles longer than this (a hang, a starved process) puts the
+# hardware's state in doubt (LabNode.cycle_gap): half the mocks' 0.5 s quick stop
+RESYNC_GAP_S = 0.25
 
 # every node has these (read-only: they act at start-up, nodekit.realtime)
 BASE_PARAMS: ParamSpec = {
@@ -454,16 +457,50 @@ class LabNode(Node):
         stops with it. A device never heard from counts as ENABLED (a graph without it, and
         lockstep runs, go on as before). Needs ``setup_operating_state`` first."""
         self._device_states = {n: 'ENABLED' for n in names}
+        self._heard: set[str] = set()
+        self._doubt: dict[str, int] = {}       # device -> a state must be stamped after this
         self._paused_for = ''
         for n in names:
             self.create_subscription(OperatingStateMsg, f'{n}/operating_state',
-                                     lambda m, n=n: self._on_device_state(n, m.state),
-                                     qos.STATE)
+                                     lambda m, n=n: self._on_device_state(
+                                         n, m.state, stamp_ns(m.header.stamp)), qos.STATE)
 
-    def _on_device_state(self, name: str, state: str) -> None:
-        if self._device_states.get(name) == state:
+    def cycle_gap(self, t_ns: int, last_ns: int | None) -> bool:
+        """Whether this node's own cycles stopped for longer than ``RESYNC_GAP_S`` before the
+        sample stamped ``t_ns`` (the last one answered: ``last_ns``): the process hung or
+        was starved while the hardware's watchdog went on. Then the hardware may have
+        quick-stopped without this node having heard it yet (a reliable state message lost
+        while the process was stopped comes back only with the writer's next heartbeat),
+        so the node pauses until every device it has heard from reports again, in a message
+        stamped at or after ``t_ns`` (``doubt_devices``)."""
+        if last_ns is None or last_ns < 0 or t_ns - last_ns <= RESYNC_GAP_S * 1e9:
+            return False
+        self.doubt_devices(t_ns, f'{(t_ns - last_ns) * 1e-9:.2f} s without a cycle')
+        return True
+
+    def doubt_devices(self, since_ns: int, why: str) -> None:
+        """Count the followed devices heard from so far as UNKNOWN (this node PAUSED) until
+        each reports a state stamped at or after ``since_ns`` (device time)."""
+        heard = [n for n in self._device_states if n in self._heard]
+        if not heard:
+            return
+        for n in heard:
+            self._doubt[n] = since_ns
+            self._device_states[n] = f'UNKNOWN ({why})'
+        self._follow(None)
+
+    def _on_device_state(self, name: str, state: str, t_ns: int = 0) -> None:
+        self._heard.add(name)
+        if name in self._doubt:
+            if t_ns < self._doubt[name]:
+                return                      # from before the gap: what it was, not what it is
+            del self._doubt[name]
+        elif self._device_states.get(name) == state:
             return
         self._device_states[name] = state
+        self._follow(name)
+
+    def _follow(self, _name: str | None) -> None:
         blocking = next((f'{n} {s}' for n, s in self._device_states.items()
                          if s != 'ENABLED'), '')
         old = self.device_state.state

@@ -218,3 +218,50 @@ def test_a_sample_stamped_in_the_far_future_does_not_stop_the_servo_loop(rig, no
         sample()
         r.spin(0.005)
     assert len(answers) >= n + 5, 'the loop stopped answering after a future sample'
+
+
+def test_after_a_gap_in_its_cycles_the_servo_drive_waits_for_the_hardware_to_report(
+        rig, node):
+    """A drive whose process hung (no bus cycle for longer than RESYNC_GAP_S) does not know
+    whether the hardware quick-stopped meanwhile: the state message may have been lost while
+    the process was stopped (a CI run: the drive took the quick-stopped arm's standstill
+    for a following error and FAULTed for good). It is PAUSED until the hardware reports,
+    in a message stamped after the gap; a state from before the gap does not count."""
+    from lab_robots_msgs.msg import OperatingState
+    from esd_robot.nodes.servo_drive import ServoDrive
+    from esd_robot.plant import motor_names
+    from nodekit.node import RESYNC_GAP_S, stamp_from_ns
+    r = rig(ServoDrive)
+    names = motor_names('lifter')
+    answers = []
+    node.create_subscription(JointState, '/lifter/actuators/servo_jp',
+                             lambda m: answers.append(m), qos.STREAM)
+    pub = node.create_publisher(JointState, '/lifter/actuators/measured_js', qos.STREAM)
+    hw = node.create_publisher(OperatingState, '/mock_arm/operating_state', qos.STATE)
+
+    def report(state, t_ns):
+        m = OperatingState(state=state, is_homed=True, is_busy=state == 'ENABLED')
+        m.header.stamp = stamp_from_ns(t_ns)
+        hw.publish(m)
+
+    def sample(t_ns):
+        m = JointState(name=names, position=[0.0] * len(names))
+        m.header.stamp = stamp_from_ns(t_ns)
+        pub.publish(m)
+    t0 = r.dev.now_ns()
+    report('ENABLED', t0)
+    assert r.spin(5.0, lambda: 'mock_arm' in r.dev._heard)
+    assert r.spin(5.0, lambda: (sample(r.dev.now_ns()), r.spin(0.005), bool(answers))[2])
+    assert r.dev.device_state.state == 'ENABLED'
+    t_gap = r.dev.now_ns() + int((RESYNC_GAP_S + 0.2) * 1e9)    # the next cycle, after a hang
+    sample(t_gap)
+    assert r.spin(2.0, lambda: r.dev.device_state.state == 'PAUSED'), 'not paused by the gap'
+    assert 'mock_arm UNKNOWN' in r.dev.device_state.reason
+    report('ENABLED', t0)                                   # from before the gap
+    r.spin(0.3)
+    assert r.dev.device_state.state == 'PAUSED', 'resumed on a state from before the gap'
+    report('FAULT', t_gap + 1_000_000)
+    assert r.spin(2.0, lambda: 'mock_arm FAULT' in r.dev.device_state.reason)
+    assert r.dev.device_state.state == 'PAUSED'
+    report('ENABLED', t_gap + 2_000_000)
+    assert r.spin(2.0, lambda: r.dev.device_state.state == 'ENABLED'), 'did not resume'

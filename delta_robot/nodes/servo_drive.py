@@ -194,6 +194,7 @@ class ServoDrive(LabNode):
         with self.loop.tick(t):
             p = self.p
             sp = self.sp_gate.at(t)
+            self.cycle_gap(t, self.t_last)     # after a hang: PAUSED until mock_delta reports
             if sp is None or self.device_state.state != ENABLED:
                 self.t_last = t
                 return self.publish(self.relaxed(), stamp)

@@ -14,7 +14,9 @@ following error (FAULT + hold past ``following_error_limit_rad`` for
 where they are commanded. Non-finite setpoints are rejected. While the hardware in
 ``devices`` is not ENABLED (its watchdog quick-stopped it, or it was disabled) the drive is
 PAUSED, so the teleop watching it stops too; when the hardware is enabled again the drive
-resumes from where the motors are.
+resumes from where the motors are. After a gap of its own bus cycles (the process hung) it is
+PAUSED until the hardware reports its state again (``LabNode.cycle_gap``): a quick stop it
+has not heard of yet is not taken for a following error.
 
 Under sim time (lockstep) the bus cycle at t uses the actuator setpoint stamped at or before
 ``t - setpoint_delay_s`` and waits until the setpoint stream has reached that instant
@@ -171,7 +173,8 @@ class ServoDrive(LabNode):
         with self.loop[arm].tick(t_ns):
             p = self.p
             last = self.last_ns[arm]
-            dt = 0.0 if last < 0 else min((t_ns - last) * 1e-9, p.max_dt_s)
+            self.cycle_gap(t_ns, last)                # after a hang: PAUSED until mock_arm
+            dt = 0.0 if last < 0 else min((t_ns - last) * 1e-9, p.max_dt_s)  # says again
             self.last_ns[arm] = t_ns
             prev = self.cmd[arm]
             sp = self.gate[arm].at(t_ns)

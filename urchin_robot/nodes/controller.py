@@ -131,8 +131,8 @@ class Controller(LabNode):
         with self.loop.tick(t):
             p = self.p
             # a gap in the measurements restarts the law (no integration over stale data)
-            if self.t_last is None or t - self.t_last > 0.25e9:
-                self.law.reset()
+            if self.cycle_gap(t, self.t_last) or self.t_last is None:
+                self.law.reset()            # (after a hang: PAUSED until mock_urchin reports)
                 dt = 0.0
             else:
                 dt = min((t - self.t_last) * 1e-9, p.max_dt_s)

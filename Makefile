@@ -16,10 +16,14 @@ export PYTHONUNBUFFERED := 1
 
 DEPS_STAMP := $(VENV)/.stamp-deps
 MSGS_STAMP := $(VENV)/.stamp-msgs
+TF2_STAMP := $(VENV)/.stamp-tf2-msgs
 PKG_STAMP := $(VENV)/.stamp-package
 KERNEL_STAMP := $(VENV)/.stamp-kernels
 KERNELS := delta_robot/closure_newton.py delta_robot/devices/drive_step.py urchin_robot/spike_step.py
-MSG_SOURCES := $(wildcard msgs/msg/*.msg msgs/srv/*.srv) msgs/CMakeLists.txt msgs/package.xml
+MSG_SOURCES := $(wildcard msgs/msg/*.msg msgs/srv/*.srv) msgs/CMakeLists.txt msgs/package.xml \
+               msgs/cmake/lab_fix_imported_includes.cmake
+TF2_SOURCES := $(wildcard interfaces/tf2_msgs/msg/*.msg) interfaces/tf2_msgs/CMakeLists.txt \
+               interfaces/tf2_msgs/package.xml msgs/cmake/lab_fix_imported_includes.cmake
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
 
 .PHONY: all env demo demo-graph test lint bench experiment-esd experiment-delta-tracking \
@@ -35,16 +39,26 @@ $(DEPS_STAMP): requirements.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	@touch $@
 
-$(MSGS_STAMP): $(DEPS_STAMP) $(MSG_SOURCES)
-	cmake -S msgs -B $(BUILD)/msgs -DCMAKE_INSTALL_PREFIX=$(PREFIX) \
-	      -DPython3_EXECUTABLE=$(PY) -DBUILD_TESTING=OFF -DCMAKE_BUILD_TYPE=Release >$(BUILD)/cmake-msgs.log 2>&1 \
-	  || { cat $(BUILD)/cmake-msgs.log; exit 1; }
-	$(MAKE) --no-print-directory -C $(BUILD)/msgs -j2 install >$(BUILD)/make-msgs.log 2>&1 \
-	  || { tail -50 $(BUILD)/make-msgs.log; exit 1; }
-	@echo "built lab_robots_msgs into $(PREFIX)"
+# an interface package built by the real rosidl pipeline into the prefix:
+# $(call build_interfaces,<source dir>,<build dir name>,<package>)
+define build_interfaces
+	cmake -S $(1) -B $(BUILD)/$(2) -DCMAKE_INSTALL_PREFIX=$(PREFIX) \
+	      -DPython3_EXECUTABLE=$(PY) -DBUILD_TESTING=OFF -DCMAKE_BUILD_TYPE=Release >$(BUILD)/cmake-$(2).log 2>&1 \
+	  || { cat $(BUILD)/cmake-$(2).log; exit 1; }
+	$(MAKE) --no-print-directory -C $(BUILD)/$(2) -j2 install >$(BUILD)/make-$(2).log 2>&1 \
+	  || { tail -50 $(BUILD)/make-$(2).log; exit 1; }
+	@echo "built $(3) into $(PREFIX)"
 	@touch $@
+endef
 
-$(PKG_STAMP): $(MSGS_STAMP) $(PKG_SOURCES)
+$(MSGS_STAMP): $(DEPS_STAMP) $(MSG_SOURCES)
+	$(call build_interfaces,msgs,msgs,lab_robots_msgs)
+
+# tf2_msgs (for /tf): not in the wheels, built from its upstream definitions
+$(TF2_STAMP): $(DEPS_STAMP) $(TF2_SOURCES)
+	$(call build_interfaces,interfaces/tf2_msgs,tf2_msgs,tf2_msgs)
+
+$(PKG_STAMP): $(MSGS_STAMP) $(TF2_STAMP) $(PKG_SOURCES)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	$(PY) tools/ament_install.py --prefix $(PREFIX)
 	@touch $@
@@ -56,7 +70,7 @@ $(KERNEL_STAMP): $(PKG_STAMP) $(KERNELS) tools/precompile.py
 
 $(BUILD):
 	@mkdir -p $@
-$(MSGS_STAMP): | $(BUILD)
+$(MSGS_STAMP) $(TF2_STAMP): | $(BUILD)
 
 # the main job: a short ESD circle experiment (1 cycle per mode) through the whole graph,
 # its bags and results under build/ (make experiment-esd writes bags/ and results/)
@@ -90,6 +104,7 @@ bench: env
 	$(PY) bench/bench_delta.py
 	$(PY) bench/bench_urchin.py
 	for g in esd delta urchin; do $(PY) bench/topic_rates.py $$g || exit 1; done
+	for g in esd delta urchin; do $(PY) bench/bench_foxglove_bridge.py --graph $$g || exit 1; done
 
 # hand -> tool following error of both teleops (ESD lifter, Delta platform), lockstep
 experiment-teleop: env
@@ -127,6 +142,6 @@ experiment-urchin: env
 	$(PY) -m urchin_robot.experiment
 
 clean:
-	rm -rf $(BUILD) $(MSGS_STAMP) $(PKG_STAMP) $(KERNEL_STAMP)
+	rm -rf $(BUILD) $(MSGS_STAMP) $(TF2_STAMP) $(PKG_STAMP) $(KERNEL_STAMP)
 distclean: clean
 	rm -rf $(VENV)

@@ -17,6 +17,8 @@ EXECUTABLES = {
     'bag_info': 'nodekit.bags.info:main',
     'bag_recover': 'nodekit.bags.recover:main',
     'bag_report': 'nodekit.bags.report:main',
+    # the live view (shared by all robots)
+    'foxglove_bridge': 'nodekit.foxglove_bridge:main',
     # ESD robot
     'esd_master_console': 'esd_robot.nodes.master_console:main',
     'esd_teleop': 'esd_robot.nodes.teleop:main',
@@ -25,6 +27,7 @@ EXECUTABLES = {
     'esd_servo_drive': 'esd_robot.nodes.servo_drive:main',
     'esd_tracker_driver': 'esd_robot.nodes.tracker_driver:main',
     'esd_mock_arm': 'esd_robot.nodes.mock_arm:main',
+    'esd_shape': 'esd_robot.nodes.shape:main',
     'esd_launch': 'esd_robot.launch.esd:main',
     'esd_experiment': 'esd_robot.experiment:main',
     # Delta robot
@@ -35,6 +38,7 @@ EXECUTABLES = {
     'delta_force_driver': 'delta_robot.nodes.force_driver:main',
     'delta_fk': 'delta_robot.nodes.fk:main',
     'delta_mock': 'delta_robot.nodes.mock_delta:main',
+    'delta_shape': 'delta_robot.nodes.shape:main',
     'delta_launch': 'delta_robot.launch.delta:main',
     'delta_experiment': 'delta_robot.experiment:main',
     # sea-urchin robot
@@ -44,6 +48,7 @@ EXECUTABLES = {
     'urchin_controller': 'urchin_robot.nodes.controller:main',
     'urchin_encoder_driver': 'urchin_robot.nodes.encoder_driver:main',
     'urchin_mock': 'urchin_robot.nodes.mock_urchin:main',
+    'urchin_shape': 'urchin_robot.nodes.shape:main',
     'urchin_launch': 'urchin_robot.launch.urchin:main',
     'urchin_experiment': 'urchin_robot.experiment:main',
 }

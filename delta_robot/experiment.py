@@ -33,7 +33,8 @@ from nodekit.stamps import stamp_to_s
 
 SETPOINT, MEASURED, SEGMENT = f'{NS}/setpoint_cp', f'{NS}/measured_cp', f'{NS}/trajectory/segment'
 STATE = f'{NS}/servo_drive/operating_state'
-RECORD_REGEX = rf'^{NS}/(setpoint_cp|measured_cp|trajectory/segment|\w+/operating_state)$'
+RECORD_REGEX = (rf'^({NS}/(setpoint_cp|measured_cp|trajectory/segment|\w+/operating_state|markers)'
+                r'|/tf|/tf_static)$')        # the shape too: Foxglove shows the robot
 COORDS = POSE_NAMES
 
 

@@ -1,7 +1,7 @@
 """The Delta graph's topics (namespace /delta): the table the README prints and
 test/test_topics.py checks every running topic against (nodekit.topic_table)."""
 from esd_robot.topics import console_topics
-from nodekit.topic_table import COMMON, J, P, S, Table, Topic, device_state_topics, \
+from nodekit.topic_table import COMMON, VIEW, J, P, S, Table, Topic, device_state_topics, \
     teleop_state_topics
 
 TABLE = Table('/delta', [
@@ -20,5 +20,6 @@ TABLE = Table('/delta', [
                     ('-', '(none: the Delta renders no force)')),
     *device_state_topics('servo_drive, mock_delta, master_console (teleop)'),
     *teleop_state_topics('trajectory (teleop)'),
+    *VIEW,
     *COMMON,
 ], {'hand': ('left', 'right'), 'node': ('servo_drive', 'mock_delta', 'master_console')})

@@ -26,7 +26,8 @@ from nodekit.stamps import stamp_to_s
 
 NS = '/esd'
 SETPOINT, MEASURED = f'{NS}/lifter/configuration/setpoint_js', f'{NS}/lifter/measured_cp'
-RECORD_REGEX = rf'^{NS}/(console/.*|lifter/configuration/setpoint_js|lifter/measured_cp)$'
+RECORD_REGEX = (rf'^({NS}/(console/.*|lifter/configuration/setpoint_js|lifter/measured_cp|markers)'
+                r'|/tf|/tf_static)$')        # the shape too: Foxglove shows the robot
 SEED_TABLE = {'open_loop': (0.0785, 0.482, 0.0204), 'closed_loop': (0.0181, 0.150, 0.0067)}
 
 

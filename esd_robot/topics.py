@@ -1,6 +1,6 @@
 """The ESD graph's topics (namespace /esd): the table the README prints and
 test/test_topics.py checks every running topic against (nodekit.topic_table)."""
-from nodekit.topic_table import COMMON, J, P, Table, Topic, device_state_topics, \
+from nodekit.topic_table import COMMON, VIEW, J, P, Table, Topic, device_state_topics, \
     teleop_state_topics
 
 
@@ -37,6 +37,7 @@ TABLE = Table('/esd', [
           'tracker_driver'),
     *device_state_topics('master_console, feedback_controller, servo_drive, mock_arm'),
     *teleop_state_topics('teleop'),
+    *VIEW,
     *COMMON,
 ], {'arm': ('lifter', 'dissector'), 'hand': ('left', 'right'),
     'node': ('master_console', 'feedback_controller', 'servo_drive', 'mock_arm')})

@@ -396,7 +396,35 @@ def launch_argparser(description: str, clock: str = 'realtime') -> argparse.Argu
     parser.add_argument('--real-time-factor', type=float, default=None,
                         help='lockstep: simulated per wall time (1: paced; 0: as fast as the '
                         'graph goes)')
+    parser.add_argument('--shape', action=argparse.BooleanOptionalAction, default=True,
+                        help='the robot\'s shape on /tf and <ns>/markers at 30 Hz (default; '
+                        '--no-shape saves its CPU: bench/bench_foxglove_bridge.py)')
+    parser.add_argument('--view', action='store_true',
+                        help='serve the graph to Foxglove (nodekit.foxglove_bridge on '
+                        'ws://127.0.0.1:PORT; open config/foxglove/<robot>.json)')
+    parser.add_argument('--view-port', type=int, default=8765, help='the bridge\'s port')
+    parser.add_argument('--view-publish', nargs='*', default=[],
+                        help='topics Foxglove may publish to (default: none)')
     return parser
+
+
+# what a recording adds to carry the robot's shape (nodekit.shape_node)
+SHAPE_TOPICS = ('/tf', '/tf_static')
+
+
+def viewer(namespace: str, node: Callable[..., NodeSpec], args: argparse.Namespace
+           ) -> list[NodeSpec]:
+    """The view of a graph: the robot's ``shape`` node (always: bags carry the shape),
+    and with ``--view`` the Foxglove bridge. Neither is in the control path: not required
+    (a viewer that dies leaves the graph running), respawned, the bridge not waited for."""
+    out = [node('shape', required=False, respawn=True)] if getattr(args, 'shape', True) else []
+    if getattr(args, 'view', False):
+        out.append(NodeSpec('foxglove_bridge', 'nodekit.foxglove_bridge', namespace=namespace,
+                            required=False, respawn=True, waited_for=False,
+                            params={'port': args.view_port, **(
+                                {'client_publish_topics': list(args.view_publish)}
+                                if args.view_publish else {})}))
+    return out
 
 
 def launch_main(graph: Callable[[argparse.Namespace], Sequence[NodeSpec]],

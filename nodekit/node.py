@@ -101,6 +101,38 @@ class _Loop:
             'overruns': s.overruns, 'late_ticks': s.late, 'ticks': s.count}
 
 
+class Sampled:
+    """A subscription read on demand (LabNode.create_sampled_subscription). ``close()``
+    removes its reader (the writers stop sending to it), ``open()`` makes it again."""
+
+    def __init__(self, node: Node, msg_type: type, topic: str, qos_profile: Any) -> None:
+        self.node, self.msg_type, self.topic, self.qos = node, msg_type, topic, qos_profile
+        self.sub: Any = None
+        self.msg: Any = None             # the newest sample taken so far
+        self.taken = 0
+        self.open()
+
+    def open(self) -> None:
+        if self.sub is None:
+            self.sub = self.node.create_subscription(self.msg_type, self.topic,
+                                                     lambda _m: None, self.qos)
+
+    def close(self) -> None:
+        if self.sub is not None:
+            self.node.destroy_subscription(self.sub)
+            self.sub, self.msg = None, None
+
+    def latest(self) -> Any:
+        """The newest sample (taking what the middleware holds), or None before the first
+        (or while closed)."""
+        while self.sub is not None:
+            got = self.sub.handle.take_message(self.sub.msg_type, self.sub.raw)
+            if got is None:
+                break
+            self.msg, self.taken = got[0], self.taken + 1
+        return self.msg
+
+
 class RateLoop(_Loop):
     """A timer at a fixed rate on the node's clock (a source: a device sampled, a program
     played). Its periods are measured on the wall clock, what the machine delivered."""
@@ -179,6 +211,7 @@ class LabNode(Node):
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         self._closers: list[Callable[[], None]] = []    # run by destroy_node
+        self._sampler: Node | None = None               # create_sampled_subscription
         composition = COMPOSE.get('composition')
         if composition is not None:
             kwargs.setdefault('cli_args', COMPOSE['cli_args'])
@@ -358,6 +391,19 @@ class LabNode(Node):
 
     def create_sample_loop(self, name: str, rate_hz: float) -> SampleLoop:
         return SampleLoop(self, name, rate_hz)
+
+    def create_sampled_subscription(self, msg_type: type, topic: str,
+                                    qos_profile: Any = None) -> 'Sampled':
+        """A subscription this node reads when it wants to, not on every message: its
+        executor never wakes for it (it lives on a helper node no executor spins), and
+        ``latest()`` takes the newest sample from the middleware's keep-last queue. A
+        viewer at 30 Hz then costs 30 takes a second on a 200 Hz topic, not 200."""
+        if self._sampler is None:
+            self._sampler = rclpy.create_node(
+                f'{self.get_name()}_sampler', namespace=self.get_namespace(),
+                context=self.context, start_parameter_services=False, enable_rosout=False)
+            self._closers.append(self._sampler.destroy_node)
+        return Sampled(self._sampler, msg_type, topic, qos_profile or self.qos_stream)
 
     def create_watchdog(self, name: str, timeout_s: float, on_stale: OnStale | str,
                         stale_cb: Callable[[Watchdog], None] | None = None,

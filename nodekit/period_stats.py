@@ -67,5 +67,6 @@ class PeriodStats:
         if p.size == 0:
             return PeriodSummary(self.count, 0.0, 0.0, 0.0, 0.0, self.overruns, self.late)
         p50, p99 = np.percentile(p, [50.0, 99.0])
-        return PeriodSummary(self.count, 1.0 / float(np.mean(p)), float(p50), float(p99),
+        mean = float(np.mean(p))        # 0 when every sample came with one stamp
+        return PeriodSummary(self.count, 1.0 / mean if mean > 0 else 0.0, float(p50), float(p99),
                              float(np.max(p)), self.overruns, self.late)

@@ -66,6 +66,14 @@ COMMON = [
     Topic('/rosout', 'rcl_interfaces/msg/Log', '-', 'per log line', 'rclpy'),
 ]
 
+# the robot's shape for a 3-D view (nodekit.shape_node), in every graph
+VIEW = [
+    Topic('markers', 'visualization_msgs/msg/MarkerArray', 'm (in each marker\'s frame)',
+          '30 Hz', 'shape'),
+    Topic('/tf', 'tf2_msgs/msg/TFMessage', 'm, quaternion', '30 Hz', 'shape'),
+    Topic('/tf_static', 'tf2_msgs/msg/TFMessage', 'm, quaternion', 'latched', 'shape'),
+]
+
 
 def device_state_topics(writers: str) -> list[Topic]:
     """The CRTK pair of every device node (``<node>``: each of them)."""

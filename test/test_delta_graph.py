@@ -49,10 +49,15 @@ class Diagnostics:
 @pytest.fixture
 def delta_graph():
     """The graph without its trajectory node (the test plays it), frames with faults; one
-    graph at a time in the test domain: it is stopped when the test ends."""
+    graph at a time in the test domain: it is stopped when the test ends. The valve
+    controller's communication watchdog is given 0.1 s (default 20 ms): on a VM that cannot
+    hold the graph's 250 Hz (bench/bench_delta.py: 180-220 Hz on some days, CPU 97-103 %)
+    its relaxations made the arm sag and this test about bad input fail; the watchdog has
+    its own tests (test_device_states, test_faults)."""
     with graph_running(nodes(['--mode', 'hold', '--clock', 'realtime'], drop=('trajectory',),
                              params={'mock_delta': {'frame_corrupt_prob': 0.02,
-                                                    'frame_truncate_prob': 0.01}})) as g:
+                                                    'frame_truncate_prob': 0.01,
+                                                    'command_timeout_s': 0.1}})) as g:
         yield g
 
 

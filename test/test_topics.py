@@ -23,12 +23,14 @@ def test_tables_are_si_and_in_the_readme(robot):
         f'README: the {robot} topic table is not `python -m nodekit.topic_table {robot}`'
 
 
-def _topics(node, seconds: float) -> dict[str, list[str]]:
-    """The graph's topics once the list has stopped growing for 5 s (at most ``seconds``)."""
+def _topics(node, seconds: float, namespace: str) -> dict[str, list[str]]:
+    """The graph's topics once the list has stopped growing for 5 s after the first topic of
+    ``namespace`` appeared (at most ``seconds``: a graph slow to start is not taken for a
+    graph with no topics)."""
     t_end, last, since = time.monotonic() + seconds, None, time.monotonic()
     while time.monotonic() < t_end:
         now = dict(node.get_topic_names_and_types())
-        if now != last:
+        if now != last or not any(n.startswith(namespace + '/') for n in now):
             last, since = now, time.monotonic()
         elif time.monotonic() - since > 5.0:
             break
@@ -44,7 +46,7 @@ def test_every_running_topic_is_in_the_table(node, robot):
     tab = table(robot)
     known = tab.expanded()
     with graph_running(nodes):
-        running = _topics(node, 90.0)
+        running = _topics(node, 90.0, tab.namespace)
     ours = {n: t for n, t in running.items()
             if n.startswith(tab.namespace + '/') or n in known}
     assert len(ours) > 10, f'{robot}: the graph did not come up: {sorted(running)}'

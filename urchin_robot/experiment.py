@@ -29,7 +29,7 @@ from urchin_robot.parameters import JOINT_TYPES
 
 CONTROLLERS = ('pid', 'stiffness')
 SP, MEAS, ODOM, CMD = (f'{NS}/setpoint_js', f'{NS}/measured_js', f'{NS}/odom', f'{NS}/cmd_vel')
-RECORD_REGEX = rf'^{NS}/(cmd_vel|setpoint_js|measured_js|odom)$'
+RECORD_REGEX = rf'^({NS}/(cmd_vel|setpoint_js|measured_js|odom|markers)|/tf|/tf_static)$'
 Y_STANCE = 3 * np.sqrt(3) * 1e-2
 
 

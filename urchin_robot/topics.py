@@ -1,6 +1,6 @@
 """The sea-urchin graph's topics (namespace /urchin): the table the README prints and
 test/test_topics.py checks every running topic against (nodekit.topic_table)."""
-from nodekit.topic_table import COMMON, J, Table, Topic, device_state_topics
+from nodekit.topic_table import COMMON, VIEW, J, Table, Topic, device_state_topics
 
 TABLE = Table('/urchin', [
     Topic('cmd_vel', 'geometry_msgs/msg/TwistStamped', 'm/s, rad/s', '20 Hz',
@@ -15,5 +15,6 @@ TABLE = Table('/urchin', [
           'encoder_driver'),
     Topic('odom', 'nav_msgs/msg/Odometry', 'm, m/s (odom frame)', '20 Hz', 'mock_urchin'),
     *device_state_topics('controller, mock_urchin'),
+    *VIEW,
     *COMMON,
 ], {'node': ('controller', 'mock_urchin')})

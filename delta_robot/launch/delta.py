@@ -17,7 +17,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from nodekit.launcher import (NodeSpec, apply_clock, config_path, container,
+from nodekit.launcher import (NodeSpec, apply_clock, config_path, container, viewer,
                               launch_argparser, launch_main, node_factory, recorder)
 
 NS = '/delta'
@@ -52,6 +52,7 @@ def graph(args) -> list[NodeSpec]:
                                       'motion': args.motion, 'cycles': 1000.0},
                               terminal=keyboard, exit_ends_graph=keyboard,
                               required=False, respawn=True))
+    nodes += viewer(NS, node, args)
     if args.record:
         nodes.append(recorder(NS, args.record, args.record_regex))
     apply_clock(nodes, clock_of(args), args.real_time_factor)

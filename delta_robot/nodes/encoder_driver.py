@@ -56,6 +56,8 @@ class EncoderDriver(LabNode):
         self.seq: int | None = None
         self.n_frames = 0
         self.gaps = 0
+        self.queued_ns = -1              # the newest frame handed to the executor
+        self.superseded = 0
         self.connected = False
         self.open_errors = 0
         self.last_error = ''
@@ -120,6 +122,7 @@ class EncoderDriver(LabNode):
             if ex is not None and (t // self.period_ns) % self.p.publish_every == 0:
                 # published from the executor's thread (in a container its in-process
                 # subscribers run there, with the rest of their node); none before it spins
+                self.queued_ns = t
                 ex.create_task(self.publish, t, q, vel)
 
     def frame_time(self, seq: int, n: int, t_rx_ns: int) -> int:
@@ -137,6 +140,14 @@ class EncoderDriver(LabNode):
         return t_rx_ns if t > t_rx_ns or t < t_rx_ns - period else t
 
     def publish(self, t_ns: int, q: np.ndarray, vel: np.ndarray) -> None:
+        if t_ns < self.queued_ns and not self.sim_time:
+            # a newer frame waits behind this one (the executor fell behind the board):
+            # the latest wins, as on every stream, or the drive would answer a backlog of
+            # stale frames with commands the valve controller refuses as late, until its
+            # watchdog quick-stops (test_delta_graph under load). Lockstep loses nothing:
+            # the mock waits for each answer, so no frame is ever queued behind another.
+            self.superseded += 1
+            return
         with self.loop.tick(t_ns):
             msg = self.msg
             msg.header.stamp = stamp_from_ns(t_ns)
@@ -150,6 +161,7 @@ class EncoderDriver(LabNode):
         vals = {'port': self.port, 'connected': self.connected, 'frames': self.parser.frames,
                 'corrupt_frames': self.parser.corrupt, 'skipped_bytes': self.parser.skipped_bytes,
                 'sequence_gaps': self.gaps, 'open_errors': self.open_errors,
+                'superseded_frames': self.superseded,
                 'stuck_channels': [ACTUATORS[i] for i in np.flatnonzero(self.stuck)]}
         if not self.connected:
             return ERROR, f'port not open: {self.last_error}', vals

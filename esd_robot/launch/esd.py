@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from nodekit.launcher import (NodeSpec, apply_clock, config_path, container,
+from nodekit.launcher import (NodeSpec, apply_clock, config_path, container, viewer,
                               launch_argparser, launch_main, node_factory, recorder)
 
 NS = '/esd'
@@ -52,8 +52,9 @@ def graph(args) -> list[NodeSpec]:
         nodes.append(node('master_console', params=console_params, terminal=keyboard,
                           exit_ends_graph=args.until_console_done or keyboard,
                           required=args.until_console_done, respawn=not args.until_console_done))
+    nodes += viewer(NS, node, args)
     if args.record:
-        nodes.append(recorder(NS, args.record, f'^({NS}/.*|/clock)$'))
+        nodes.append(recorder(NS, args.record, f'^({NS}/.*|/clock|/tf|/tf_static)$'))
     apply_clock(nodes, clock_of(args), args.real_time_factor)
     return nodes
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from nodekit.launcher import (NodeSpec, apply_clock, config_path, container,
+from nodekit.launcher import (NodeSpec, apply_clock, config_path, container, viewer,
                               launch_argparser, launch_main, node_factory, recorder)
 
 NS = '/urchin'
@@ -34,6 +34,7 @@ def graph(args) -> list[NodeSpec]:
     nodes.append(node('master_console', params=console, terminal=args.console == 'keyboard',
                       exit_ends_graph=args.until_console_done or args.console == 'keyboard',
                       required=args.until_console_done, respawn=not args.until_console_done))
+    nodes += viewer(NS, node, args)
     if args.record:
         nodes.append(recorder(NS, args.record, args.record_regex))
     apply_clock(nodes, args.clock or ('realtime' if args.console == 'keyboard' else 'lockstep'),

@@ -8,7 +8,10 @@ urchin_robot.gait: quintic transfer phases, constant-velocity stance, a wave gai
 least three lower spikes in stance at every instant. Non-finite commands are rejected; a
 silent console (``cmd_timeout_s``) stops the walk: transfers under way land, then every
 lower spike stands in stance. A roll command (angular.y > 0) extends the rear lower spike
-in a kick (``kick_s``) while standing.
+in a kick (``kick_s``) while standing. While the controller (``devices``) is not ENABLED
+(it paused for a quick-stopped mock, or after a hang) the walk's phase is frozen, and a step
+is at most ``max_dt_s``: after a hang the feet go on from where they were (test_faults,
+README Faults), not from where the walk would be by then.
 """
 from __future__ import annotations
 
@@ -16,7 +19,9 @@ import math
 
 import numpy as np
 from geometry_msgs.msg import Pose, PoseArray, TwistStamped
+from lab_robots_msgs.msg import OperatingState
 
+from nodekit import qos
 from nodekit.lockstep import Gate, Join, Sampler
 from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param, ParameterError
@@ -47,6 +52,12 @@ class Gait(LabNode):
         'kick_s': Param(0.5, 'duration of a rolling kick', range=(0.05, 10.0), live=True),
         'cmd_delay_s': Param(0.05, 'lockstep: the sample at t uses the walk command of t - '
                              'this, at least one console period', range=(0.0, 10.0)),
+        'max_dt_s': Param(0.1, 'longest step of the walk between two samples (after a hang '
+                          'the walk goes on from where it was, it does not leap)',
+                          range=(0.001, 10.0), live=True),
+        'devices': Param(['controller'], 'the walk stands still (its phase frozen) while one '
+                         'of these reports anything but ENABLED: the feet resume where the '
+                         'drives stopped'),
     }
 
     def __init__(self) -> None:
@@ -71,6 +82,11 @@ class Gait(LabNode):
         self.msg.header.frame_id = 'urchin_spikes'
         self.msg.poses = [Pose() for _ in range(12)]
         self.last: int | None = None
+        self.device_states = {n: 'ENABLED' for n in p.devices if n}   # unheard: ENABLED
+        for n in self.device_states:
+            self.create_subscription(OperatingState, f'{n}/operating_state',
+                                     lambda m, n=n: self.device_states.__setitem__(n, m.state),
+                                     qos.STATE)
         self.sampler = Sampler(self, 'targets', p.rate_hz, self.join.trigger)
         self.add_status('gait', lambda: (0, 'walking' if self.speed > 0 else 'standing', {
             'speed_m_s': f'{self.speed:.4f}', 'heading_deg': f'{math.degrees(self.heading):.1f}',
@@ -103,8 +119,10 @@ class Gait(LabNode):
             self.get_logger().info('rolling kick')
 
     def tick(self, t_ns: int) -> None:
-        dt = 0.0 if self.last is None else (t_ns - self.last) * 1e-9
+        dt = 0.0 if self.last is None else min((t_ns - self.last) * 1e-9, self.p.max_dt_s)
         self.last = t_ns
+        if any(s != 'ENABLED' for s in self.device_states.values()):
+            dt = 0.0                     # the drives are paused: the walk waits for them
         self.apply(t_ns)
         targets, _, self.stance = self.gait.step(dt, self.speed, self.heading)
         if t_ns < self.kick_until:

@@ -63,8 +63,9 @@ def test_a_hung_esd_control_process_leaves_the_arm_held_and_resumes_after_enable
     mon = fi.Monitor(graph)
     try:
         # the safety of every trial is asserted; the resume is asked of the first or, once,
-        # of a second trial: in 1 of about 15 suite runs (never in 15 runs of the tool alone)
-        # the control container published nothing after SIGCONT (no measured_cp, no state
+        # of a second trial: in one of the four suite runs of 2026-12-17 (the tool alone
+        # resumed in 11 of 11 trials) the control container published nothing after
+        # SIGCONT (no measured_cp, no state
         # change), cause not found yet (a Fast DDS shared-memory port of a stopped reader is
         # a suspect); the stop note of 2026-12-17 has it
         for attempt in range(2):

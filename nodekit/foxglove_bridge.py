@@ -25,26 +25,11 @@ import threading
 import time
 from typing import Any
 
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
+from .bags.recorder import subscription_qos
 from .node import LabNode, run_node
 from .params import Param
 
 PARAM_TTL_S = 5.0             # parameters fetched again after this long, when asked
-
-
-def subscription_qos(offered: list[Any]) -> QoSProfile:
-    """Reliable only when every publisher is, latched only when every publisher is (so a
-    late subscriber gets /tf_static and the operating states), keep-last 10."""
-    reliable = bool(offered) and all(p.reliability == ReliabilityPolicy.RELIABLE
-                                     for p in offered)
-    latched = bool(offered) and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL
-                                    for p in offered)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                      reliability=(ReliabilityPolicy.RELIABLE if reliable
-                                   else ReliabilityPolicy.BEST_EFFORT),
-                      durability=(DurabilityPolicy.TRANSIENT_LOCAL if latched
-                                  else DurabilityPolicy.VOLATILE))
 
 
 class _Listener:
@@ -204,7 +189,7 @@ class FoxgloveBridge(LabNode):
             ch = self.channels[topic]
             self.subs[topic] = self.create_subscription(
                 message_class(self.types[topic]), topic,
-                lambda data, ch=ch: self._forward(ch, data), subscription_qos(offered),
+                lambda data, ch=ch: self._forward(ch, data), subscription_qos(offered, 10),
                 raw=True)
         for topic in set(self.subs) - wanted:
             self.destroy_subscription(self.subs.pop(topic))

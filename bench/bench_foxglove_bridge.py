@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import socket
 import sys
 import threading
 import time
@@ -28,26 +27,15 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
-from nodekit.testing import isolate_dds  # noqa: E402
+from nodekit.robots import ROBOTS  # noqa: E402
+from nodekit.testing import free_port, isolate_dds  # noqa: E402
 
 isolate_dds()
 
 import psutil  # noqa: E402
 
 BARS = {'rate_hz': 25.0, 'cpu_subscribed_pct': 5.0, 'cpu_idle_pct': 1.0}
-GRAPHS = {
-    'esd': ('esd_robot.launch.esd', ['--clock', 'realtime', '--motion', 'circle',
-                                     '--cycles', '1000']),
-    'delta': ('delta_robot.launch.delta', ['--clock', 'realtime']),
-    'urchin': ('urchin_robot.launch.urchin', ['--clock', 'realtime', '--script', '2 0 0',
-                                              '100000 0.004 0']),
-}
 
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        return s.getsockname()[1]
 
 
 def _cpu(procs: dict[str, psutil.Process], seconds: float) -> dict[str, float]:
@@ -59,12 +47,8 @@ def _cpu(procs: dict[str, psutil.Process], seconds: float) -> dict[str, float]:
 
 def baseline(robot: str, seconds: float, warmup: float) -> dict[str, float]:
     """The graph's CPU per process without the view (``--no-shape``, no bridge)."""
-    import importlib
     from nodekit.launcher import Launcher
-    module, argv = GRAPHS[robot]
-    launch = importlib.import_module(module)
-    launcher = Launcher(launch.graph(launch.parser().parse_args([*argv, '--no-shape'])),
-                        out=lambda s: None)
+    launcher = Launcher(ROBOTS[robot].moving_graph('--no-shape'), out=lambda s: None)
     runner = threading.Thread(target=launcher.run, daemon=True)
     runner.start()
     try:
@@ -77,15 +61,12 @@ def baseline(robot: str, seconds: float, warmup: float) -> dict[str, float]:
 
 
 def one_run(robot: str, seconds: float, warmup: float) -> dict:
-    import importlib
     from nodekit.foxglove_client import FoxgloveClient, decode
     from nodekit.launcher import Launcher
-    module, argv = GRAPHS[robot]
-    launch = importlib.import_module(module)
     markers = f'/{robot}/markers'
-    port = _free_port()
-    args = launch.parser().parse_args([*argv, '--view', '--view-port', str(port)])
-    launcher = Launcher(launch.graph(args), out=lambda s: None)
+    port = free_port()
+    launcher = Launcher(ROBOTS[robot].moving_graph('--view', '--view-port', str(port)),
+                        out=lambda s: None)
     runner = threading.Thread(target=launcher.run, daemon=True)
     runner.start()
     try:
@@ -144,7 +125,7 @@ def one_run(robot: str, seconds: float, warmup: float) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--graph', choices=list(GRAPHS), default='esd')
+    ap.add_argument('--graph', choices=list(ROBOTS), default='esd')
     ap.add_argument('--runs', type=int, default=2)
     ap.add_argument('--seconds', type=float, default=10.0)
     ap.add_argument('--warmup', type=float, default=10.0)

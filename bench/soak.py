@@ -15,7 +15,6 @@ Writes bench/results/soak_<graph>.json.
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import shutil
 import sys
@@ -25,6 +24,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+from nodekit.robots import ROBOTS  # noqa: E402
 from nodekit.testing import isolate_dds  # noqa: E402
 
 isolate_dds()
@@ -32,13 +32,6 @@ isolate_dds()
 import numpy as np  # noqa: E402
 import psutil  # noqa: E402
 
-GRAPHS = {
-    'esd': ('esd_robot.launch.esd', '/esd', ['--clock', 'realtime', '--cycles', '1000']),
-    'delta': ('delta_robot.launch.delta', '/delta',
-              ['--clock', 'realtime', '--mode', 'teleop']),
-    'urchin': ('urchin_robot.launch.urchin', '/urchin',
-               ['--clock', 'realtime', '--script', '2 0 0', '100000 0.004 0']),
-}
 EVERY_S = 10.0
 
 
@@ -76,15 +69,15 @@ def drift(first: list[dict], last: list[dict], key: str) -> dict[str, dict[str, 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--graph', choices=sorted(GRAPHS), required=True)
+    ap.add_argument('--graph', choices=sorted(ROBOTS), required=True)
     ap.add_argument('--minutes', type=float, default=10.0)
     args = ap.parse_args()
     from graph_probe import GraphProbe
-    module, ns, launch_args = GRAPHS[args.graph]
-    launch = importlib.import_module(module)
+    robot = ROBOTS[args.graph]
+    ns = robot.namespace
     tmp = Path(tempfile.mkdtemp(prefix='soak_'))
     bag = tmp / 'bag'
-    nodes = launch.graph(launch.parser().parse_args([*launch_args, '--record', str(bag)]))
+    nodes = robot.moving_graph('--record', str(bag))
     probe = GraphProbe(nodes)
     samples = []
     try:

@@ -25,6 +25,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+from nodekit.robots import ROBOTS  # noqa: E402
 from nodekit.testing import isolate_dds  # noqa: E402
 
 isolate_dds()
@@ -34,21 +35,16 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 
 from nodekit.bags.types import message_class  # noqa: E402
 
-GRAPHS = {
-    'esd': ('esd_robot.launch.esd', '/esd', ['--clock', 'realtime', '--cycles', '1000']),
-    'delta': ('delta_robot.launch.delta', '/delta',
-              ['--clock', 'realtime', '--mode', 'tracking', '--trajectories', '1d_x_alpha']),
-    'urchin': ('urchin_robot.launch.urchin', '/urchin',
-               ['--clock', 'realtime', '--script', '1000 0.004 0']),
-}
+# the Delta graph tracking a trajectory (its rates as the README's table has them)
+EXTRA = {'delta': ('--mode', 'tracking', '--trajectories', '1d_x_alpha'),
+         'urchin': ('--script', '1000 0.004 0')}
 
 
 def measure(name: str, seconds: float, warmup: float) -> list[dict]:
-    import importlib
     from graph_probe import GraphProbe
-    module, ns, args = GRAPHS[name]
-    launch = importlib.import_module(module)
-    probe = GraphProbe(launch.graph(launch.parser().parse_args(args)))
+    robot = ROBOTS[name]
+    ns = robot.namespace
+    probe = GraphProbe(robot.moving_graph(*EXTRA.get(name, ())))
     node, me = probe.node, probe.node.get_name()
     types: dict[str, str] = {}                # every topic of the graph seen
     counts: dict[str, int] = {}               # the probed ones: samples taken
@@ -129,7 +125,7 @@ def table(rows: list[dict]) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('graph', choices=sorted(GRAPHS))
+    ap.add_argument('graph', choices=sorted(ROBOTS))
     ap.add_argument('--seconds', type=float, default=10.0)
     ap.add_argument('--warmup', type=float, default=8.0)
     args = ap.parse_args()

@@ -170,6 +170,11 @@ class ClockMaster:
         self._wall0: float | None = None
         self._waited_since = 0.0
         self._early: dict[str, int] = {}         # answers that came before they were expected
+        # held through every tick: a callback that changes the device's state (a state
+        # command, a brake) takes it, so the change lands between two bus cycles, as a
+        # drive applies it at its next cycle, never halfway through a physics step
+        # (real time ticks in a thread of their own); reentrant: a tick may fault
+        self.lock = threading.RLock()
         if mode == REALTIME:
             # the device's own clock: a thread of its own on absolute deadlines (cheaper and
             # steadier than an executor timer at 500 Hz; rt_priority applies to it too)
@@ -179,6 +184,7 @@ class ClockMaster:
             self._thread = threading.Thread(target=self._hardware_thread, daemon=True,
                                             name='hardware')
             self._thread.start()
+            node.close_with(self._join)
             return
         self.loop = SampleLoop(node, 'hardware', rate_hz)
         self._clock_pub = node.create_publisher(Clock, '/clock', qos.STREAM_LOCKSTEP)
@@ -345,11 +351,24 @@ class ClockMaster:
     def stop(self) -> None:
         self._running = False
 
+    def _join(self) -> None:
+        """The node is destroyed: the hardware thread ends first (no tick on a destroyed
+        publisher)."""
+        self._running = False
+        if self._thread is not threading.current_thread():
+            self._thread.join(timeout=2.0)
+
     # ---------------------------------------------------------------- both
     def _run(self, t_ns: int) -> None:
-        self.t_ns = t_ns
-        self.ticks += 1
-        self._tick(t_ns)
+        with self.lock:
+            self.t_ns = t_ns
+            self.ticks += 1
+            self._tick(t_ns)
+
+    def device_now_ns(self) -> int:
+        """The device's time now: the wall clock in real time, the last tick's in lockstep
+        (what a command answering a sample taken from now on is stamped at least)."""
+        return self.node.now_ns() if self.mode == REALTIME else self.t_ns
 
 
 # --------------------------------------------------------------------------- sources

@@ -300,8 +300,14 @@ class LabNode(Node):
         the node is destroyed."""
         from .keyboard import KeyReader
         kb = KeyReader()
-        self._closers.append(kb.close)
+        self.close_with(kb.close)
         return kb
+
+    def close_with(self, close: Callable[[], None]) -> None:
+        """Run ``close()`` when the node is destroyed, before its topics and timers go (a
+        thread of its own stopped, a device file closed): also where no ``run_node`` calls
+        ``on_shutdown``, as in a test that spins the node in its own process."""
+        self._closers.append(close)
 
     def destroy_node(self) -> None:
         for close in self._closers:
@@ -402,7 +408,7 @@ class LabNode(Node):
             self._sampler = rclpy.create_node(
                 f'{self.get_name()}_sampler', namespace=self.get_namespace(),
                 context=self.context, start_parameter_services=False, enable_rosout=False)
-            self._closers.append(self._sampler.destroy_node)
+            self.close_with(self._sampler.destroy_node)
         return Sampled(self._sampler, msg_type, topic, qos_profile or self.qos_stream)
 
     def create_watchdog(self, name: str, timeout_s: float, on_stale: OnStale | str,

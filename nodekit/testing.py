@@ -5,6 +5,7 @@ import contextlib
 import os
 import random
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -37,6 +38,13 @@ def isolate_dds(seed: int | None = None) -> int:
     os.environ.pop('ROS_LOCALHOST_ONLY', None)
     os.environ['PYTHONUNBUFFERED'] = '1'
     return domain
+
+
+def free_port() -> int:
+    """A TCP port of localhost nobody listens on now (for a server a test starts)."""
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        return s.getsockname()[1]
 
 
 def spawn(module: str, *ros_args: str, args: Sequence[str] = (),

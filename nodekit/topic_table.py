@@ -16,8 +16,9 @@ import re
 from dataclasses import dataclass
 from typing import Iterable, Mapping, Sequence
 
-ROBOTS = {'esd': 'esd_robot.topics', 'delta': 'delta_robot.topics',
-          'urchin': 'urchin_robot.topics'}
+from .robots import ROBOTS as _ROBOTS
+
+ROBOTS = {name: robot.topics for name, robot in _ROBOTS.items()}   # robot -> table module
 
 
 @dataclass(frozen=True)

@@ -80,7 +80,10 @@ class DriveWatchdog:
     ``now_ns`` (a late command: stale already) or more than ``FUTURE_S`` after it (a stamp no
     cycle of this device has had; a device thread that ran late is behind the wall clock by
     less). A command stamped ahead ages from ``now_ns``: a future stamp does not extend its
-    life. ``update(now_ns)`` returns the state at ``now_ns``. Pure logic, integer ns."""
+    life. ``update(now_ns)`` returns the state at ``now_ns``. After ``rearm(now_ns)`` a
+    command stamped before ``now_ns`` is refused too: it was sent to the disabled device
+    and only arrived after the enable (DDS orders no two topics), so re-arming never
+    drives the actuators to a command from before. Pure logic, integer ns."""
 
     FUTURE_S = 1.0
 
@@ -93,12 +96,14 @@ class DriveWatchdog:
         self.quick_stop_ns = int(round(quick_stop_s * 1e9))
         self.future_ns = int(self.FUTURE_S * 1e9)
         self.last_ns: int | None = None     # when the last command taken began to age
+        self.armed_ns: int | None = None    # commands stamped before this are refused
         self.state = DriveState.IDLE
         self.refused = self.holds = self.quick_stops = 0
 
     def command(self, cycle_ns: int, now_ns: int) -> bool:
         if self.state == DriveState.QUICK_STOP or now_ns - cycle_ns > self.timeout_ns \
-                or cycle_ns - now_ns > self.future_ns:
+                or cycle_ns - now_ns > self.future_ns \
+                or (self.armed_ns is not None and cycle_ns < self.armed_ns):
             self.refused += 1
             return False
         self.last_ns = min(cycle_ns, now_ns)
@@ -128,6 +133,9 @@ class DriveWatchdog:
     def live(self) -> bool:
         return self.state == DriveState.LIVE
 
-    def rearm(self) -> None:
-        """Enabled again: commands are taken from the next one on (IDLE until then)."""
+    def rearm(self, now_ns: int | None = None) -> None:
+        """Enabled again at device time ``now_ns``: commands are taken from the next one
+        stamped at or after it on (IDLE until then)."""
         self.last_ns, self.state = None, DriveState.IDLE
+        if now_ns is not None:
+            self.armed_ns = now_ns

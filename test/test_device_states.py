@@ -9,6 +9,7 @@ from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 
 from nodekit import qos
+from nodekit.node import stamp_from_ns
 from nodekit.testing import NodeRig
 
 
@@ -71,8 +72,12 @@ def test_mock_urchin_disable_brakes_the_drives(rig, node):
         r.spin(0.01)
     assert dev.braked and np.array_equal(dev.plant.q, q)    # commands not taken: nothing moves
     r.command('enable', 'ENABLED')
+    m = JointState(name=JOINTS, effort=list(tau))       # stamped 1 ms before the enable,
+    m.header.stamp = stamp_from_ns(dev.watchdog.armed_ns - 1_000_000)   # fresh (< 20 ms)
+    pub.publish(m)                                       # ... and delivered after it
     r.spin(0.05)
     assert dev.braked and np.array_equal(dev.plant.q, q)    # re-armed: braked until a command
+    assert dev.watchdog.refused >= 1                        # stamped after the enable
     assert r.spin(5.0, lambda: (send(tau), not dev.braked)[1]), 'not re-armed'
 
 

@@ -76,6 +76,13 @@ def test_drive_watchdog_holds_then_quick_stops_and_refuses_stale_commands():
     wd.rearm()
     assert wd.update(20_000 * ms) == DriveState.IDLE
     assert wd.command(20_000 * ms, 20_000 * ms) and wd.live
+    # re-armed at 30 s: a command stamped before (sent to the disabled device, delivered
+    # after the enable) is refused though it is fresh; one stamped at the enable or later
+    # is taken
+    wd.rearm(30_000 * ms)
+    assert not wd.command(29_990 * ms, 30_005 * ms) and wd.update(30_005 * ms) == \
+        DriveState.IDLE
+    assert wd.command(30_000 * ms, 30_006 * ms) and wd.live
     with pytest.raises(ValueError, match='command_timeout_s'):
         DriveWatchdog(0.0, 0.5)
 

@@ -1,18 +1,17 @@
 """Every topic of every running graph is in its robot's table (nodekit.topic_table) with the
 type the table says, no topic carries millimetres, and the README prints the tables."""
-import importlib
 import time
 from pathlib import Path
 
 import pytest
 
+from nodekit.robots import ROBOTS as GRAPHS
 from nodekit.testing import graph_running
 from nodekit.topic_table import ROBOTS, markdown, mm_units, table
 
 README = Path(__file__).resolve().parent.parent / 'README.md'
-LAUNCH = {'esd': ('esd_robot.launch.esd', ['--clock', 'lockstep']),
-          'delta': ('delta_robot.launch.delta', ['--clock', 'lockstep', '--mode', 'teleop']),
-          'urchin': ('urchin_robot.launch.urchin', ['--clock', 'lockstep'])}
+LAUNCH = {'esd': ('--clock', 'lockstep'), 'delta': ('--clock', 'lockstep', '--mode', 'teleop'),
+          'urchin': ('--clock', 'lockstep')}
 
 
 @pytest.mark.parametrize('robot', sorted(ROBOTS))
@@ -40,9 +39,7 @@ def _topics(node, seconds: float, namespace: str) -> dict[str, list[str]]:
 
 @pytest.mark.parametrize('robot', sorted(ROBOTS))
 def test_every_running_topic_is_in_the_table(node, robot):
-    module, args = LAUNCH[robot]
-    launch = importlib.import_module(module)
-    nodes = launch.graph(launch.parser().parse_args(args))
+    nodes = GRAPHS[robot].graph(*LAUNCH[robot])
     tab = table(robot)
     known = tab.expanded()
     with graph_running(nodes):

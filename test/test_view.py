@@ -8,7 +8,6 @@ decodes /tf, the markers and a lab_robots_msgs message against the advertised sc
 checks that a client may publish only where the bridge allows it.
 """
 import json
-import socket
 import time
 from pathlib import Path
 
@@ -136,21 +135,15 @@ def test_layouts_name_topics_of_the_graphs():
         assert topics and topics <= known, (robot, topics - known)
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        return s.getsockname()[1]
-
 
 @pytest.fixture
 def esd_view(ros):
-    from esd_robot.launch.esd import graph, parser
-    from nodekit.testing import graph_running
-    port = _free_port()
-    args = parser().parse_args(['--clock', 'realtime', '--motion', 'circle', '--cycles', '100',
-                                '--view', '--view-port', str(port),
-                                '--view-publish', '/esd/view_test'])
-    with graph_running(graph(args)) as (launcher, lines):
+    from nodekit.robots import ROBOTS
+    from nodekit.testing import free_port, graph_running
+    port = free_port()
+    nodes = ROBOTS['esd'].moving_graph('--view', '--view-port', str(port),
+                                       '--view-publish', '/esd/view_test')
+    with graph_running(nodes) as (launcher, lines):
         yield port, lines
 
 

@@ -40,6 +40,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from nodekit import faults  # noqa: E402
+from nodekit.robots import ROBOTS  # noqa: E402
 from nodekit.testing import isolate_dds  # noqa: E402
 
 if TYPE_CHECKING:
@@ -65,7 +66,6 @@ class GraphSpec:
 
 def esd_spec() -> GraphSpec:
     from esd_robot.actuation import Transmission, motor_limits
-    from esd_robot.launch import esd
     from esd_robot.parameters import DRUM_RADIUS, INSERTION_MAX, INSERTION_MIN, LEAD
     from esd_robot.plant import ARMS, TOOLS
     from esd_robot.nodes.servo_drive import ServoDrive
@@ -77,17 +77,14 @@ def esd_spec() -> GraphSpec:
                               sd['pair_limit_mm'].default, sd['tool_limit_rad'].default,
                               len(TOOLS[a]))
         commands[f'/esd/{a}/actuators/servo_jp'] = ('position', lo - 1e-9, hi + 1e-9)
-    return GraphSpec('esd', lambda *extra: esd.graph(esd.parser().parse_args(
-        ['--clock', 'realtime', '--motion', 'circle', '--cycles', '1000', *extra])),
+    return GraphSpec('esd', ROBOTS['esd'].moving_graph,
         ['mock_arm', 'control', 'master_console'], '/esd/mock_arm', commands,
         list(commands), 1e-4,
         [f'/esd/{a}/measured_cp' for a in ARMS], hardware='mock_arm')
 
 
 def delta_spec() -> GraphSpec:
-    from delta_robot.launch import delta
-    return GraphSpec('delta', lambda *extra: delta.graph(delta.parser().parse_args(
-        ['--mode', 'teleop', '--clock', 'realtime', *extra])),
+    return GraphSpec('delta', ROBOTS['delta'].moving_graph,
         ['mock_delta', 'drive', 'trajectory', 'master_console'], '/delta/mock_delta',
         {'/delta/valves/command': ('effort', np.zeros(12), np.full(12, 10.0))},
         ['/delta/actuators/setpoint_js'], 1e-5,
@@ -95,11 +92,9 @@ def delta_spec() -> GraphSpec:
 
 
 def urchin_spec() -> GraphSpec:
-    from urchin_robot.launch import urchin
     from urchin_robot.nodes.mock_urchin import MockUrchin
     lim = np.tile(MockUrchin.PARAMS['effort_limit'].default, 12)
-    return GraphSpec('urchin', lambda *extra: urchin.graph(urchin.parser().parse_args(
-        ['--clock', 'realtime', *extra, '--script', '2 0 0', '600 0.004 0'])),
+    return GraphSpec('urchin', ROBOTS['urchin'].moving_graph,
         ['mock_urchin', 'control', 'master_console'], '/urchin/mock_urchin',
         {'/urchin/servo_jf': ('effort', -lim, lim)}, ['/urchin/setpoint_js'], 1e-5,
         ['/urchin/measured_js'],
@@ -251,7 +246,14 @@ def trial(spec: GraphSpec, mon: Monitor, proc_name: str, sig_name: str,
     try:
         if not moved:
             result['error'] = 'the robot never moved'
-            result['events'] = [s for _, s in lines if 'ERROR' in s or 'state' in s][-20:]
+            with mon.lock:          # what the monitor heard: which part of the start failed
+                result['heard'] = {'device_states': [s for _, s in mon.rec.states][-5:],
+                                   'busy': sum(b for _, b in mon.rec.busy),
+                                   **{t: len(s) for t, s in {**mon.rec.commands,
+                                                             **mon.rec.motion,
+                                                             **mon.rec.still}.items()}}
+            result['events'] = [s for _, s in lines if 'ERROR' in s or 'WARN' in s or
+                                'state' in s or '[launch]' in s][-30:]
             return result
         proc = next(p for p in launcher.procs if p.spec.name == proc_name)
         pid = proc.popen.pid
@@ -327,6 +329,13 @@ def trial(spec: GraphSpec, mon: Monitor, proc_name: str, sig_name: str,
                 else:
                     result['jump_ratio'] = None
         result['launcher_lines'] = [s for t, s in lines if t >= fault_ns and '[launch]' in s][:6]
+        with mon.lock:     # the device's is_busy changes around the fault: (ms after, busy)
+            changes, prev = [], None
+            for t, b in sorted(mon.rec.busy):
+                if t >= fault_ns - 200_000_000 and b != prev:
+                    changes.append((round((t - fault_ns) * 1e-6, 1), b))
+                prev = b
+            result['busy_changes'] = changes[:12]
         # what the nodes said about their states after the fault (the report's story)
         result['events'] = [s for t, s in lines if t >= fault_ns and (
             'state' in s or 'FAULT' in s or 'ERROR' in s)][:40]

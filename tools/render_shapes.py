@@ -18,31 +18,20 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from nodekit.robots import ROBOTS  # noqa: E402
 from nodekit.testing import isolate_dds  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
-GRAPHS = {
-    'esd': ('esd_robot.launch.esd', ['--clock', 'realtime', '--motion', 'circle',
-                                     '--cycles', '100'], 'esd_base', 'ESD: lifter and dissector'),
-    'delta': ('delta_robot.launch.delta', ['--clock', 'realtime'], 'delta_base',
-              'Delta: base, arms, links, platform'),
-    'urchin': ('urchin_robot.launch.urchin', ['--clock', 'realtime', '--script', '2 0 0',
-                                              '600 0.004 0'], 'odom',
-               'sea urchin: shell, spikes, feet (green: on the ground)'),
-}
 
 
 def grab(robot: str, settle_s: float) -> tuple:
     """(MarkerArray, [TFMessage]) of ``robot``'s running graph after ``settle_s``."""
-    import importlib
     import rclpy
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from tf2_msgs.msg import TFMessage
     from visualization_msgs.msg import MarkerArray
     from nodekit.launcher import Launcher
-    module, argv, _, _ = GRAPHS[robot]
-    launch = importlib.import_module(module)
-    launcher = Launcher(launch.graph(launch.parser().parse_args(argv)), out=lambda s: None)
+    launcher = Launcher(ROBOTS[robot].moving_graph(), out=lambda s: None)
     runner = threading.Thread(target=launcher.run, daemon=True)
     runner.start()
     node = rclpy.create_node(f'render_{robot}')
@@ -74,7 +63,7 @@ def grab(robot: str, settle_s: float) -> tuple:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--robot', nargs='+', choices=list(GRAPHS), default=list(GRAPHS))
+    ap.add_argument('--robot', nargs='+', choices=list(ROBOTS), default=list(ROBOTS))
     ap.add_argument('--out', type=Path, default=REPO / 'results' / 'shapes')
     ap.add_argument('--settle-s', type=float, default=3.0)
     args = ap.parse_args(argv)
@@ -85,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for robot in args.robot:
             markers, tfs = grab(robot, args.settle_s)
-            _, _, root, title = GRAPHS[robot]
+            root, title = ROBOTS[robot].tf_root, ROBOTS[robot].title
             unit = (1000.0, 'mm') if robot != 'urchin' else (100.0, 'cm')
             path = args.out / f'{robot}.png'
             render_png(markers, tfs, root, path, title, *unit)

@@ -124,6 +124,7 @@ class MockDelta(LabNode):
         self.period_ns = int(round(1e9 / p.rate_hz))
         self.last_ns: int | None = None
         self.clock = ClockMaster.of(self, self.tick)
+        self.close_with(self.converter.close)   # after the hardware thread has ended
         self.add_status('hardware', lambda: (0, 'simulating', {
             'q_rad': np.array2string(self.plant.q, precision=4),
             'rejected_commands': self.rejected, 'watchdog_relaxations': self.watchdog.holds,
@@ -167,10 +168,11 @@ class MockDelta(LabNode):
         mean (from the next frame) and ignores commands; enabling keeps them there until the
         next command (the watchdog re-armed), so re-arming never jumps to a command from
         before."""
-        if new != 'ENABLED':
-            self.relax()
-        else:
-            self.watchdog.rearm()
+        with self.clock.lock:            # between two converter frames, not inside one
+            if new != 'ENABLED':
+                self.relax()
+            else:
+                self.watchdog.rearm(self.clock.device_now_ns())
 
     def _watchdog(self, t_ns: int) -> None:
         """The valve controller's communication watchdog, on device time."""

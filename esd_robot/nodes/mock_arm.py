@@ -165,9 +165,10 @@ class MockArm(LabNode):
         braking, from the next physics step); enabling holds the motors where they are now
         and re-arms the watchdogs, so re-arming never jumps to a command from before."""
         if new == 'ENABLED':
-            for a in self.arms:
-                self._hold(a)
-                self.watchdog[a].rearm()
+            with self.clock.lock:        # between two bus cycles, not inside one
+                for a in self.arms:
+                    self._hold(a)
+                    self.watchdog[a].rearm(self.clock.device_now_ns())
 
     def _hold(self, arm: str) -> None:
         self.phi_cmd[arm] = self.arms[arm].motors.phi.copy()

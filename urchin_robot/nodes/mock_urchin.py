@@ -121,11 +121,12 @@ class MockUrchin(LabNode):
         """CRTK states act on the drives: anything but ENABLED turns them off and the brakes
         on (from the next physics step); enabling leaves the brakes on until a command comes,
         so re-arming never moves a joint by itself."""
-        if new != 'ENABLED':
-            self.tau[:] = 0.0
-            self.brake()
-        else:
-            self.watchdog.rearm()
+        with self.clock.lock:            # between two physics ticks, not inside one
+            if new != 'ENABLED':
+                self.tau[:] = 0.0
+                self.brake()
+            else:
+                self.watchdog.rearm(self.clock.device_now_ns())
 
     def on_command(self, msg: JointState) -> None:
         self.count('servo_jf')

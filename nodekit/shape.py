@@ -91,20 +91,23 @@ class MarkerCache:
     """The MarkerArray of a shape, kept between updates: one Marker per primitive, made the
     first time and then updated in place (stamp, colour, points), since building rosidl
     messages is most of a viewer's CPU. Ids are the primitive's index in its group, so each
-    update replaces the previous one in a viewer (ADD with the same ns and id)."""
+    update replaces the previous one in a viewer (ADD with the same ns and id). A marker
+    that an update no longer has (a group gone, e.g. the setpoint ghost once it matches, or
+    fewer primitives) goes out once more as DELETE, so a viewer drops it, then leaves the
+    array."""
 
     def __init__(self) -> None:
         from visualization_msgs.msg import MarkerArray
         self.array = MarkerArray()
         self._by_key: dict[tuple[str, int], Any] = {}
+        self._deleting = False           # the array holds DELETE markers sent last time
 
-    def _marker(self, ns: str, i: int, p: Primitive) -> Any:
+    def _marker(self, key: tuple[str, int]) -> Any:
         from visualization_msgs.msg import Marker
-        key = (f'{ns}/{p.name}', i)
         m = self._by_key.get(key)
         if m is None:
             m = self._by_key[key] = Marker()
-            m.ns, m.id, m.action = key[0], i, Marker.ADD
+            m.ns, m.id, m.action = key[0], key[1], Marker.ADD
             m.pose.orientation.w = 1.0
             self.array.markers.append(m)
         return m
@@ -113,9 +116,15 @@ class MarkerCache:
         from geometry_msgs.msg import Point
         from std_msgs.msg import ColorRGBA
         from visualization_msgs.msg import Marker
+        if self._deleting:               # sent as DELETE last time: gone now
+            self.array.markers = [m for m in self.array.markers if m.action == Marker.ADD]
+            self._deleting = False
+        seen = set()
         for ns, prims in groups.items():
             for i, p in enumerate(prims):
-                m = self._marker(ns, i, p)
+                key = (f'{ns}/{p.name}', i)
+                seen.add(key)
+                m = self._marker(key)
                 m.header.stamp = stamp
                 m.header.frame_id = p.frame
                 c = m.color
@@ -143,6 +152,9 @@ class MarkerCache:
                 for q, (x, y, z) in zip(out, pts.tolist()):
                     q.x, q.y, q.z = x, y, z
                 m.points = out
+        for key in [k for k in self._by_key if k not in seen]:
+            self._by_key.pop(key).action = Marker.DELETE
+            self._deleting = True
         return self.array
 
 

@@ -122,6 +122,26 @@ def test_urchin_shape_feet_at_the_contact_points_and_on_the_ground(tmp_path):
     assert png.stat().st_size > 10_000
 
 
+def test_a_marker_no_longer_drawn_is_deleted_once_then_dropped():
+    from visualization_msgs.msg import Marker
+    from nodekit.shape import Lines, MarkerCache, Spheres
+    seg = Lines('link', 'base', np.zeros((2, 3)), (1, 1, 1, 1), 0.001)
+    ball = Spheres('tip', 'base', np.zeros((1, 3)), 0.01, (1, 0, 0, 1))
+    cache = MarkerCache()
+    arr = cache.update({'measured': [seg, ball], 'setpoint': [seg]}, _stamp())
+    first = [(m.ns, m.id, m.action) for m in arr.markers]
+    assert len(first) == 3 and all(a == Marker.ADD for _, _, a in first)
+    arr = cache.update({'measured': [seg]}, _stamp())        # the tip and the ghost gone
+    acts = {(m.ns, m.id): m.action for m in arr.markers}
+    assert acts == {('measured/link', 0): Marker.ADD, ('measured/tip', 1): Marker.DELETE,
+                    ('setpoint/link', 0): Marker.DELETE}
+    arr = cache.update({'measured': [seg]}, _stamp())
+    assert [(m.ns, m.action) for m in arr.markers] == [('measured/link', Marker.ADD)]
+    arr = cache.update({'measured': [seg], 'setpoint': [seg]}, _stamp())   # back: ADD
+    assert sorted((m.ns, m.action) for m in arr.markers) == [
+        ('measured/link', Marker.ADD), ('setpoint/link', Marker.ADD)]
+
+
 def test_layouts_name_topics_of_the_graphs():
     """Every topic a shipped Foxglove layout shows is one its graph publishes."""
     from nodekit.topic_table import ROBOTS

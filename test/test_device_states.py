@@ -270,3 +270,55 @@ def test_after_a_gap_in_its_cycles_the_servo_drive_waits_for_the_hardware_to_rep
     assert r.dev.device_state.state == 'PAUSED'
     report('ENABLED', t_gap + 2_000_000)
     assert r.spin(2.0, lambda: r.dev.device_state.state == 'ENABLED'), 'did not resume'
+
+
+@pytest.mark.parametrize('kind', ['esd', 'urchin'])
+def test_a_loop_whose_hardware_went_silent_pauses_until_the_hardware_reports(rig, node, kind):
+    """The hardware froze (its process stopped, its bus cut): no sample comes, so the loop
+    clocked by its samples does not run to notice anything, and what feeds it (teleop, gait)
+    would run the setpoints on without the robot (the arm jumped after the thaw). The input's
+    watchdog PAUSEs the loop after its timeout, until the hardware reports a state stamped
+    after the silence began."""
+    from lab_robots_msgs.msg import OperatingState
+    from nodekit.node import stamp_from_ns
+    if kind == 'esd':
+        from esd_robot.nodes.servo_drive import ServoDrive as Loop
+        from esd_robot.plant import motor_names
+        names, topic, device = motor_names('lifter'), '/lifter/actuators/measured_js', 'mock_arm'
+        timeout = Loop.PARAMS['encoder_timeout_s'].default
+    else:
+        from urchin_robot.nodes.controller import Controller as Loop
+        from urchin_robot.parameters import JOINTS as names
+        topic, device = '/measured_js', 'mock_urchin'
+        timeout = Loop.PARAMS['measured_timeout_s'].default
+    r = rig(Loop)
+    pub = node.create_publisher(JointState, topic, qos.STREAM)
+    hw = node.create_publisher(OperatingState, f'/{device}/operating_state', qos.STATE)
+
+    def report(state, t_ns):
+        m = OperatingState(state=state, is_homed=True, is_busy=state == 'ENABLED')
+        m.header.stamp = stamp_from_ns(t_ns)
+        hw.publish(m)
+
+    def sample():
+        m = JointState(name=list(names), position=[0.0] * len(names),
+                       velocity=[0.0] * len(names))
+        m.header.stamp = stamp_from_ns(r.dev.now_ns())
+        pub.publish(m)
+    report('ENABLED', r.dev.now_ns())
+    assert r.spin(5.0, lambda: device in r.dev._heard)
+    for _ in range(int(2 * timeout / 0.01)):              # samples: it stays ENABLED
+        sample()
+        r.spin(0.01)
+    assert r.dev.device_state.state == 'ENABLED', r.dev.device_state.reason
+    silent_ns = r.dev.now_ns()
+    assert r.spin(2.0, lambda: r.dev.device_state.state == 'PAUSED'), 'not paused by silence'
+    assert f'{device} UNKNOWN' in r.dev.device_state.reason
+    assert (r.dev.now_ns() - silent_ns) * 1e-9 < timeout + 0.2
+    report('ENABLED', silent_ns - 1_000_000)               # from before: does not count
+    r.spin(0.3)
+    assert r.dev.device_state.state == 'PAUSED'
+    report('FAULT', r.dev.now_ns())                         # it thawed and quick-stopped
+    assert r.spin(2.0, lambda: f'{device} FAULT' in r.dev.device_state.reason)
+    report('ENABLED', r.dev.now_ns())                       # enabled again: resumes
+    assert r.spin(2.0, lambda: r.dev.device_state.state == 'ENABLED'), 'did not resume'

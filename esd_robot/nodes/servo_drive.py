@@ -16,7 +16,9 @@ where they are commanded. Non-finite setpoints are rejected. While the hardware 
 PAUSED, so the teleop watching it stops too; when the hardware is enabled again the drive
 resumes from where the motors are. After a gap of its own bus cycles (the process hung) it is
 PAUSED until the hardware reports its state again (``LabNode.cycle_gap``): a quick stop it
-has not heard of yet is not taken for a following error.
+has not heard of yet is not taken for a following error. So is a drive whose encoder samples
+stopped for ``encoder_timeout_s`` (the hardware froze): the teleop stops with it instead of
+running the setpoints on without the arm.
 
 Under sim time (lockstep) the bus cycle at t uses the actuator setpoint stamped at or before
 ``t - setpoint_delay_s`` and waits until the setpoint stream has reached that instant
@@ -62,6 +64,9 @@ class ServoDrive(LabNode):
                                    'most this long past its stamp', range=(0.0, 1.0),
                                    live=True),
         'setpoint_timeout_s': Param(0.1, 'setpoint watchdog', range=(0.005, 10.0), live=True),
+        'encoder_timeout_s': Param(0.15, 'no encoder sample this long (the hardware froze or '
+                                   'its bus stopped): PAUSED until the hardware reports its '
+                                   'state again', range=(0.01, 10.0)),
         'setpoint_delay_s': Param(0.005, 'lockstep: a bus cycle at t uses the setpoint of '
                                   't - this, at least one console period', range=(0.0, 1.0)),
         'max_dt_s': Param(0.02, 'longest step between two samples integrated',
@@ -92,7 +97,7 @@ class ServoDrive(LabNode):
         self.out = {a: JointState(name=self.names[a]) for a in ARMS}
         self.pub = {a: self.create_publisher(JointState, f'{a}/actuators/servo_jp',
                                              self.qos_stream) for a in ARMS}
-        self.wd = {}
+        self.wd, self.enc_wd = {}, {}
         for a in ARMS:
             self.create_subscription(JointState, f'{a}/actuators/setpoint_js',
                                      lambda m, a=a: self.on_setpoint(a, m), self.qos_stream)
@@ -102,6 +107,11 @@ class ServoDrive(LabNode):
                                      lambda m, a=a: self.on_encoders(a, m), self.qos_stream)
             self.wd[a] = self.create_watchdog(f'{a}/actuators/setpoint_js',
                                               p.setpoint_timeout_s, 'hold')
+            self.enc_wd[a] = self.create_watchdog(
+                f'{a}/actuators/measured_js', p.encoder_timeout_s, 'hold',
+                stale_cb=lambda _wd: self.doubt_devices(
+                    self.now_ns(), f'no encoder sample for {self.p.encoder_timeout_s:g} s'),
+                action='PAUSED until the hardware reports')
         self.setup_operating_state('ENABLED', self.on_state)
         self.follow_devices(p.devices)
         self.add_status('servo', lambda: (0, 'servoing', {
@@ -163,6 +173,7 @@ class ServoDrive(LabNode):
         if q is None or t <= self.last_ns[arm] or not self.stamp_plausible(t):
             return                                   # invalid, or a bus cycle answered
         self.enc[arm] = q
+        self.enc_wd[arm].feed()
         if self.cmd[arm] is None:
             self.cmd[arm] = q.copy()                 # start from where the motors are
         self.join[arm].trigger(t, msg.header.stamp)

@@ -12,7 +12,9 @@ are clamped to the actuator limits. Under sim time (lockstep) the step at t uses
 setpoint stamped at or before ``t - setpoint_delay_s`` and waits for the stream to reach it.
 CRTK ``operating_state``: while the hardware in ``devices`` is not ENABLED (its watchdog
 quick-stopped it, or it was disabled) the controller is PAUSED: zero efforts and the law
-reset (no integrator winds up against braked joints), resuming when the hardware does.
+reset (no integrator winds up against braked joints), resuming when the hardware does; and
+so it is when ``measured_js`` stopped for ``measured_timeout_s`` (the hardware froze), until
+the hardware reports its state again: the gait stops with it instead of walking on alone.
 """
 from __future__ import annotations
 
@@ -58,6 +60,9 @@ class Controller(LabNode):
                                 range=(1.0, 5000.0)),
         'setpoint_delay_s': Param(0.02, 'lockstep: the step at t uses the setpoint of t - '
                                   'this, at least one gait period', range=(0.0, 1.0)),
+        'measured_timeout_s': Param(0.15, 'no measured_js this long (the hardware froze or '
+                                    'its bus stopped): PAUSED until the hardware reports its '
+                                    'state again, so the gait stops too', range=(0.01, 10.0)),
         'devices': Param(['mock_urchin'], 'the hardware nodes it commands: PAUSED (zero '
                          'effort, the law reset) while one of them is not ENABLED'),
     }
@@ -85,8 +90,11 @@ class Controller(LabNode):
         self.create_subscription(JointState, 'setpoint_js', self.on_setpoint, self.qos_stream)
         self.create_subscription(JointState, 'measured_js', self.on_measured, self.qos_stream)
         self.wd_sp = self.create_watchdog('setpoint_js', p.setpoint_timeout_s, 'hold')
-        self.wd_meas = self.create_watchdog('measured_js', 0.25, 'stop',
-                                            action='no commands: the brakes hold')
+        self.wd_meas = self.create_watchdog(
+            'measured_js', p.measured_timeout_s, 'stop',
+            stale_cb=lambda _wd: self.doubt_devices(
+                self.now_ns(), f'no measured_js for {self.p.measured_timeout_s:g} s'),
+            action='no commands (the brakes hold); PAUSED until the hardware reports')
         self.setup_operating_state('ENABLED', lambda old, new: self.law.reset())
         self.follow_devices(p.devices)
         self.add_status('controller', lambda: (0, p.mode, {

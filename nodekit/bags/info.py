@@ -23,7 +23,9 @@ def _fmt_size(n: int) -> str:
 
 
 def summary(path: str | Path) -> dict:
-    """Topics, types, counts, rates, duration of a bag (as a dict)."""
+    """Topics, types, counts, rates, duration of a bag (as a dict). A topic's rate is over
+    its own span (its first to its last message), not the bag's: a topic discovered seconds
+    after the recording began, or one that stopped, is not reported slower than it ran."""
     path = Path(path)
     with open_bag(path) as reader:
         duration_ns = max(reader.end_time - reader.start_time, 0)
@@ -32,8 +34,13 @@ def summary(path: str | Path) -> dict:
             t = topics.setdefault(c.topic, {'type': c.msgtype, 'count': 0,
                                             'serialization_format': 'cdr'})
             t['count'] += c.msgcount
-        for t in topics.values():
-            t['rate_hz'] = (t['count'] - 1) / (duration_ns / 1e9) if duration_ns and \
+        span: dict[str, list[int]] = {}
+        for c, stamp, _raw in reader.messages():
+            first_last = span.setdefault(c.topic, [stamp, stamp])
+            first_last[0], first_last[1] = min(first_last[0], stamp), max(first_last[1], stamp)
+        for name, t in topics.items():
+            first, last = span.get(name, (0, 0))
+            t['rate_hz'] = (t['count'] - 1) / ((last - first) / 1e9) if last > first and \
                 t['count'] > 1 else 0.0
         files = sorted(path.glob('*.mcap')) + sorted(path.glob('*.db3'))
         return {

@@ -5,7 +5,7 @@ costs (issue 16's bars).
     python bench/bench_foxglove_bridge.py [--graph esd|delta|urchin] [--runs 2] [--seconds 10]
 
 Per run: the graph's launch script with ``--view`` in real time, moving (ESD: the circle;
-Delta: the tracking program; urchin: walking), warm-up, then
+Delta: teleop, its scripted console; urchin: walking; nodekit.robots), warm-up, then
 1. idle: no client connected: the bridge's CPU (psutil, all its threads) and the graph's;
 2. a client (nodekit.foxglove_client, the protocol Foxglove speaks) subscribed to /tf and
    the robot's markers: their rates at the client, the bridge's CPU, the graph's (the
@@ -21,21 +21,19 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import threading
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 from nodekit.robots import ROBOTS  # noqa: E402
-from nodekit.testing import free_port, isolate_dds  # noqa: E402
+from nodekit.testing import free_port, graph_running, isolate_dds  # noqa: E402
 
 isolate_dds()
 
 import psutil  # noqa: E402
 
 BARS = {'rate_hz': 25.0, 'cpu_subscribed_pct': 5.0, 'cpu_idle_pct': 1.0}
-
 
 
 def _cpu(procs: dict[str, psutil.Process], seconds: float) -> dict[str, float]:
@@ -47,29 +45,18 @@ def _cpu(procs: dict[str, psutil.Process], seconds: float) -> dict[str, float]:
 
 def baseline(robot: str, seconds: float, warmup: float) -> dict[str, float]:
     """The graph's CPU per process without the view (``--no-shape``, no bridge)."""
-    from nodekit.launcher import Launcher
-    launcher = Launcher(ROBOTS[robot].moving_graph('--no-shape'), out=lambda s: None)
-    runner = threading.Thread(target=launcher.run, daemon=True)
-    runner.start()
-    try:
+    with graph_running(ROBOTS[robot].moving_graph('--no-shape')) as (launcher, _lines):
         time.sleep(warmup)
         return _cpu({p.spec.name: psutil.Process(p.popen.pid) for p in launcher.procs},
                     seconds)
-    finally:
-        launcher.request_stop()
-        runner.join(timeout=60)
 
 
 def one_run(robot: str, seconds: float, warmup: float) -> dict:
     from nodekit.foxglove_client import FoxgloveClient, decode
-    from nodekit.launcher import Launcher
     markers = f'/{robot}/markers'
     port = free_port()
-    launcher = Launcher(ROBOTS[robot].moving_graph('--view', '--view-port', str(port)),
-                        out=lambda s: None)
-    runner = threading.Thread(target=launcher.run, daemon=True)
-    runner.start()
-    try:
+    with graph_running(ROBOTS[robot].moving_graph('--view', '--view-port', str(port))) as (
+            launcher, _lines):
         time.sleep(warmup)
         procs = {p.spec.name: psutil.Process(p.popen.pid) for p in launcher.procs}
         procs = {n: p for n, p in procs.items()
@@ -104,9 +91,6 @@ def one_run(robot: str, seconds: float, warmup: float) -> dict:
                     failed[ch['topic']] = repr(err)
         finally:
             client.close()
-    finally:
-        launcher.request_stop()
-        runner.join(timeout=60)
     graph_idle = sum(v for n, v in idle.items() if n != 'foxglove_bridge')
     graph_busy = sum(v for n, v in busy.items() if n != 'foxglove_bridge')
     return {'graph': robot, 'seconds': seconds, 'rates_hz': rates,

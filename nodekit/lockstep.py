@@ -354,7 +354,7 @@ class ClockMaster:
     def _join(self) -> None:
         """The node is destroyed: the hardware thread ends first (no tick on a destroyed
         publisher)."""
-        self._running = False
+        self.stop()
         if self._thread is not threading.current_thread():
             self._thread.join(timeout=2.0)
 

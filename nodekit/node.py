@@ -411,6 +411,18 @@ class LabNode(Node):
             self.close_with(self._sampler.destroy_node)
         return Sampled(self._sampler, msg_type, topic, qos_profile or self.qos_stream)
 
+    def create_hardware_watchdog(self, name: str, timeout_s: float, on_stale: OnStale | str,
+                                 action: str) -> Watchdog:
+        """A watchdog on an input the hardware clocks (its encoder samples): when it goes
+        stale the hardware may have frozen, and a loop run by those samples never runs to
+        notice, so the node doubts its followed devices (``doubt_devices``): PAUSED until
+        they report a state stamped after the silence began, and what follows this node
+        stops with it."""
+        return self.create_watchdog(
+            name, timeout_s, on_stale, stale_cb=lambda wd: self.doubt_devices(
+                self.now_ns(), f'no {wd.name} for {wd.timeout_s:g} s'),
+            action=f'{action}; PAUSED until the hardware reports')
+
     def create_watchdog(self, name: str, timeout_s: float, on_stale: OnStale | str,
                         stale_cb: Callable[[Watchdog], None] | None = None,
                         fresh_cb: Callable[[Watchdog], None] | None = None,

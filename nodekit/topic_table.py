@@ -16,9 +16,7 @@ import re
 from dataclasses import dataclass
 from typing import Iterable, Mapping, Sequence
 
-from .robots import ROBOTS as _ROBOTS
-
-ROBOTS = {name: robot.topics for name, robot in _ROBOTS.items()}   # robot -> table module
+from .robots import ROBOTS
 
 
 @dataclass(frozen=True)
@@ -88,7 +86,7 @@ def teleop_state_topics(writer: str) -> list[Topic]:
 
 
 def table(robot: str) -> Table:
-    return importlib.import_module(ROBOTS[robot]).TABLE
+    return importlib.import_module(ROBOTS[robot].topics).TABLE
 
 
 def short_type(t: str) -> str:

@@ -133,9 +133,7 @@ class DriveWatchdog:
     def live(self) -> bool:
         return self.state == DriveState.LIVE
 
-    def rearm(self, now_ns: int | None = None) -> None:
+    def rearm(self, now_ns: int) -> None:
         """Enabled again at device time ``now_ns``: commands are taken from the next one
         stamped at or after it on (IDLE until then)."""
-        self.last_ns, self.state = None, DriveState.IDLE
-        if now_ns is not None:
-            self.armed_ns = now_ns
+        self.last_ns, self.state, self.armed_ns = None, DriveState.IDLE, now_ns

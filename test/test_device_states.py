@@ -77,7 +77,7 @@ def test_mock_urchin_disable_brakes_the_drives(rig, node):
     pub.publish(m)                                       # ... and delivered after it
     r.spin(0.05)
     assert dev.braked and np.array_equal(dev.plant.q, q)    # re-armed: braked until a command
-    assert dev.watchdog.refused >= 1                        # stamped after the enable
+    assert dev.watchdog.refused >= 1                        # stamped before the enable
     assert r.spin(5.0, lambda: (send(tau), not dev.braked)[1]), 'not re-armed'
 
 
@@ -225,6 +225,19 @@ def test_a_sample_stamped_in_the_far_future_does_not_stop_the_servo_loop(rig, no
     assert len(answers) >= n + 5, 'the loop stopped answering after a future sample'
 
 
+def _hardware_reporter(node, device: str):
+    """report(state, t_ns): publish ``device``'s operating_state as the hardware would,
+    stamped ``t_ns``."""
+    from lab_robots_msgs.msg import OperatingState
+    pub = node.create_publisher(OperatingState, f'/{device}/operating_state', qos.STATE)
+
+    def report(state: str, t_ns: int) -> None:
+        m = OperatingState(state=state, is_homed=True, is_busy=state == 'ENABLED')
+        m.header.stamp = stamp_from_ns(t_ns)
+        pub.publish(m)
+    return report
+
+
 def test_after_a_gap_in_its_cycles_the_servo_drive_waits_for_the_hardware_to_report(
         rig, node):
     """A drive whose process hung (no bus cycle for longer than RESYNC_GAP_S) does not know
@@ -232,22 +245,17 @@ def test_after_a_gap_in_its_cycles_the_servo_drive_waits_for_the_hardware_to_rep
     the process was stopped (a CI run: the drive took the quick-stopped arm's standstill
     for a following error and FAULTed for good). It is PAUSED until the hardware reports,
     in a message stamped after the gap; a state from before the gap does not count."""
-    from lab_robots_msgs.msg import OperatingState
     from esd_robot.nodes.servo_drive import ServoDrive
     from esd_robot.plant import motor_names
-    from nodekit.node import RESYNC_GAP_S, stamp_from_ns
+    from nodekit.node import RESYNC_GAP_S
     r = rig(ServoDrive)
     names = motor_names('lifter')
     answers = []
     node.create_subscription(JointState, '/lifter/actuators/servo_jp',
                              lambda m: answers.append(m), qos.STREAM)
     pub = node.create_publisher(JointState, '/lifter/actuators/measured_js', qos.STREAM)
-    hw = node.create_publisher(OperatingState, '/mock_arm/operating_state', qos.STATE)
+    report = _hardware_reporter(node, 'mock_arm')
 
-    def report(state, t_ns):
-        m = OperatingState(state=state, is_homed=True, is_busy=state == 'ENABLED')
-        m.header.stamp = stamp_from_ns(t_ns)
-        hw.publish(m)
 
     def sample(t_ns):
         m = JointState(name=names, position=[0.0] * len(names))
@@ -279,8 +287,6 @@ def test_a_loop_whose_hardware_went_silent_pauses_until_the_hardware_reports(rig
     would run the setpoints on without the robot (the arm jumped after the thaw). The input's
     watchdog PAUSEs the loop after its timeout, until the hardware reports a state stamped
     after the silence began."""
-    from lab_robots_msgs.msg import OperatingState
-    from nodekit.node import stamp_from_ns
     if kind == 'esd':
         from esd_robot.nodes.servo_drive import ServoDrive as Loop
         from esd_robot.plant import motor_names
@@ -293,12 +299,8 @@ def test_a_loop_whose_hardware_went_silent_pauses_until_the_hardware_reports(rig
         timeout = Loop.PARAMS['measured_timeout_s'].default
     r = rig(Loop)
     pub = node.create_publisher(JointState, topic, qos.STREAM)
-    hw = node.create_publisher(OperatingState, f'/{device}/operating_state', qos.STATE)
+    report = _hardware_reporter(node, device)
 
-    def report(state, t_ns):
-        m = OperatingState(state=state, is_homed=True, is_busy=state == 'ENABLED')
-        m.header.stamp = stamp_from_ns(t_ns)
-        hw.publish(m)
 
     def sample():
         m = JointState(name=list(names), position=[0.0] * len(names),

@@ -73,7 +73,7 @@ def test_drive_watchdog_holds_then_quick_stops_and_refuses_stale_commands():
     assert wd.update(10_571 * ms) == DriveState.QUICK_STOP and wd.quick_stops == 1
     assert not wd.command(10_571 * ms, 10_571 * ms)            # until re-armed (enable)
     assert wd.update(20_000 * ms) == DriveState.QUICK_STOP and wd.quick_stops == 1
-    wd.rearm()
+    wd.rearm(20_000 * ms)
     assert wd.update(20_000 * ms) == DriveState.IDLE
     assert wd.command(20_000 * ms, 20_000 * ms) and wd.live
     # re-armed at 30 s: a command stamped before (sent to the disabled device, delivered

@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from nodekit.robots import ROBOTS as GRAPHS
+from nodekit.robots import ROBOTS
 from nodekit.testing import graph_running
-from nodekit.topic_table import ROBOTS, markdown, mm_units, table
+from nodekit.topic_table import markdown, mm_units, table
 
 README = Path(__file__).resolve().parent.parent / 'README.md'
 LAUNCH = {'esd': ('--clock', 'lockstep'), 'delta': ('--clock', 'lockstep', '--mode', 'teleop'),
@@ -39,7 +39,7 @@ def _topics(node, seconds: float, namespace: str) -> dict[str, list[str]]:
 
 @pytest.mark.parametrize('robot', sorted(ROBOTS))
 def test_every_running_topic_is_in_the_table(node, robot):
-    nodes = GRAPHS[robot].graph(*LAUNCH[robot])
+    nodes = ROBOTS[robot].graph(*LAUNCH[robot])
     tab = table(robot)
     known = tab.expanded()
     with graph_running(nodes):
@@ -48,7 +48,7 @@ def test_every_running_topic_is_in_the_table(node, robot):
             if n.startswith(tab.namespace + '/') or n in known}
     assert len(ours) > 10, f'{robot}: the graph did not come up: {sorted(running)}'
     missing = sorted(n for n in ours if n not in known)
-    assert not missing, f'{robot}: topics not in {ROBOTS[robot]}: {missing}'
+    assert not missing, f'{robot}: topics not in {ROBOTS[robot].topics}: {missing}'
     wrong = {n: (t, known[n].type) for n, t in ours.items() if known[n].type not in t}
     assert not wrong, f'{robot}: topics of another type than the table says: {wrong}'
     print(f'{robot}: {len(ours)} topics, all in the table')

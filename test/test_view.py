@@ -144,11 +144,11 @@ def test_a_marker_no_longer_drawn_is_deleted_once_then_dropped():
 
 def test_layouts_name_topics_of_the_graphs():
     """Every topic a shipped Foxglove layout shows is one its graph publishes."""
-    from nodekit.topic_table import ROBOTS
-    import importlib
-    for robot, mod in ROBOTS.items():
+    from nodekit.robots import ROBOTS
+    from nodekit.topic_table import table
+    for robot in ROBOTS:
         layout = json.loads((REPO / 'config' / 'foxglove' / f'{robot}.json').read_text())
-        known = set(importlib.import_module(mod).TABLE.expanded())
+        known = set(table(robot).expanded())
         text = json.dumps(layout['configById'])
         topics = {t.split('.')[0] for t in
                   __import__('re').findall(r'"(/[a-z_/]+)(?:\.[^"]*)?"', text)}

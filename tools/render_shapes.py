@@ -3,16 +3,15 @@
 
     python tools/render_shapes.py [--robot esd delta urchin] [--out results/shapes]
 
-Each default graph is launched in real time and moves (the ESD circle, the Delta's tracking
-program, the urchin walking); after ``--settle-s`` the latest ``markers`` MarkerArray and the
-/tf and /tf_static transforms it needs are taken over DDS and drawn with matplotlib 3-D
+Each default graph is launched in real time and moves (nodekit.robots: the ESD circle, the
+Delta in teleop, the urchin walking); after ``--settle-s`` the latest ``markers`` MarkerArray
+and the /tf and /tf_static transforms it needs are taken over DDS and drawn with matplotlib 3-D
 (nodekit.shape.render_png): the measured shape solid, the setpoint's ghost translucent.
 """
 from __future__ import annotations
 
 import argparse
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -30,35 +29,31 @@ def grab(robot: str, settle_s: float) -> tuple:
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from tf2_msgs.msg import TFMessage
     from visualization_msgs.msg import MarkerArray
-    from nodekit.launcher import Launcher
-    launcher = Launcher(ROBOTS[robot].moving_graph(), out=lambda s: None)
-    runner = threading.Thread(target=launcher.run, daemon=True)
-    runner.start()
-    node = rclpy.create_node(f'render_{robot}')
+    from nodekit.testing import graph_running
     got: dict = {'markers': None, 'tf': {}, 'static': []}
-    node.create_subscription(MarkerArray, f'/{robot}/markers',
-                             lambda m: got.__setitem__('markers', m), 1)
-    node.create_subscription(TFMessage, '/tf', lambda m: got['tf'].update(
-        {t.child_frame_id: m for t in m.transforms}), 100)
-    node.create_subscription(TFMessage, '/tf_static', got['static'].append, QoSProfile(
-        depth=1, reliability=ReliabilityPolicy.RELIABLE,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL))
-    try:
-        t_end = time.monotonic() + settle_s + 60.0
-        t_first = None
-        while time.monotonic() < t_end:
-            rclpy.spin_once(node, timeout_sec=0.05)
-            if got['markers'] is not None and t_first is None:
-                t_first = time.monotonic()
-            if t_first is not None and time.monotonic() - t_first > settle_s:
-                break
-        if got['markers'] is None:
-            raise RuntimeError(f'{robot}: no markers from the graph')
-        return got['markers'], got['static'] + list(got['tf'].values())
-    finally:
-        node.destroy_node()
-        launcher.request_stop()
-        runner.join(timeout=60)
+    with graph_running(ROBOTS[robot].moving_graph()):
+        node = rclpy.create_node(f'render_{robot}')
+        node.create_subscription(MarkerArray, f'/{robot}/markers',
+                                 lambda m: got.__setitem__('markers', m), 1)
+        node.create_subscription(TFMessage, '/tf', lambda m: got['tf'].update(
+            {t.child_frame_id: m for t in m.transforms}), 100)
+        node.create_subscription(TFMessage, '/tf_static', got['static'].append, QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        try:
+            t_end = time.monotonic() + settle_s + 60.0
+            t_first = None
+            while time.monotonic() < t_end:
+                rclpy.spin_once(node, timeout_sec=0.05)
+                if got['markers'] is not None and t_first is None:
+                    t_first = time.monotonic()
+                if t_first is not None and time.monotonic() - t_first > settle_s:
+                    break
+        finally:
+            node.destroy_node()
+    if got['markers'] is None:
+        raise RuntimeError(f'{robot}: no markers from the graph')
+    return got['markers'], got['static'] + list(got['tf'].values())
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -217,10 +217,6 @@ class MockDelta(LabNode):
             self.force_msg.data = array.array('f', self._force_block.tobytes())
             self.force_pub.publish(self.force_msg)
 
-    def on_shutdown(self) -> None:
-        self.converter.close()
-
-
 def main() -> None:
     run_node(MockDelta)
 

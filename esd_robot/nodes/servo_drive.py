@@ -107,11 +107,8 @@ class ServoDrive(LabNode):
                                      lambda m, a=a: self.on_encoders(a, m), self.qos_stream)
             self.wd[a] = self.create_watchdog(f'{a}/actuators/setpoint_js',
                                               p.setpoint_timeout_s, 'hold')
-            self.enc_wd[a] = self.create_watchdog(
-                f'{a}/actuators/measured_js', p.encoder_timeout_s, 'hold',
-                stale_cb=lambda _wd: self.doubt_devices(
-                    self.now_ns(), f'no encoder sample for {self.p.encoder_timeout_s:g} s'),
-                action='PAUSED until the hardware reports')
+            self.enc_wd[a] = self.create_hardware_watchdog(
+                f'{a}/actuators/measured_js', p.encoder_timeout_s, 'hold', 'motors held')
         self.setup_operating_state('ENABLED', self.on_state)
         self.follow_devices(p.devices)
         self.add_status('servo', lambda: (0, 'servoing', {

@@ -90,11 +90,8 @@ class Controller(LabNode):
         self.create_subscription(JointState, 'setpoint_js', self.on_setpoint, self.qos_stream)
         self.create_subscription(JointState, 'measured_js', self.on_measured, self.qos_stream)
         self.wd_sp = self.create_watchdog('setpoint_js', p.setpoint_timeout_s, 'hold')
-        self.wd_meas = self.create_watchdog(
-            'measured_js', p.measured_timeout_s, 'stop',
-            stale_cb=lambda _wd: self.doubt_devices(
-                self.now_ns(), f'no measured_js for {self.p.measured_timeout_s:g} s'),
-            action='no commands (the brakes hold); PAUSED until the hardware reports')
+        self.wd_meas = self.create_hardware_watchdog(
+            'measured_js', p.measured_timeout_s, 'stop', 'no commands (the brakes hold)')
         self.setup_operating_state('ENABLED', lambda old, new: self.law.reset())
         self.follow_devices(p.devices)
         self.add_status('controller', lambda: (0, p.mode, {

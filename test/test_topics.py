@@ -23,13 +23,14 @@ def test_tables_are_si_and_in_the_readme(robot):
 
 
 def _topics(node, seconds: float, namespace: str) -> dict[str, list[str]]:
-    """The graph's topics once the list has stopped growing for 5 s after the first topic of
+    """The graph's topics once the list has stopped growing for 5 s after the first node in
     ``namespace`` appeared (at most ``seconds``: a graph slow to start is not taken for a
-    graph with no topics)."""
+    graph with no topics; a topic of the namespace alone could be another test's reader)."""
     t_end, last, since = time.monotonic() + seconds, None, time.monotonic()
     while time.monotonic() < t_end:
         now = dict(node.get_topic_names_and_types())
-        if now != last or not any(n.startswith(namespace + '/') for n in now):
+        up = any(ns == namespace for _, ns in node.get_node_names_and_namespaces())
+        if now != last or not up:
             last, since = now, time.monotonic()
         elif time.monotonic() - since > 5.0:
             break

@@ -200,6 +200,8 @@ class Monitor:
     def close(self) -> None:
         self._run = False
         self.thread.join(timeout=2.0)
+        self.ex.remove_node(self.node)    # else the executor keeps the node's entities alive
+        self.ex.shutdown()                # (rclpy defers a destroy while they are in use)
         self.node.destroy_node()
 
 

@@ -4,7 +4,8 @@ moving the robot; the first minute against the last (README, "Faults").
 
     python bench/soak.py --graph esd|delta|urchin [--minutes 10]
 
-Every 10 s: the resident memory of every process of the graph (psutil), every loop's rate
+Every 10 s: the resident memory and the CPU of every process of the graph (psutil; the
+CPU per interval goes into the report's ``series`` beside the loop rates), every loop's rate
 and every latency the nodes publish on /diagnostics (graph_probe: the probe reads
 /diagnostics only), and the bag's size on disk. Reported: RSS growth of the graph (and of its
 worst process) from the end of the first minute to the end; each loop rate's and each p99
@@ -39,18 +40,24 @@ def dir_bytes(path: Path) -> int:
     return sum(f.stat().st_size for f in path.rglob('*') if f.is_file())
 
 
-def sample(probe, ns: str, bag: Path) -> dict:
+def sample(probe, ns: str, bag: Path, kept: dict[int, psutil.Process]) -> dict:
+    """One sample; ``kept`` holds the processes between samples (CPU % is since the last)."""
     from graph_probe import latencies
     snap = probe.snapshot()
-    rss = {}
+    rss, cpu = {}, {}
     for name, proc in probe.processes().items():
+        first = proc.pid not in kept
+        proc = kept.setdefault(proc.pid, proc)
         try:
             rss[name] = proc.memory_info().rss
+            c = proc.cpu_percent(None)
+            if not first:                  # a process's first call has no interval
+                cpu[name] = c
         except psutil.Error:
             pass
     loops = {k: float(v['rate_hz']) for k, v in snap.items()
              if ': loop ' in k and k.startswith(ns) and 'rate_hz' in v}
-    return {'t': time.monotonic(), 'rss': rss, 'loops': loops,
+    return {'t': time.monotonic(), 'rss': rss, 'cpu': cpu, 'loops': loops,
             'latency': {k: v for k, v in latencies(snap, ns).items() if k.endswith('_p99')},
             'bag_bytes': dir_bytes(bag) if bag.exists() else 0}
 
@@ -79,13 +86,13 @@ def main() -> int:
     bag = tmp / 'bag'
     nodes = robot.moving_graph('--record', str(bag))
     probe = GraphProbe(nodes)
-    samples = []
+    samples, kept = [], {}
     try:
         probe.start(8.0)
         t_end = time.monotonic() + args.minutes * 60.0
         while time.monotonic() < t_end:
             probe.spin_for(EVERY_S)
-            samples.append(sample(probe, ns, bag))
+            samples.append(sample(probe, ns, bag, kept))
             if not probe.thread.is_alive():
                 raise SystemExit('the graph ended: ' + '\n'.join(probe.lines[-20:]))
         died = [line for line in probe.lines if ' died ' in line]
@@ -109,6 +116,11 @@ def main() -> int:
                                    / 2**20 / minutes, 2) if minutes > 0 else None,
         'bag_mb': round(samples[-1]['bag_bytes'] / 2**20, 1),
         'died': died,
+        # every 10 s: each process's CPU % over the interval, each loop's rate
+        'series': [{'t_s': round(s['t'] - samples[0]['t'] + EVERY_S, 1),
+                    'cpu_pct': {n: round(v, 1) for n, v in s['cpu'].items()},
+                    'loops_hz': {n: round(v, 1) for n, v in s['loops'].items()}}
+                   for s in samples],
     }
     out = ROOT / 'bench' / 'results' / f'soak_{args.graph}.json'
     out.write_text(json.dumps(report, indent=1) + '\n')

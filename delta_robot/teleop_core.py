@@ -59,6 +59,17 @@ class PlatformTeleop:
         self._rot_at_engage = self._last[1]
         self._pose_at_engage = self.pose.copy()
 
+    def hold_at(self, pose: np.ndarray) -> bool:
+        """While not engaged: take ``pose`` (the measured one, when the devices stopped driving
+        the platform) as the held setpoint, if it is finite and inside the limits; whether it
+        was taken. Engaging later starts from it: resuming never jumps back to a stale pose."""
+        pose = np.asarray(pose, dtype=float)
+        if self.engaged or pose.shape != (6,) or not np.all(np.isfinite(pose)) or \
+                not bool(ik(self.g, pose).ok):
+            return False
+        self.pose = pose.copy()
+        return True
+
     def update(self, master_mm: np.ndarray, master_rot: Rotation,
                follow: bool) -> PlatformTeleopOutput:
         master_mm = np.asarray(master_mm, dtype=float)

@@ -11,6 +11,11 @@ States:
   arms hold; releasing the clutch re-engages without a jump); a device leaving ENABLED ->
   DISABLED.
 
+While the devices that were ready have stopped being so (a fault, a pause, a stale state),
+``hold_measured`` is true: the arms are not driven, so the teleop's setpoints should follow
+their measured poses (dVRK: an arm that is not enabled takes its measured position as its
+setpoint), and resuming starts from where the arm is, not from where the setpoint was.
+
 Commands (``state_command``): ``enable`` (DISABLED -> ALIGNING once the devices are ready;
 how an operator resumes after a device fault was cleared), ``disable`` (any -> DISABLED,
 until ``enable``). Times are seconds on the caller's clock.
@@ -39,6 +44,8 @@ class TeleopStateMachine:
         self._device: dict[str, tuple[str, float]] = {}
         self.present = self.clutch = False
         self.console_ok = False
+        self.was_ready = False                 # every device ENABLED and fresh, once
+        self.hold_measured = False
 
     # ------------------------------------------------------------------ inputs
     def device_state(self, name: str, state: str, t: float) -> bool:
@@ -82,6 +89,8 @@ class TeleopStateMachine:
         """Re-evaluate at time t (also what a periodic check calls, for staleness); returns
         whether the state changed."""
         blocking = self.devices_blocking(t)
+        self.was_ready = self.was_ready or not blocking
+        self.hold_measured = self.was_ready and bool(blocking)
         if not self.commanded:
             new, why = DISABLED, 'commanded disable'
         elif blocking:

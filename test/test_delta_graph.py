@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
-from lab_robots_msgs.msg import OperatingState
+from lab_robots_msgs.msg import OperatingState, StringStamped
 from sensor_msgs.msg import JointState
 
 from delta_robot import experiment
@@ -206,6 +206,24 @@ def test_teleop_from_the_esd_console_moves_the_platform(node):
             return int(diag.get(f'{NS}/trajectory: teleop', 'rejected_samples') or 0) > 0
         assert spin_until(node, rejected, 10.0), 'a NaN hand sample was not rejected'
         assert diag.get(f'{NS}/ik: ik', 'unreachable') in (None, '0')
+        # the drive paused while the hand moves on: the held setpoint follows the measured
+        # platform (not the hand), so the resume starts where the platform is
+        command = node.create_publisher(StringStamped, f'{NS}/servo_drive/state_command',
+                                        qos.STATE)
+
+        def holding():
+            return diag.get(f'{NS}/trajectory: teleop', 'holding_measured') == 'True'
+        command.publish(StringStamped(string='pause'))
+        assert spin_until(node, holding, 10.0), 'the paused teleop did not hold the measured pose'
+        spin_until(node, lambda: False, 1.0)
+        gap = np.abs(setpoints[-1][:3] - measured[-1][:3]).max()
+        assert gap < 0.5, f'paused: the setpoint is {gap:.2f} mm from the measured platform'
+        n = len(setpoints)
+        command.publish(StringStamped(string='resume'))
+        assert spin_until(node, lambda: not holding(), 10.0)
+        spin_until(node, lambda: False, 1.0)
+        steps = np.abs(np.diff(np.array(setpoints[n - 5:])[:, :3], axis=0)).max()
+        assert steps < 1.0, f'a setpoint step of {steps:.2f} mm on resume'
     sp = np.array([s for s in setpoints if s is not None])
     pm = np.array([m for m in measured if m is not None])
     assert np.all(np.isfinite(sp)) and len(pm) > 100

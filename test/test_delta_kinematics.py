@@ -356,6 +356,15 @@ def test_platform_teleop_relative_clutched_and_held_at_the_boundary():
     out = run(m0 + [20.0, 0.0, 0.0], follow=False)          # the operator left: nothing moves
     assert not out.engaged
     np.testing.assert_allclose(out.pose, before)
+    # the devices stopped driving: the held setpoint becomes the measured pose (if reachable),
+    # and engaging again moves relative to it
+    sagged = before + [0.0, 0.0, 4.0, 0.0, 0.0, 0.0]
+    assert tele.hold_at(sagged) and not tele.hold_at(before + [5000.0, 0, 0, 0, 0, 0])
+    assert not tele.hold_at(np.full(6, np.nan)) and not tele.hold_at(np.zeros(3))
+    np.testing.assert_allclose(tele.pose, sagged)
+    out = tele.update(m0 + [20.0, 0.0, 0.0], ident, True)
+    np.testing.assert_allclose(out.pose, sagged, atol=1e-9)
+    assert not tele.hold_at(before)                           # engaged: the teleop drives
 
 
 def test_friction_model_beats_a_constant_friction_torque():

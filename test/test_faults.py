@@ -45,21 +45,41 @@ def test_out_of_limits():
     assert faults.out_of_limits(np.array([0.0, np.nan, 1.0]), lo, hi)
 
 
-def test_a_hung_esd_control_process_leaves_the_arm_held_and_resumes_after_enable(ros):
-    """tools/fault_injection.py, one trial: the ESD control container SIGSTOPped mid-motion.
-    The arm's drives hold by themselves (their watchdog, on device stamps), every command
-    stays in limits, the launcher names the process, the device FAULTs (quick stop) and
-    after SIGCONT and an explicit enable the arm moves again. The 100 ms bar of every
-    process is measured by `make experiment-faults` (README, Faults), not here."""
+def fault_injection():
+    """tools/fault_injection.py as a module."""
     import importlib.util
     import sys
-    import warnings
     from pathlib import Path
     path = Path(__file__).resolve().parent.parent / 'tools' / 'fault_injection.py'
     spec = importlib.util.spec_from_file_location('fault_injection', path)
     fi = importlib.util.module_from_spec(spec)
     sys.modules['fault_injection'] = fi          # its dataclasses look their module up
     spec.loader.exec_module(fi)
+    return fi
+
+
+def test_a_merged_report_replaces_the_trials_run_again_in_place():
+    def t(g, p, s, v):
+        return {'graph': g, 'process': p, 'signal': s, 'v': v}
+    old = [t('esd', 'control', 'KILL', 0), t('delta', 'drive', 'KILL', 0),
+           t('delta', 'drive', 'STOP', 0), t('urchin', 'control', 'KILL', 0)]
+    new = [t('delta', 'drive', 'STOP', 1), t('delta', 'drive', 'KILL', 1),
+           t('delta', 'shape', 'KILL', 1)]
+    got = fault_injection().merged(old, new)
+    assert [(r['graph'], r['process'], r['signal'], r['v']) for r in got] == [
+        ('esd', 'control', 'KILL', 0), ('delta', 'drive', 'KILL', 1),
+        ('delta', 'drive', 'STOP', 1), ('urchin', 'control', 'KILL', 0),
+        ('delta', 'shape', 'KILL', 1)]
+
+
+def test_a_hung_esd_control_process_leaves_the_arm_held_and_resumes_after_enable(ros):
+    """tools/fault_injection.py, one trial: the ESD control container SIGSTOPped mid-motion.
+    The arm's drives hold by themselves (their watchdog, on device stamps), every command
+    stays in limits, the launcher names the process, the device FAULTs (quick stop) and
+    after SIGCONT and an explicit enable the arm moves again. The 100 ms bar of every
+    process is measured by `make experiment-faults` (README, Faults), not here."""
+    import warnings
+    fi = fault_injection()
     graph = fi.esd_spec()
     mon = fi.Monitor(graph)
     try:

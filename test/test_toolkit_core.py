@@ -109,6 +109,7 @@ def test_teleop_state_machine():
     assert sm.state == ts.DISABLED and sm.reason == 'no operating state from ctrl'
     sm.device_state('ctrl', ENABLED, 0.0)
     assert not sm.following and sm.reason == 'no operating state from drive'
+    assert not sm.hold_measured                          # never ready yet: nothing to resync
     assert sm.device_state('drive', ENABLED, 0.1) and sm.following
     assert sm.operator(True, True, 0.2) and sm.state == ts.ALIGNING    # clutch: hold
     assert sm.operator(True, False, 0.3) and sm.following              # re-engage
@@ -117,8 +118,9 @@ def test_teleop_state_machine():
     assert sm.operator(False, False, 0.6) and sm.reason == 'operator not present'
     sm.operator(True, False, 0.7)
     assert sm.device_state('drive', FAULT, 0.8) and sm.state == ts.DISABLED
-    assert sm.reason == 'drive FAULT'
+    assert sm.reason == 'drive FAULT' and sm.hold_measured
     assert sm.device_state('drive', ENABLED, 0.9) and sm.following     # the fault cleared
+    assert not sm.hold_measured
     sm.device_state('ctrl', ENABLED, 1.0)
     assert sm.next_deadline() == pytest.approx(3.9)
     assert not sm.update(3.85) and sm.update(3.95) and sm.state == ts.DISABLED
@@ -129,6 +131,7 @@ def test_teleop_state_machine():
     sm.device_state('ctrl', ENABLED, 4.1)
     assert sm.command('disable', 4.2) == (True, 'commanded disable')
     assert sm.state == ts.DISABLED and not sm.update(4.3)
+    assert not sm.hold_measured                          # disabled, the devices still drive
     assert sm.command('enable', 4.4)[0] and sm.following
     assert not sm.command('home', 4.5)[0] and sm.following
     with pytest.raises(ValueError):

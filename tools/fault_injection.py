@@ -365,6 +365,16 @@ def markdown(results: list[dict]) -> str:
     return '\n'.join(rows)
 
 
+def merged(old: list[dict], new: list[dict]) -> list[dict]:
+    """``old`` with each trial that ``new`` ran again (same graph, process, signal) replaced in
+    place, and the trials ``new`` adds at the end."""
+    def key(r: dict) -> tuple[str, str, str]:
+        return r['graph'], r['process'], r['signal']
+    fresh = {key(r): r for r in new}
+    out = [fresh.pop(key(r), r) for r in old]
+    return out + [r for r in new if key(r) in fresh]
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--graph', nargs='+', choices=list(SPECS), default=list(SPECS))
@@ -376,6 +386,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='save each trial\'s commands here (npz)')
     ap.add_argument('--verbose', action='store_true', help='the nodes\' state changes')
     ap.add_argument('--report', type=Path, default=None, help='JSON of every trial (+ .md)')
+    ap.add_argument('--merge', action='store_true',
+                    help='into an existing --report: replace its trials of the same graph, '
+                    'process and signal, keep the others')
     args = ap.parse_args(argv)
     isolate_dds()
     import rclpy
@@ -400,12 +413,13 @@ def main(argv: list[str] | None = None) -> int:
                 mon.close()
     finally:
         rclpy.try_shutdown()
-    table = markdown(results)
-    print(table)
+    print(markdown(results))
     if args.report:
+        report = merged(json.loads(args.report.read_text()), results) \
+            if args.merge and args.report.exists() else results
         args.report.parent.mkdir(parents=True, exist_ok=True)
-        args.report.write_text(json.dumps(results, indent=1) + '\n')
-        args.report.with_suffix('.md').write_text(table + '\n')
+        args.report.write_text(json.dumps(report, indent=1) + '\n')
+        args.report.with_suffix('.md').write_text(markdown(report) + '\n')
     bad = [r for r in results if 'error' in r or r['out_of_limits'] or not r['named']]
     return 1 if bad else 0
 

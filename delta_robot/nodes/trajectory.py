@@ -10,7 +10,11 @@ eq. 24 (5 s linear moves, 5 s holds, ``cycles`` times); ``hold`` the nominal pos
 scaling, tremor filter, unreachable poses not commanded), when the teleop state machine
 (nodekit.teleop_state, on ``teleop/current_state``) says ENABLED: the ``devices`` (the servo
 drive) ENABLED and fresh, the operator present, the clutch released, the console fresh; else
-the platform holds where it is. The
+the platform holds where it is. While the devices that drove the platform are not ENABLED
+(the drive paused or its device faulted: ``hold_measured`` of the state machine) the held
+pose follows the platform's ``measured_cp`` (the FK; subscribed only then, 250 Hz would cost
+the graph 5 % of a core for nothing the rest of the time), so a resume starts where the
+platform is, not where the console had taken the setpoint meanwhile. The
 current segment is published on ``trajectory/segment`` (StringStamped, latched: the
 trajectory's name, or ``move``/``settle``) so that a bag can be cut into the experiment's
 parts. With ``exit_when_done`` the node exits when the program ends.
@@ -22,7 +26,7 @@ from lab_robots_msgs.msg import StringStamped
 
 from delta_robot import trajectories as tj
 from delta_robot.parameters import GEOMETRY, geometry
-from delta_robot.pose import pose_msg
+from delta_robot.pose import pose_from_msg, pose_msg
 from delta_robot.teleop_core import PlatformTeleop, PlatformTeleopConfig
 from nodekit import qos
 from nodekit.conversions import pose_to_np
@@ -102,9 +106,12 @@ class Trajectory(LabNode):
                                  self.qos_stream)
         self.wd_master = self.create_watchdog(f'console/{p.hand}/measured_cp',
                                               p.console_timeout_s, 'hold')
+        self.measured_sub = None
+        self.measured = None
         self.add_status('teleop', lambda: (0, 'engaged' if self.teleop.engaged else 'idle', {
             'rejected_samples': self.teleop.rejected,
-            'unreachable_poses': self.teleop.refused}))
+            'unreachable_poses': self.teleop.refused,
+            'holding_measured': self.measured_sub is not None}))
 
     def on_parameters(self, names: set[str]) -> None:
         """The live teleop scales into the running mapping, from the present pose on."""
@@ -123,6 +130,21 @@ class Trajectory(LabNode):
         self.console.put(stamp_ns(msg.header.stamp), (parsed[0] * 1e3, parsed[1]))
         self.join.retry()
 
+    def on_measured(self, msg: PoseStamped) -> None:
+        self.measured = pose_from_msg(msg)           # the latest only (None: not finite)
+
+    def hold_measured(self, on: bool) -> None:
+        """Follow the measured pose while the devices do not drive the platform."""
+        if on and self.measured_sub is None:
+            self.measured = None
+            self.measured_sub = self.create_subscription(PoseStamped, 'measured_cp',
+                                                         self.on_measured, self.qos_stream)
+        elif not on and self.measured_sub is not None:
+            self.destroy_subscription(self.measured_sub)
+            self.measured_sub = self.measured = None
+        if on and self.measured is not None:
+            self.teleop.hold_at(self.measured)
+
     def teleop_tick(self, t_ns: int, stamp) -> None:
         got = self.console.at(t_ns)
         if got is not None:
@@ -131,6 +153,7 @@ class Trajectory(LabNode):
             out = self.teleop.update(*master, self.watch.following)
             if out.at_boundary:
                 self.report_recurring('boundary', 'teleop: pose unreachable, platform held')
+        self.hold_measured(self.watch.sm.hold_measured)
         self.pub.publish(pose_msg(self.teleop.pose, stamp, msg=self.out))
 
     def _segment_name(self) -> str:

@@ -2,7 +2,7 @@
 """Soak: one graph in real time for ``--minutes`` with a recorder on, the scripted console
 moving the robot; the first minute against the last (README, "Faults").
 
-    python bench/soak.py --graph esd|delta|urchin [--minutes 10]
+    python bench/soak.py --graph esd|delta|urchin [--minutes 10] [--warmup-s 60]
 
 Every 10 s: the resident memory and the CPU of every process of the graph (psutil; the
 CPU per interval goes into the report's ``series`` beside the loop rates), every loop's rate
@@ -10,6 +10,11 @@ and every latency the nodes publish on /diagnostics (graph_probe: the probe read
 /diagnostics only), and the bag's size on disk. Reported: RSS growth of the graph (and of its
 worst process) from the end of the first minute to the end; each loop rate's and each p99
 latency's drift, the last minute's mean over the first's; the bag's megabytes a minute.
+The ``--minutes`` start after ``--warmup-s`` of running: the nodes report a loop's rate over
+its last 2,048 periods and a latency's p99 over its last 4,096 samples (8-20 s of a 200-250 Hz
+stream), so without the warm-up the first minute measures the start-up (the processes
+importing, discovery, the recorder opening its bag), not a drift; the warm-up's samples are
+in the ``series`` too (``warmup: true``).
 Bars (issue 15): RSS growth < 5 %, loop-rate and p99 drift < 10 %.
 Writes bench/results/soak_<graph>.json.
 """
@@ -78,6 +83,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--graph', choices=sorted(ROBOTS), required=True)
     ap.add_argument('--minutes', type=float, default=10.0)
+    ap.add_argument('--warmup-s', type=float, default=60.0,
+                    help='run this long before the first minute (start-up out of the windows)')
     args = ap.parse_args()
     from graph_probe import GraphProbe
     robot = ROBOTS[args.graph]
@@ -89,10 +96,12 @@ def main() -> int:
     samples, kept = [], {}
     try:
         probe.start(8.0)
-        t_end = time.monotonic() + args.minutes * 60.0
+        t0 = time.monotonic()
+        t_end = t0 + args.warmup_s + args.minutes * 60.0
         while time.monotonic() < t_end:
             probe.spin_for(EVERY_S)
             samples.append(sample(probe, ns, bag, kept))
+            samples[-1]['warmup'] = samples[-1]['t'] - t0 <= args.warmup_s
             if not probe.thread.is_alive():
                 raise SystemExit('the graph ended: ' + '\n'.join(probe.lines[-20:]))
         died = [line for line in probe.lines if ' died ' in line]
@@ -100,12 +109,14 @@ def main() -> int:
         probe.stop()
         shutil.rmtree(tmp, ignore_errors=True)
     per_min = int(round(60.0 / EVERY_S))
+    series, samples = samples, [s for s in samples if not s['warmup']]
     first, last = samples[:per_min], samples[-per_min:]
     rss0, rss1 = first[-1]['rss'], last[-1]['rss']
     procs = {n: round(100.0 * (rss1[n] / rss0[n] - 1.0), 2) for n in rss0 if n in rss1}
     minutes = (samples[-1]['t'] - samples[0]['t']) / 60.0
     report = {
-        'graph': args.graph, 'minutes': args.minutes, 'samples': len(samples),
+        'graph': args.graph, 'minutes': args.minutes, 'warmup_s': args.warmup_s,
+        'samples': len(samples),
         'rss_mb_first_minute': round(sum(rss0.values()) / 2**20, 1),
         'rss_mb_end': round(sum(rss1.values()) / 2**20, 1),
         'rss_growth_pct': round(100.0 * (sum(rss1.values()) / sum(rss0.values()) - 1.0), 2),
@@ -117,10 +128,11 @@ def main() -> int:
         'bag_mb': round(samples[-1]['bag_bytes'] / 2**20, 1),
         'died': died,
         # every 10 s: each process's CPU % over the interval, each loop's rate
-        'series': [{'t_s': round(s['t'] - samples[0]['t'] + EVERY_S, 1),
+        'series': [{'t_s': round(s['t'] - series[0]['t'] + EVERY_S, 1), 'warmup': s['warmup'],
                     'cpu_pct': {n: round(v, 1) for n, v in s['cpu'].items()},
-                    'loops_hz': {n: round(v, 1) for n, v in s['loops'].items()}}
-                   for s in samples],
+                    'loops_hz': {n: round(v, 1) for n, v in s['loops'].items()},
+                    'p99_ms': {n: round(v, 3) for n, v in s['latency'].items()}}
+                   for s in series],
     }
     out = ROOT / 'bench' / 'results' / f'soak_{args.graph}.json'
     out.write_text(json.dumps(report, indent=1) + '\n')

@@ -45,8 +45,24 @@ def dir_bytes(path: Path) -> int:
     return sum(f.stat().st_size for f in path.rglob('*') if f.is_file())
 
 
-def sample(probe, ns: str, bag: Path, kept: dict[int, psutil.Process]) -> dict:
-    """One sample; ``kept`` holds the processes between samples (CPU % is since the last)."""
+def machine(kept: dict) -> dict[str, float]:
+    """The machine since the last call, % of one CPU: busy (all processes) and stolen by the
+    hypervisor (a VM's cores given to others: the same work then takes longer)."""
+    now, last = psutil.cpu_times(), kept.get('machine')
+    kept['machine'] = now
+    if last is None:
+        return {}
+    d = {f: getattr(now, f) - getattr(last, f) for f in now._fields}
+    total = sum(d.values()) or 1.0
+    n = psutil.cpu_count() or 1
+    busy = total - d.get('idle', 0.0) - d.get('iowait', 0.0) - d.get('steal', 0.0)
+    return {'busy_pct': round(100.0 * n * busy / total, 1),
+            'steal_pct': round(100.0 * n * d.get('steal', 0.0) / total, 1)}
+
+
+def sample(probe, ns: str, bag: Path, kept: dict) -> dict:
+    """One sample; ``kept`` holds the processes (by pid) and the machine's CPU times between
+    samples (CPU % is since the last)."""
     from graph_probe import latencies
     snap = probe.snapshot()
     rss, cpu = {}, {}
@@ -62,7 +78,9 @@ def sample(probe, ns: str, bag: Path, kept: dict[int, psutil.Process]) -> dict:
             pass
     loops = {k: float(v['rate_hz']) for k, v in snap.items()
              if ': loop ' in k and k.startswith(ns) and 'rate_hz' in v}
-    return {'t': time.monotonic(), 'rss': rss, 'cpu': cpu, 'loops': loops,
+    return {'t': time.monotonic(), 'rss': rss, 'cpu': cpu, 'machine': machine(kept),
+            'graph_cpu': {'graph': sum(cpu.values())} if cpu else {},
+            'loops': loops,
             'latency': {k: v for k, v in latencies(snap, ns).items() if k.endswith('_p99')},
             'bag_bytes': dir_bytes(bag) if bag.exists() else 0}
 
@@ -121,6 +139,9 @@ def main() -> int:
         'rss_mb_end': round(sum(rss1.values()) / 2**20, 1),
         'rss_growth_pct': round(100.0 * (sum(rss1.values()) / sum(rss0.values()) - 1.0), 2),
         'rss_growth_pct_per_process': procs,
+        # the same work's CPU (the sum over the graph's processes), first minute and last: how
+        # fast the machine ran then (on this VM it moves by 10-30 % within minutes)
+        'graph_cpu_pct': drift(first, last, 'graph_cpu')['graph'],
         'loops': drift(first, last, 'loops'),
         'latency_p99_ms': drift(first, last, 'latency'),
         'bag_mb_per_minute': round((samples[-1]['bag_bytes'] - samples[0]['bag_bytes'])
@@ -130,6 +151,7 @@ def main() -> int:
         # every 10 s: each process's CPU % over the interval, each loop's rate
         'series': [{'t_s': round(s['t'] - series[0]['t'] + EVERY_S, 1), 'warmup': s['warmup'],
                     'cpu_pct': {n: round(v, 1) for n, v in s['cpu'].items()},
+                    'machine_pct': s['machine'],
                     'loops_hz': {n: round(v, 1) for n, v in s['loops'].items()},
                     'p99_ms': {n: round(v, 3) for n, v in s['latency'].items()}}
                    for s in series],
@@ -139,11 +161,13 @@ def main() -> int:
     worst_loop = max((abs(v['drift_pct']) for v in report['loops'].values()), default=0.0)
     worst_lat = max((abs(v['drift_pct']) for v in report['latency_p99_ms'].values()),
                     default=0.0)
+    cpu = report['graph_cpu_pct']
     print(f"{args.graph}: RSS {report['rss_mb_first_minute']} -> {report['rss_mb_end']} MB "
           f"({report['rss_growth_pct']:+.2f} %, worst process "
           f"{max(procs.values(), default=0.0):+.2f} %); loop rates drift at most "
           f"{worst_loop:.2f} %, p99 latencies at most {worst_lat:.2f} %; bag "
-          f"{report['bag_mb_per_minute']} MB/min; {len(died)} deaths; {out}")
+          f"{report['bag_mb_per_minute']} MB/min; graph CPU {cpu['first']:.0f} -> "
+          f"{cpu['last']:.0f} %; {len(died)} deaths; {out}")
     return 0
 
 

@@ -133,7 +133,7 @@ class Trajectory(LabNode):
     def on_measured(self, msg: PoseStamped) -> None:
         self.measured = pose_from_msg(msg)           # the latest only (None: not finite)
 
-    def hold_measured(self, on: bool) -> None:
+    def follow_measured(self, on: bool) -> None:
         """Follow the measured pose while the devices do not drive the platform."""
         if on and self.measured_sub is None:
             self.measured = None
@@ -153,7 +153,7 @@ class Trajectory(LabNode):
             out = self.teleop.update(*master, self.watch.following)
             if out.at_boundary:
                 self.report_recurring('boundary', 'teleop: pose unreachable, platform held')
-        self.hold_measured(self.watch.sm.hold_measured)
+        self.follow_measured(self.watch.sm.hold_measured)
         self.pub.publish(pose_msg(self.teleop.pose, stamp, msg=self.out))
 
     def _segment_name(self) -> str:

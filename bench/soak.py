@@ -45,24 +45,31 @@ def dir_bytes(path: Path) -> int:
     return sum(f.stat().st_size for f in path.rglob('*') if f.is_file())
 
 
-def machine(kept: dict) -> dict[str, float]:
-    """The machine since the last call, % of one CPU: busy (all processes) and stolen by the
-    hypervisor (a VM's cores given to others: the same work then takes longer)."""
-    now, last = psutil.cpu_times(), kept.get('machine')
-    kept['machine'] = now
-    if last is None:
-        return {}
-    d = {f: getattr(now, f) - getattr(last, f) for f in now._fields}
-    total = sum(d.values()) or 1.0
-    n = psutil.cpu_count() or 1
-    busy = total - d.get('idle', 0.0) - d.get('iowait', 0.0) - d.get('steal', 0.0)
-    return {'busy_pct': round(100.0 * n * busy / total, 1),
-            'steal_pct': round(100.0 * n * d.get('steal', 0.0) / total, 1)}
+class MachineCpu:
+    """The machine's CPU since the last call, % of one CPU: busy (all processes) and stolen by
+    the hypervisor (a VM's cores given to others: the same work then takes longer); nothing
+    at the first call."""
+
+    def __init__(self) -> None:
+        self.last = None
+
+    def since_last(self) -> dict[str, float]:
+        now, last = psutil.cpu_times(), self.last
+        self.last = now
+        if last is None:
+            return {}
+        d = {f: getattr(now, f) - getattr(last, f) for f in now._fields}
+        total = sum(d.values()) or 1.0
+        n = psutil.cpu_count() or 1
+        busy = total - d.get('idle', 0.0) - d.get('iowait', 0.0) - d.get('steal', 0.0)
+        return {'busy_pct': round(100.0 * n * busy / total, 1),
+                'steal_pct': round(100.0 * n * d.get('steal', 0.0) / total, 1)}
 
 
-def sample(probe, ns: str, bag: Path, kept: dict) -> dict:
-    """One sample; ``kept`` holds the processes (by pid) and the machine's CPU times between
-    samples (CPU % is since the last)."""
+def sample(probe, ns: str, bag: Path, kept: dict[int, psutil.Process],
+           machine: MachineCpu) -> dict:
+    """One sample; ``kept`` holds the processes (by pid) between samples, so that a CPU % is
+    since the last sample."""
     from graph_probe import latencies
     snap = probe.snapshot()
     rss, cpu = {}, {}
@@ -78,7 +85,7 @@ def sample(probe, ns: str, bag: Path, kept: dict) -> dict:
             pass
     loops = {k: float(v['rate_hz']) for k, v in snap.items()
              if ': loop ' in k and k.startswith(ns) and 'rate_hz' in v}
-    return {'t': time.monotonic(), 'rss': rss, 'cpu': cpu, 'machine': machine(kept),
+    return {'t': time.monotonic(), 'rss': rss, 'cpu': cpu, 'machine': machine.since_last(),
             'graph_cpu': {'graph': sum(cpu.values())} if cpu else {},
             'loops': loops,
             'latency': {k: v for k, v in latencies(snap, ns).items() if k.endswith('_p99')},
@@ -112,13 +119,14 @@ def main() -> int:
     nodes = robot.moving_graph('--record', str(bag))
     probe = GraphProbe(nodes)
     samples, kept = [], {}
+    machine = MachineCpu()
     try:
         probe.start(8.0)
         t0 = time.monotonic()
         t_end = t0 + args.warmup_s + args.minutes * 60.0
         while time.monotonic() < t_end:
             probe.spin_for(EVERY_S)
-            samples.append(sample(probe, ns, bag, kept))
+            samples.append(sample(probe, ns, bag, kept, machine))
             samples[-1]['warmup'] = samples[-1]['t'] - t0 <= args.warmup_s
             if not probe.thread.is_alive():
                 raise SystemExit('the graph ended: ' + '\n'.join(probe.lines[-20:]))
@@ -148,7 +156,8 @@ def main() -> int:
                                    / 2**20 / minutes, 2) if minutes > 0 else None,
         'bag_mb': round(samples[-1]['bag_bytes'] / 2**20, 1),
         'died': died,
-        # every 10 s: each process's CPU % over the interval, each loop's rate
+        # every 10 s: each process's and the machine's CPU % over the interval, each loop's
+        # rate, each p99
         'series': [{'t_s': round(s['t'] - series[0]['t'] + EVERY_S, 1), 'warmup': s['warmup'],
                     'cpu_pct': {n: round(v, 1) for n, v in s['cpu'].items()},
                     'machine_pct': s['machine'],

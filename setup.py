@@ -61,6 +61,7 @@ setup(
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/config', glob('config/*.yaml')),
+        (f'share/{PACKAGE}/config/dds', glob('config/dds/*.xml')),
     ],
     install_requires=['setuptools'],
     zip_safe=False,

@@ -9,8 +9,11 @@ Two network namespaces joined by a veth pair stand in for the two hosts
 runs every node of the ESD graph but the console (real time, the launcher, discovery opened
 to the subnet: ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``, the multi-host recipe) and the probe
 (bench/graph_probe.py: /diagnostics only); the master console runs on host A too ("one
-host", Fast DDS's default transports: shared memory) or on host B ("two hosts", UDPv4 only,
-as between two machines: ``FASTDDS_BUILTIN_TRANSPORTS=UDPv4``). Measured, from the nodes'
+host", Fast DDS's default transports: shared memory) or on host B ("two hosts": the console
+with UDPv4 only, ``config/dds/udp_only.xml``, as between two machines; the namespaces share
+/dev/shm, so with shared memory on both ends its samples would not cross the veth). The
+bytes that crossed the veth during each placement are counted from its interface counters
+(a placement whose console traffic did not cross it is refused). Measured, from the nodes'
 own counters and stamps: the loss of every hop (the console -> teleop hops cross the veth),
 the loop rates, and the console -> motor command latency (p50 / p99); the extra latency of
 the split is the difference of the two placements. Bars (the real-time issue's): loss
@@ -29,7 +32,19 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
 
-PLACEMENTS = {'one host': ('a', []), 'two hosts': ('b', ['FASTDDS_BUILTIN_TRANSPORTS=UDPv4'])}
+UDP_ONLY = ROOT / 'config' / 'dds' / 'udp_only.xml'
+# host of the console, and its own environment
+PLACEMENTS = {'one host': ('a', []),
+              'two hosts': ('b', [f'FASTRTPS_DEFAULT_PROFILES_FILE={UDP_ONLY}'])}
+
+
+def veth_bytes(ns: str) -> int:
+    """Bytes received and sent by the namespace's interfaces but loopback."""
+    import subprocess
+    out = subprocess.run(['ip', '-n', ns, '-j', '-s', 'link', 'show'], capture_output=True,
+                         text=True, check=True).stdout
+    return sum(i['stats64']['rx']['bytes'] + i['stats64']['tx']['bytes']
+               for i in json.loads(out) if i.get('ifname') != 'lo')
 
 
 def graph_side(seconds: float, warmup: float) -> dict:
@@ -71,14 +86,14 @@ def run(seconds: float, warmup: float) -> dict:
     with network_namespaces() as (a, b, ip_a, ip_b):
         hosts = {'a': a, 'b': b}
         for placement, (host, extra) in PLACEMENTS.items():
+            crossed0 = veth_bytes(b)
             console = in_namespace(hosts[host], [
                 '-m', 'esd_robot.nodes.master_console', '--ros-args', '-r', f'__ns:={NS}',
                 '--params-file', config_path('esd.yaml'), '-p', 'cycles:=1000.0'],
                 env + extra, unset=('ROS_STATIC_PEERS',))
             side = in_namespace(a, [str(Path(__file__).resolve()), '--graph-side',
                                     '--seconds', str(seconds), '--warmup', str(warmup)],
-                                env + extra,
-                                unset=('ROS_STATIC_PEERS',))
+                                env, unset=('ROS_STATIC_PEERS',))
             try:
                 out = side.communicate(timeout=seconds + warmup + 120)[0]
             finally:
@@ -89,6 +104,10 @@ def run(seconds: float, warmup: float) -> dict:
                 raise SystemExit(f'{placement}: the graph side printed no result:\n{out[-3000:]}')
             results[placement] = json.loads(line[-1])
             r = results[placement]
+            r['veth_bytes'] = veth_bytes(b) - crossed0
+            if host == 'b' and r['veth_bytes'] < 1000 * (seconds + warmup):
+                raise SystemExit(f'{placement}: only {r["veth_bytes"]} bytes crossed the veth: '
+                                 'the console did not talk over the network')
             worst = max(h['loss_pct'] for h in r['hops'].values())
             console_loss = max(h['loss_pct'] for k, h in r['hops'].items()
                                if k.startswith('master_console'))
@@ -96,7 +115,8 @@ def run(seconds: float, warmup: float) -> dict:
                   f"{r['latency_ms']['p99']:.2f} ms, console -> teleop loss "
                   f"{console_loss:.2f} %, worst hop {worst:.2f} %, loops " + ' / '.join(
                       f"{lp['rate_hz']:.1f}" for lp in r['loops'].values()) +
-                  f" Hz, CPU {r['cpu_total_pct']:.0f} %", flush=True)
+                  f" Hz, CPU {r['cpu_total_pct']:.0f} %, {r['veth_bytes'] / 1e6:.1f} MB over "
+                  'the veth', flush=True)
     one, two = results['one host'], results['two hosts']
     results['extra_latency_ms'] = {k: two['latency_ms'][k] - one['latency_ms'][k]
                                    for k in ('p50', 'p99')}

@@ -38,15 +38,16 @@ RECORD_REGEX = (rf'^({NS}/(setpoint_cp|measured_cp|trajectory/segment|\w+/operat
 COORDS = POSE_NAMES
 
 
-def run(bag: Path, launch_args: list[str], timeout_s: float, overrides: Sequence[str] = ()
-        ) -> int:
+def run(bag: Path, launch_args: list[str], timeout_s: float, overrides: Sequence[str] = (),
+        separate_processes: bool = False) -> int:
     """One recorded run; ``timeout_s`` of the program's time (the wall-clock limit allows a
     lockstep run four times slower than real time)."""
     nodes = graph(launch_parser().parse_args(launch_args + ['--until-done']))
     timeout_s = 60.0 + 4.0 * timeout_s
     set_params(nodes, overrides)
     return record_run(nodes, bag, NS, RECORD_REGEX, timeout_s,
-                      ' '.join([*launch_args, *(f'--set {o}' for o in overrides)]))
+                      ' '.join([*launch_args, *(f'--set {o}' for o in overrides)]),
+                      separate_processes)
 
 
 def series(bag: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[tuple[float, str]]]:
@@ -227,12 +228,12 @@ def main(argv: list[str] | None = None) -> int:
             launch = [*clock, '--mode', 'repeatability', '--payload', str(load), '--cycles',
                       str(args.cycles)]
             timeout = 30.0 + args.cycles * 50.0 + 10.0
-        return run(bag, launch, timeout, args.set)
+        return run(bag, launch, timeout, args.set, args.separate_processes)
     runs = {label: (lambda load=load, bag=bag: run_load(load, bag))
             for load, (label, bag) in zip(args.loads, bags.items())}
     make = tracking_report if args.experiment == 'tracking' else repeatability_report
     return run_then_report(runs, lambda: make(list(bags.values())), args.out,
-                           args.report_only)
+                           args.report_only, args.jobs)
 
 
 if __name__ == '__main__':

@@ -28,6 +28,7 @@ NS = '/esd'
 SETPOINT, MEASURED = f'{NS}/lifter/configuration/setpoint_js', f'{NS}/lifter/measured_cp'
 RECORD_REGEX = (rf'^({NS}/(console/.*|lifter/configuration/setpoint_js|lifter/measured_cp|markers)'
                 r'|/tf|/tf_static)$')        # the shape too: Foxglove shows the robot
+MOVING_RAD = 0.02      # rad/s: the circle moves at 0.47; the console's noise at rest far less
 SEED_TABLE = {'open_loop': (0.0785, 0.482, 0.0204), 'closed_loop': (0.0181, 0.150, 0.0067)}
 
 
@@ -35,13 +36,15 @@ DRIVE_LOOPS = ('/esd/servo_drive servo', '/esd/mock_arm hardware', '/esd/master_
 
 
 def run_mode(mode: str, bag: Path, cycles: float, clock: str = 'lockstep',
-             real_time_factor: float = 0.0, overrides: list[str] = ()) -> int:
+             real_time_factor: float = 0.0, overrides: list[str] = (),
+             separate_processes: bool = False) -> int:
     args = launch_parser().parse_args(['--mode', mode, '--until-console-done',
                                        '--cycles', str(cycles), '--clock', clock,
                                        '--real-time-factor', str(real_time_factor)])
     nodes = graph(args)
     set_params(nodes, overrides)
-    return record_run(nodes, bag, NS, RECORD_REGEX, 90.0 + 20.0 * cycles, mode)
+    return record_run(nodes, bag, NS, RECORD_REGEX, 90.0 + 20.0 * cycles, mode,
+                      separate_processes)
 
 
 def errors(bag: Path, amplitude: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -57,7 +60,14 @@ def errors(bag: Path, amplitude: float) -> tuple[np.ndarray, np.ndarray, np.ndar
     if not on_circle.any():
         raise RunRefused(f'{bag}: the setpoint never reached the circle')
     t_start = td[np.argmax(on_circle)] + 0.5          # settled onto the circle
-    t_end = td[len(on_circle) - 1 - np.argmax(on_circle[::-1])]
+    # the end of the motion: the last setpoint still moving along the circle (the script
+    # then holds for a second and ends, and a recording's last messages depend on how its
+    # processes stop; the motion's end is the same instant in every run)
+    step = np.r_[0.0, np.linalg.norm(np.diff(qd, axis=0), axis=1)]
+    moving = on_circle & (step > MOVING_RAD * (td[1] - td[0] if len(td) > 1 else 1.0))
+    if not moving.any():
+        raise RunRefused(f'{bag}: the setpoint never moved along the circle')
+    t_end = td[len(moving) - 1 - np.argmax(moving[::-1])]
     rows = []
     for _, m in s[MEASURED]:
         t = stamp_to_s(m.header.stamp)
@@ -151,9 +161,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     bags = {m: args.bags / f'esd_circle_{m}' for m in ('open_loop', 'closed_loop')}
     runs = {m: (lambda m=m, b=b: run_mode(m, b, args.cycles, args.clock, args.real_time_factor,
-                                          args.set)) for m, b in bags.items()}
+                                          args.set, args.separate_processes))
+            for m, b in bags.items()}
     return run_then_report(runs, lambda: report(list(bags.values())), args.out,
-                           args.report_only)
+                           args.report_only, args.jobs)
 
 
 if __name__ == '__main__':

@@ -37,6 +37,7 @@ from . import node as nodekit_node
 from .lifeline import bind_to_launcher
 from .params import ParameterError
 from .realtime import apply_realtime
+from .transport import close_by_default
 
 
 class IntraPublisher:
@@ -89,6 +90,10 @@ class Composition:
         self._warned: set[str] = set()
         self.deferred: list[tuple[Any, tuple, dict]] = []    # (node, args, kwargs)
         self.latched: dict[str, list[IntraPublisher]] = {}
+        self.finalized = False
+        self.clock_master: Any = None                # a lockstep master among the members
+        self.after_tick: list[Callable[[int], None]] = []   # run after each of its ticks
+        self._serializer: Callable[[Any], bytes] | None = None
 
     def publisher(self, node: Any, pub: Any) -> IntraPublisher:
         topic = pub.topic_name
@@ -100,7 +105,54 @@ class Composition:
         return intra
 
     def subscription(self, node: Any, args: tuple, kwargs: dict) -> None:
-        self.deferred.append((node, args, kwargs))
+        """A member's subscription: kept until :meth:`finalize` (while the members are
+        constructed, the publishers are not all known yet), routed at once after it (a
+        recorder that finds a topic later)."""
+        if self.finalized:
+            self._route(node, args, kwargs)
+        else:
+            self.deferred.append((node, args, kwargs))
+
+    def serializer(self) -> Callable[[Any], bytes]:
+        """The exact CDR of a message (nodekit.bags.types.CdrSerializer), one per process."""
+        if self._serializer is None:
+            from .bags.types import CdrSerializer
+            self._serializer = CdrSerializer()
+        return self._serializer
+
+    def route(self, topic: str, callback: Callable[[Any], None]) -> bool:
+        """Hand ``topic``'s in-process messages to ``callback`` too (False: no member
+        publishes it)."""
+        if topic not in self.published:
+            return False
+        self.routes[topic].append(callback)
+        return True
+
+    def unroute(self, topic: str, callback: Callable[[Any], None]) -> None:
+        subs = self.routes.get(topic, [])
+        if callback in subs:
+            subs.remove(callback)
+
+    def _route(self, node: Any, args: tuple, kwargs: dict) -> bool:
+        """One subscription: in-process when a member publishes its topic (a ``raw`` one
+        gets the message serialized, as DDS would hand it over), else on DDS."""
+        from rclpy.node import Node
+        topic, callback = args[1], args[2]
+        resolved = node.resolve_topic_name(topic)
+        if resolved not in self.published:
+            Node.create_subscription(node, *args, **kwargs)
+            return False
+        if kwargs.get('raw'):
+            serialize = self.serializer()
+            raw_cb = callback
+
+            def callback(msg: Any, _cb: Callable[[bytes], None] = raw_cb) -> None:
+                _cb(serialize(msg))
+        self.routes[resolved].append(callback)
+        for pub in self.latched.get(resolved, []):
+            if pub.last is not None:
+                callback(pub.last)
+        return True
 
     def audit(self, node: Any) -> None:
         """Warn (once per topic) of a publisher outside the process on an in-process topic:
@@ -121,20 +173,13 @@ class Composition:
         last message, published while the nodes were constructed, is handed to its
         in-process subscribers here, as transient-local durability hands it to a late
         joiner on DDS."""
-        from rclpy.node import Node
         routed: dict[str, int] = {}
         for node, args, kwargs in self.deferred:
-            topic, callback = args[1], args[2]
-            resolved = node.resolve_topic_name(topic)
-            if resolved in self.published:
-                self.routes[resolved].append(callback)
+            if self._route(node, args, kwargs):
+                resolved = node.resolve_topic_name(args[1])
                 routed[resolved] = routed.get(resolved, 0) + 1
-                for pub in self.latched.get(resolved, []):
-                    if pub.last is not None:
-                        callback(pub.last)
-            else:
-                Node.create_subscription(node, *args, **kwargs)
         self.deferred.clear()
+        self.finalized = True
         return routed
 
 
@@ -151,6 +196,7 @@ def node_class(module: str) -> type:
 def run_container(members: list[dict]) -> None:
     """main() of a container process (see the module's docstring)."""
     bind_to_launcher()
+    close_by_default()
     stop: list[int] = []
     nodes: list[Any] = []
 
@@ -183,7 +229,12 @@ def run_container(members: list[dict]) -> None:
         names = ', '.join(n.get_fully_qualified_name() for n in nodes)
         nodes[0].get_logger().info(f'composed {names}; in-process topics: '
                                    + (', '.join(sorted(routed)) or 'none'))
-        executor = nodekit_node.make_executor()
+        # a process that holds the clock master and the nodes on its clock: the lean
+        # executor. rclpy 7.1.6's EventsExecutor fires ROS-time timers wrongly when /clock
+        # moves inside a callback (the nodes' 1 Hz diagnostics came ~35 times a simulated
+        # second, then stopped, and the teleop's heartbeat watchdogs with them)
+        master = any(n.lockstep and not n.sim_time for n in nodes)
+        executor = nodekit_node.make_executor('lean' if master else 'events')
         for n in nodes:
             executor.add_node(n)
         gc.collect()

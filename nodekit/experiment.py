@@ -3,32 +3,39 @@ output (files and the Markdown table on stdout)."""
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import sys
+import threading
 from pathlib import Path
 from typing import Callable, Sequence
 
 import yaml
 
 from .bags.report import Report, RunRefused, emit
-from .launcher import Launcher, NodeSpec, failure_lines, recorder
+from .launcher import Launcher, NodeSpec, compose_all, failure_lines, recorder
 
 __all__ = ['add_run_arguments', 'emit', 'emit_report', 'record_run', 'run_then_report',
            'set_params']
 
+_job = threading.local()      # the DDS domain of the run this thread does (--jobs)
+
 
 def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
-               timeout_s: float, label: str) -> int:
+               timeout_s: float, label: str, separate_processes: bool = False) -> int:
     """Run ``nodes`` plus a recorder of ``regex`` into ``bag`` (replaced) until the graph
     ends (exit 1 if it has not after ``timeout_s``); only ERROR lines of the nodes are shown,
     and when the run fails, the tracebacks of the nodes that died. The recorder also keeps
-    /clock and /diagnostics (how the graph ran: nodekit.bags.report.run_health). Returns
-    the exit code."""
+    /clock and /diagnostics (how the graph ran: nodekit.bags.report.run_health). In
+    lockstep every node, the recorder included, runs in one process (launcher.compose_all)
+    unless ``separate_processes`` (the graph's own deployment: a process per node or
+    container, over DDS); both give the same result. Returns the exit code."""
     if bag.exists():
         shutil.rmtree(bag)
     print(f'[experiment] {label}: recording into {bag}', flush=True)
     rec = recorder(namespace, str(bag), f'(?:{regex})|^/(clock|diagnostics)$')
-    masters = [n for n in nodes if n.clock_master and n.params.get('clock') == 'lockstep']
+    masters = [leaf for n in nodes for leaf in n.leaves()
+               if leaf.clock_master and leaf.params.get('clock') == 'lockstep']
     if masters:                  # on the simulated clock, and waited for before t = 0
         rec.params['use_sim_time'] = True
         rec.params['lockstep_nodes'] = [*masters[0].params['lockstep_nodes'], masters[0].fqn]
@@ -39,8 +46,15 @@ def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
         lines.append(line)
         if 'ERROR' in line or 'invalid parameter' in line:
             print(line, flush=True)
-    code = Launcher([*nodes, rec], duration_s=timeout_s, duration_is_error=True,
-                    out=out).run()
+    graph = [*nodes, rec]
+    if masters and not separate_processes:
+        graph = compose_all(graph)
+    domain = getattr(_job, 'domain', None)
+    if domain is not None:          # a run beside others (--jobs): a domain of its own
+        for spec in graph:
+            for n in (spec, *spec.members):
+                n.env['ROS_DOMAIN_ID'] = str(domain)
+    code = Launcher(graph, duration_s=timeout_s, duration_is_error=True, out=out).run()
     if code:                  # why: the tracebacks of the nodes that died
         tracebacks = [line for line in failure_lines(lines) if 'ERROR' not in line]
         if tracebacks:
@@ -86,22 +100,49 @@ def add_run_arguments(ap: argparse.ArgumentParser, overrides: bool = True) -> No
                     'load; realtime: what this machine delivers live')
     ap.add_argument('--real-time-factor', type=float, default=0.0,
                     help='lockstep: 0 (default) as fast as the graph goes, 1 paced')
+    ap.add_argument('--jobs', type=int, default=1,
+                    help='independent runs side by side, each in its own ROS_DOMAIN_ID '
+                    '(the same result as one after the other)')
+    ap.add_argument('--separate-processes', action='store_true',
+                    help='lockstep: run each node (or container) in its own process over DDS, '
+                    'as the real-time graphs deploy (default: the whole graph in one process; '
+                    'the same result)')
     if overrides:
         ap.add_argument('--set', nargs='+', default=[], metavar='NODE.PARAM=VALUE',
                         help='change node parameters for this run (e.g. servo_drive.kp=60)')
 
 
 def run_then_report(runs: dict[str, Callable[[], int]], make: Callable[[], Report],
-                    out: str | Path, report_only: bool = False) -> int:
-    """An experiment command's end: each recorded run in turn (``label -> run()``, skipped
-    with ``report_only``), stopping at the first that fails, then the report (emit_report).
-    Returns the exit code."""
+                    out: str | Path, report_only: bool = False, jobs: int = 1) -> int:
+    """An experiment command's end: the recorded runs (``label -> run()``, skipped with
+    ``report_only``), one after the other stopping at the first that fails, or ``jobs`` of
+    them side by side (each in a DDS domain of its own: ROS_DOMAIN_ID + 1, + 2, ...), then
+    the report (emit_report). Returns the exit code."""
     import matplotlib
     matplotlib.use('Agg')
     if not report_only:
-        for label, run in runs.items():
-            if run() != 0:
-                print(f"[experiment] the {label} run failed (its nodes' errors are above): "
-                      'run the same command again', file=sys.stderr)
-                return 1
+        failed = _run_side_by_side(runs, jobs) if jobs > 1 and len(runs) > 1 else next(
+            (label for label, run in runs.items() if run() != 0), None)
+        if failed is not None:
+            print(f"[experiment] the {failed} run failed (its nodes' errors are above): "
+                  'run the same command again', file=sys.stderr)
+            return 1
     return emit_report(make, out)
+
+
+def _run_side_by_side(runs: dict[str, Callable[[], int]], jobs: int) -> str | None:
+    """The runs in ``jobs`` threads, each run in its own domain; the first label that
+    failed (in the runs' order), or None."""
+    from concurrent.futures import ThreadPoolExecutor
+    base = int(os.environ.get('ROS_DOMAIN_ID', '0') or 0)
+    labels = list(runs)
+
+    def one(i: int) -> int:
+        _job.domain = (base + 1 + i) % 233
+        try:
+            return runs[labels[i]]()
+        finally:
+            _job.domain = None
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        codes = list(pool.map(one, range(len(labels))))
+    return next((label for label, code in zip(labels, codes) if code != 0), None)

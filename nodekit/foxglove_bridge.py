@@ -9,10 +9,21 @@ it is: no decode, no encode, and an idle bridge costs the graph nothing but disc
 Binds to ``address`` (default 127.0.0.1: this host only) and ``port``.
 
 Clients may publish (Foxglove's teleop or publish panels) only when
-``client_publish_topics`` lists the topic, in ``cdr``; any other advertisement is refused
-with an error status to the client and its messages dropped (counted). Parameters of the
-graph's nodes are visible (read-only: a set is answered with the current values), fetched
-from their parameter services when a client asks. /diagnostics is a topic like any other.
+``client_publish_topics`` lists the topic, in ``cdr``, with a schema name that is a message
+type installed here (``pkg/Type`` or ``pkg/msg/Type``) and, for a topic the graph has, its
+type; each message must deserialize as that type before it is published. Anything else (an
+advertisement refused, a malformed message) is answered with an error status naming why,
+and dropped (counted); a client's publishers go with its advertisement or its connection.
+No request of a client, however malformed, ends the bridge: what fails is logged and
+answered with a status.
+
+A latched topic (every publisher transient local: /tf_static, operating states) is
+subscribed anew when another client subscribes to it, so each client gets the latched
+messages (the SDK sends to every subscriber; the others get them twice). Parameters of the
+graph's nodes are visible (read-only: a set is answered with the current values and a
+status saying so), fetched at start and again while clients ask or subscribe, so the first
+request is answered in full. The ``time`` capability sends the graph's clock (simulated in
+lockstep, as every stamp), and each message is logged at that time.
 
 The SDK calls the listener from its own thread: it only records what was asked and hands
 the work (subscribe, unsubscribe, publish) to the executor's thread as a task (the
@@ -54,8 +65,10 @@ class _Listener:
         self.b.wake()
 
     def on_client_unadvertise(self, client: Any, client_channel_id: int) -> None:
-        with self.b.lock:
+        with self.b.lock:       # also called for each of its channels when a client leaves
             self.b.advertised.pop((client.id, client_channel_id), None)
+            self.b.unadvertised.append((client.id, client_channel_id))
+        self.b.wake()
 
     def on_message_data(self, client: Any, client_channel_id: int, data: bytes) -> None:
         with self.b.lock:
@@ -64,12 +77,24 @@ class _Listener:
 
     def on_get_parameters(self, client: Any, param_names: list[str],
                           request_id: str | None = None) -> list[Any]:
-        return self.b.parameters(param_names)
+        return self.b.parameters(param_names, wait=True)
 
     def on_set_parameters(self, client: Any, parameters: list[Any],
                           request_id: str | None = None) -> list[Any]:
+        names = [p.name for p in parameters]
         self.b.refused_parameter_sets += 1
-        return self.b.parameters([p.name for p in parameters])
+        self.b.status(f'parameters are read-only through the bridge ({", ".join(names)}): '
+                      'set them on the node (ros2 param set)', 'Warning')
+        return self.b.parameters(names)
+
+    def on_parameters_subscribe(self, param_names: list[str]) -> None:
+        with self.b.lock:
+            self.b.param_subs.update(param_names)
+        self.b.parameters(param_names)             # a fetch now, the values published after
+
+    def on_parameters_unsubscribe(self, param_names: list[str]) -> None:
+        with self.b.lock:
+            self.b.param_subs.difference_update(param_names)
 
 
 class FoxgloveBridge(LabNode):
@@ -98,19 +123,26 @@ class FoxgloveBridge(LabNode):
         self.clients_of: dict[int, set[int]] = {}          # channel id -> client ids
         self.advertised: dict[tuple[int, int], Any] = {}   # (client, channel) -> ClientChannel
         self.inbox: list[tuple[int, int, bytes]] = []
+        self.unadvertised: list[tuple[int, int]] = []      # (client, channel) gone
+        self.served: dict[str, set[int]] = {}              # topic -> clients it was sent to
+        self.latched: set[str] = set()                     # topics subscribed transient local
         self.channels: dict[str, Any] = {}                 # topic -> foxglove Channel
         self.types: dict[str, str] = {}                    # topic -> ROS type
         self.by_id: dict[int, str] = {}                    # channel id -> topic
         self.subs: dict[str, Any] = {}                     # topic -> ROS subscription
-        self.client_pubs: dict[tuple[int, int], Any] = {}  # accepted client channels
+        self.client_pubs: dict[tuple[int, int], tuple[Any, type]] = {}  # accepted: pub, class
         self.refused: set[tuple[int, int]] = set()
         self.sent = self.dropped_client_messages = self.published = 0
-        self.refused_parameter_sets = 0
+        self.refused_parameter_sets = self.work_errors = 0
         self._params: dict[str, Any] = {}
-        self._params_at = 0.0
+        self._params_at = -PARAM_TTL_S
+        self._params_fetched = threading.Event()
         self._param_clients: dict[str, Any] = {}
+        self.param_subs: set[str] = set()
+        self._published_params: dict[str, Any] = {}
         self._pending = False
-        caps = [Capability.Parameters] + ([Capability.ClientPublish] if self.allowed else [])
+        caps = [Capability.Parameters, Capability.Time] + (
+            [Capability.ClientPublish] if self.allowed else [])
         self.ctx = foxglove.Context()
         self.server = foxglove.start_server(
             name=f'lab_robots {self.get_namespace()}', host=p.address, port=p.port,
@@ -119,13 +151,32 @@ class FoxgloveBridge(LabNode):
         self.get_logger().info(f'Foxglove WebSocket on ws://{p.address}:{self.server.port} '
                                f'(client publishing: {sorted(self.allowed) or "none"})')
         self.discover()
-        self.create_timer(p.discovery_period_s, lambda: (self.discover(), self._work()))
+        self.create_timer(p.discovery_period_s, self._periodic)
+        from rclpy.clock import Clock, ClockType
+        # the graph's time, to the clients (the SDK keeps no clock): 20 Hz on the wall clock,
+        # so it also goes out while a lockstep graph waits for its start
+        self.create_timer(0.05, lambda: self.server.broadcast_time(max(self.now_ns(), 0)),
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.add_status('bridge', lambda: (0, f'{len(self.channels)} channels', {
             'port': self.server.port, 'channels': len(self.channels),
             'subscribed_topics': len(self.subs), 'messages_sent': self.sent,
             'client_messages_published': self.published,
             'client_messages_refused': self.dropped_client_messages,
-            'parameter_sets_refused': self.refused_parameter_sets}))
+            'parameter_sets_refused': self.refused_parameter_sets,
+            'work_errors': self.work_errors}))
+        self.parameters([])                                # fetched once the executor runs
+
+    def status(self, message: str, level: str = 'Error') -> None:
+        """A status message to the clients (the protocol's ``status``)."""
+        self.server.publish_status(message, getattr(self._fg.websocket.StatusLevel, level))
+
+    def _periodic(self) -> None:
+        self._guarded('discovery', self.discover)
+        self._work()
+        with self.lock:
+            subscribed = bool(self.param_subs)
+        if subscribed:
+            self.parameters([])
 
     # ------------------------------------------------------------------ channels
     def discover(self) -> None:
@@ -162,7 +213,7 @@ class FoxgloveBridge(LabNode):
         ch.close()
 
     def _forward(self, ch: Any, data: bytes) -> None:
-        ch.log(data, log_time=time.time_ns())
+        ch.log(data, log_time=max(self._clock_handle.get_now().nanoseconds, 0))
         self.sent += 1
 
     # ------------------------------------------------------------------ executor work
@@ -176,57 +227,147 @@ class FoxgloveBridge(LabNode):
         if ex is not None:
             ex.create_task(self._work)
 
+    def _guarded(self, what: str, fn: Any, *args: Any) -> Any:
+        """``fn(*args)``; an exception is logged, counted and said to the clients, never
+        raised into the executor (a task that raises there ends the process)."""
+        try:
+            return fn(*args)
+        except Exception as err:                           # noqa: BLE001 (anything a client sent)
+            self.work_errors += 1
+            self.report_recurring(f'bridge {what}', f'{what} failed: {err!r}', 'error')
+            try:
+                self.status(f'{what} failed: {err}')
+            except Exception:                              # noqa: BLE001 (the server is gone)
+                pass
+            return None
+
     def _work(self) -> None:
-        from .bags.types import message_class
         with self.lock:
             self._pending = False
-            wanted = {self.by_id[c] for c, who in self.clients_of.items()
-                      if who and c in self.by_id}
+            wanted = {}
+            for c, who in self.clients_of.items():
+                if who and c in self.by_id:
+                    wanted[self.by_id[c]] = set(who)
             advertised = dict(self.advertised)
             inbox, self.inbox = self.inbox, []
-        for topic in wanted - set(self.subs):
-            offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
-            ch = self.channels[topic]
-            self.subs[topic] = self.create_subscription(
-                message_class(self.types[topic]), topic,
-                lambda data, ch=ch: self._forward(ch, data), subscription_qos(offered, 10),
-                raw=True)
-        for topic in set(self.subs) - wanted:
-            self.destroy_subscription(self.subs.pop(topic))
+            gone, self.unadvertised = self.unadvertised, []
+        for topic, who in wanted.items():
+            if topic not in self.subs or (topic in self.latched and
+                                          who - self.served.get(topic, set())):
+                self._guarded(f'subscribing to {topic}', self._subscribe, topic)
+            self.served[topic] = who
+        for topic in set(self.subs) - set(wanted):
+            self._guarded(f'unsubscribing from {topic}', self._unsubscribe, topic)
+        for key in gone:
+            entry = self.client_pubs.pop(key, None)
+            self.refused.discard(key)
+            if entry is not None:
+                self._guarded('removing a client publisher', self.destroy_publisher, entry[0])
         for key, cc in advertised.items():
-            if key in self.client_pubs or key in self.refused:
-                continue
-            if cc.topic not in self.allowed or cc.encoding != 'cdr':
-                self.refused.add(key)
-                why = ('not in client_publish_topics' if cc.topic not in self.allowed
-                       else f'encoding {cc.encoding!r}, not cdr')
-                self.get_logger().warning(f'client {key[0]} may not publish to {cc.topic} '
-                                          f'({why})')
-                self.server.publish_status(f'publishing to {cc.topic} refused: {why}',
-                                           self._fg.websocket.StatusLevel.Error)
-                continue
-            self.client_pubs[key] = self.create_publisher(message_class(cc.schema_name),
-                                                          cc.topic, 10)
+            if key not in self.client_pubs and key not in self.refused:
+                self._guarded('a client advertisement', self._accept, key, cc)
         for client, channel, data in inbox:
-            pub = self.client_pubs.get((client, channel))
-            if pub is None:
-                self.dropped_client_messages += 1
-                continue
-            pub.publish(data)                              # the client's CDR, as it is
-            self.published += 1
+            self._guarded('a client message', self._publish, client, channel, data)
+
+    def _subscribe(self, topic: str) -> None:
+        from rclpy.qos import DurabilityPolicy
+
+        from .bags.types import message_class
+        old = self.subs.pop(topic, None)
+        if old is not None:                 # latched: anew, so the new client gets the last
+            self.destroy_subscription(old)  # messages of every publisher
+        offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
+        qos = subscription_qos(offered, 10)
+        ch = self.channels[topic]
+        self.subs[topic] = self.create_subscription(
+            message_class(self.types[topic]), topic,
+            lambda data, ch=ch: self._forward(ch, data), qos, raw=True)
+        if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL:
+            self.latched.add(topic)
+        else:
+            self.latched.discard(topic)
+
+    def _unsubscribe(self, topic: str) -> None:
+        self.served.pop(topic, None)
+        self.latched.discard(topic)
+        self.destroy_subscription(self.subs.pop(topic))
+
+    def _accept(self, key: tuple[int, int], cc: Any) -> None:
+        """A client's advertisement: a publisher if it may publish there, else refused with
+        a status saying why."""
+        from .bags.types import message_class
+        msgtype = ros_type_name(cc.schema_name or '')
+        why = None
+        if cc.topic not in self.allowed:
+            why = 'not in client_publish_topics'
+        elif cc.encoding != 'cdr':
+            why = f'encoding {cc.encoding!r}, not cdr'
+        elif msgtype is None:
+            why = f'schema name {cc.schema_name!r} is not a ROS message type'
+        elif cc.topic in self.types and self.types[cc.topic] != msgtype:
+            why = f'the graph carries {self.types[cc.topic]} there, not {msgtype}'
+        cls = None
+        if why is None:
+            try:
+                cls = message_class(msgtype)
+            except (ImportError, AttributeError, ValueError) as err:
+                why = f'no message type {msgtype} here ({err.__class__.__name__})'
+        if why is not None:
+            self.refused.add(key)
+            self.get_logger().warning(f'client {key[0]} may not publish to {cc.topic} ({why})')
+            self.status(f'publishing to {cc.topic} refused: {why}')
+            return
+        self.client_pubs[key] = (self.create_publisher(cls, cc.topic, 10), cls)
+
+    def _publish(self, client: int, channel: int, data: bytes) -> None:
+        from rclpy.serialization import deserialize_message
+        entry = self.client_pubs.get((client, channel))
+        if entry is None:
+            self.dropped_client_messages += 1
+            return
+        pub, cls = entry
+        try:                                   # well-formed, or no node of the graph sees it
+            deserialize_message(data, cls)
+        except Exception as err:               # noqa: BLE001 (whatever the middleware raises)
+            self.dropped_client_messages += 1
+            self.report_recurring(f'bad message {pub.topic_name}', f'a client message on '
+                                  f'{pub.topic_name} is not a {cls.__name__}: dropped')
+            self.status(f'a message on {pub.topic_name} dropped: not a valid '
+                        f'{cls.__name__} ({err.__class__.__name__})')
+            return
+        pub.publish(data)                      # the client's CDR, as it is
+        self.published += 1
 
     # ------------------------------------------------------------------ parameters
-    def parameters(self, names: list[str]) -> list[Any]:
+    def parameters(self, names: list[str], wait: bool = False) -> list[Any]:
         """``/ns/node.param`` -> value, as foxglove_bridge names them (all when ``names`` is
-        empty); fetched again in the executor when older than PARAM_TTL_S."""
+        empty); fetched again in the executor when older than PARAM_TTL_S. ``wait``: until
+        the first fetch is done (at most 3 s: a node's service that does not answer)."""
         if time.monotonic() - self._params_at > PARAM_TTL_S and self.executor is not None:
             self._params_at = time.monotonic()
             self.executor.create_task(self._fetch_parameters)
+        if wait:
+            self._params_fetched.wait(3.0)
         with self.lock:
             got = dict(self._params)
         return [v for k, v in got.items() if not names or k in names]
 
     async def _fetch_parameters(self) -> None:
+        try:
+            await self._fetch()
+        except Exception as err:                  # noqa: BLE001 (a node that went away)
+            self.report_recurring('parameters', f'fetching parameters failed: {err!r}')
+        finally:
+            self._params_fetched.set()
+        with self.lock:
+            changed = [v for k, v in self._params.items() if k in self.param_subs
+                       and self._published_params.get(k) != v.get_value()]
+            self._published_params.update({v.name: v.get_value() for v in changed})
+        if changed:
+            self._guarded('publishing parameters', self.server.publish_parameter_values,
+                          changed)
+
+    async def _fetch(self) -> None:
         from rclpy.parameter_client import AsyncParameterClient
         me = self.get_fully_qualified_name()
         for name, ns in self.get_node_names_and_namespaces():
@@ -236,7 +377,7 @@ class FoxgloveBridge(LabNode):
             client = self._param_clients.get(fqn)
             if client is None:
                 client = self._param_clients[fqn] = AsyncParameterClient(self, fqn)
-            if not client.services_are_ready():
+            if not client.wait_for_services(timeout_sec=0.0):
                 continue
             listed = await client.list_parameters()
             names = list(listed.result.names)
@@ -251,6 +392,16 @@ class FoxgloveBridge(LabNode):
 
     def on_shutdown(self) -> None:
         self.server.stop()
+
+
+def ros_type_name(name: str) -> str | None:
+    """``pkg/Type`` or ``pkg/msg/Type`` -> ``pkg/msg/Type``; None for anything else."""
+    parts = name.split('/')
+    if len(parts) == 2:
+        parts = [parts[0], 'msg', parts[1]]
+    ok = len(parts) == 3 and parts[1] == 'msg' and all(
+        p and p.replace('_', 'a').isalnum() and p.isascii() for p in parts)
+    return '/'.join(parts) if ok else None
 
 
 def _native(v: Any) -> Any:

@@ -16,6 +16,7 @@ from typing import Any
 
 SUBPROTOCOLS = ['foxglove.sdk.v1', 'foxglove.websocket.v1']
 OP_MESSAGE_DATA = 0x01          # server -> client: u8 op, u32 subscription, u64 time, payload
+OP_TIME = 0x02                  # server -> client: u8 op, u64 time (ns)
 OP_CLIENT_MESSAGE = 0x01        # client -> server: u8 op, u32 channel, payload
 
 
@@ -27,8 +28,10 @@ class FoxgloveClient:
         self.lock = threading.Lock()
         self.channels: dict[int, dict] = {}          # id -> the advertisement
         self.statuses: list[dict] = []
-        self.parameters: list[dict] = []
+        self.parameters: list[dict] = []              # the last answer's
+        self.parameter_answers: list[dict] = []       # every parameterValues message
         self.server_info: dict = {}
+        self.times_ns: list[int] = []                 # the server's time messages
         self.counts: dict[int, int] = {}              # subscription id -> messages
         self.times: dict[int, deque] = {}             # receive times (monotonic s)
         self.last: dict[int, deque] = {}              # payloads
@@ -58,6 +61,9 @@ class FoxgloveClient:
                         self.times.setdefault(sid, deque(maxlen=100000)).append(
                             time.monotonic())
                         self.last.setdefault(sid, deque(maxlen=self._keep)).append(msg[13:])
+                elif msg and msg[0] == OP_TIME and len(msg) >= 9:
+                    with self.lock:
+                        self.times_ns.append(struct.unpack_from('<Q', msg, 1)[0])
                 continue
             m = json.loads(msg)
             op = m.get('op')
@@ -72,6 +78,7 @@ class FoxgloveClient:
                     self.statuses.append(m)
                 elif op == 'parameterValues':
                     self.parameters = m['parameters']
+                    self.parameter_answers.append(m)
                 elif op == 'serverInfo':
                     self.server_info = m
 
@@ -101,11 +108,20 @@ class FoxgloveClient:
         self.ws.send(json.dumps({'op': 'unsubscribe', 'subscriptionIds': [sid]}))
 
     def advertise(self, topic: str, schema_name: str, encoding: str = 'cdr') -> int:
+        """A client channel, advertised as Lichtblick's and Foxglove's panels do: a schema
+        name and no schema."""
         cid = self._next_chan
         self._next_chan += 1
         self.ws.send(json.dumps({'op': 'advertise', 'channels': [
             {'id': cid, 'topic': topic, 'encoding': encoding, 'schemaName': schema_name}]}))
         return cid
+
+    def unadvertise(self, channel_id: int) -> None:
+        self.ws.send(json.dumps({'op': 'unadvertise', 'channelIds': [channel_id]}))
+
+    def send_raw(self, frame: str | bytes) -> None:
+        """Any frame, well-formed or not (the fuzz tests)."""
+        self.ws.send(frame)
 
     def publish(self, channel_id: int, payload: bytes) -> None:
         self.ws.send(struct.pack('<BI', OP_CLIENT_MESSAGE, channel_id) + payload)
@@ -113,6 +129,13 @@ class FoxgloveClient:
     def get_parameters(self, names: list[str] | None = None, request_id: str = 'p') -> None:
         self.ws.send(json.dumps({'op': 'getParameters', 'parameterNames': names or [],
                                  'id': request_id}))
+
+    def set_parameters(self, values: dict[str, Any], request_id: str = 's') -> None:
+        self.ws.send(json.dumps({'op': 'setParameters', 'id': request_id, 'parameters': [
+            {'name': k, 'value': v} for k, v in values.items()]}))
+
+    def subscribe_parameters(self, names: list[str]) -> None:
+        self.ws.send(json.dumps({'op': 'subscribeParameterUpdates', 'parameterNames': names}))
 
     def rate(self, sid: int, window_s: float) -> float:
         """Messages per second on ``sid`` over the last ``window_s``."""

@@ -24,11 +24,11 @@ The one node with ``terminal=True`` (a keyboard console) gets the launcher's ter
 its standard input, every other node /dev/null; the terminal's settings are restored when
 the graph ends, whatever became of that node (nodekit.keyboard).
 
-Discovery is closed by default: the nodes of a launched graph find only participants on
-this host (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``), unless the environment asks for
-more (``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``, or ``ROS_STATIC_PEERS`` for named hosts):
-a robot's graph is not reachable from the lab's network by accident. The Fast DDS of
-these wheels has no DDS Security plugins, so discovery scope is the access control.
+The graph is closed to other hosts by default: every node listens on shared memory and the
+loopback interface only (nodekit.transport: a Fast DDS transport profile), unless the
+environment opens it (``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``, ``ROS_STATIC_PEERS``, or a
+Fast DDS profile of the user's own). The Fast DDS of these wheels has no DDS Security
+plugins: what a participant listens on is the access control.
 """
 from __future__ import annotations
 
@@ -46,6 +46,7 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from .lifeline import ENV as LAUNCHER_PID_ENV
+from .transport import dds_environment
 
 REPO = Path(__file__).resolve().parent.parent
 RESPAWN_MIN_UPTIME_S = 3.0        # a node that died sooner is not restarted (a start loop)
@@ -120,14 +121,6 @@ def _param_literal(v: object) -> str:
     return str(v)
 
 
-def discovery_env(env: dict[str, str]) -> dict[str, str]:
-    """The discovery settings a launched node gets: this host only, unless ``env`` asks for
-    a subnet or static peers (then as it asks)."""
-    if env.get('ROS_AUTOMATIC_DISCOVERY_RANGE') or env.get('ROS_STATIC_PEERS'):
-        return {}
-    return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-
-
 class _Proc:
     def __init__(self, spec: NodeSpec, out: Callable[[str], None]) -> None:
         self.spec, self._out = spec, out
@@ -149,7 +142,7 @@ class _Proc:
     def start(self, stdin: int | None = None) -> None:
         env = dict(os.environ, PYTHONUNBUFFERED='1', **self.spec.env)
         env[LAUNCHER_PID_ENV] = str(os.getpid())
-        env.update(discovery_env(env))
+        env.update(dds_environment(env))
         env.setdefault('RCUTILS_CONSOLE_OUTPUT_FORMAT', '[{name}] [{severity}] {message}'
                        if self.spec.members else '[{severity}] {message}')
         self.popen = subprocess.Popen(self.spec.command(), stdout=subprocess.PIPE,
@@ -427,11 +420,48 @@ def viewer(namespace: str, node: Callable[..., NodeSpec], args: argparse.Namespa
     return out
 
 
+def lockstep_master(nodes: Sequence[NodeSpec]) -> NodeSpec | None:
+    """The clock master of a lockstep graph (None: a real-time graph)."""
+    return next((leaf for n in nodes for leaf in n.leaves()
+                 if leaf.clock_master and leaf.params.get('clock') == 'lockstep'), None)
+
+
+def compose_lockstep(nodes: Sequence[NodeSpec]) -> list[NodeSpec]:
+    """A lockstep graph in one process (compose_all), but the Foxglove bridge: a viewer
+    that dies leaves the simulation running. A real-time graph as it is."""
+    if lockstep_master(nodes) is None:
+        return list(nodes)
+    views = [n for n in nodes if n.module == 'nodekit.foxglove_bridge']
+    return compose_all([n for n in nodes if n not in views]) + views
+
+
 def launch_main(graph: Callable[[argparse.Namespace], Sequence[NodeSpec]],
                 parser: argparse.ArgumentParser, argv: Sequence[str] | None = None) -> int:
-    """Parse the launch script's arguments, build its graph, run it; returns the exit code."""
+    """Parse the launch script's arguments, build its graph, run it; returns the exit code.
+    In lockstep the graph runs in one process (compose_lockstep) unless ``--no-compose``."""
     args = parser.parse_args(argv)
-    return Launcher(graph(args), duration_s=args.duration).run()
+    nodes = graph(args)
+    if getattr(args, 'compose', True):
+        nodes = compose_lockstep(nodes)
+    return Launcher(nodes, duration_s=args.duration).run()
+
+
+def compose_all(nodes: Sequence[NodeSpec], name: str = 'graph') -> list[NodeSpec]:
+    """Every node of ``nodes`` (containers' members included) in one process: how a lockstep
+    experiment runs (in-process delivery for every topic, DDS only for readers outside; the
+    clock master's tick loop runs the whole graph without a wake-up per tick), as rclcpp
+    composition and rosbag2's composable recorder do. Each stays its own node. The process
+    ends when any of them ends, and its end ends the graph."""
+    leaves = [leaf for n in nodes for leaf in n.leaves()]
+    # the clock master first: a member that polls its device after each bus cycle (the
+    # Delta's encoder driver) finds it while it is constructed
+    leaves.sort(key=lambda leaf: not leaf.clock_master)
+    env: dict[str, str] = {}
+    for leaf in leaves:
+        env.update(leaf.env)
+    return [NodeSpec(name, 'nodekit.container', namespace=leaves[0].namespace,
+                     members=leaves, required=True, exit_ends_graph=True, env=env,
+                     terminal=any(leaf.terminal for leaf in leaves))]
 
 
 def container(name: str, members: Sequence[NodeSpec], **kw: object) -> NodeSpec:

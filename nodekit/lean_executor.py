@@ -10,8 +10,9 @@ while the nodes' set of entities stays the same (rebuilt when it changes), and c
 callbacks directly, in the same order rclpy does (waitables, timers, subscriptions,
 guard conditions, clients, services).
 
-Scope: plain (non-async) callbacks, one thread, all callback groups treated alike: what
-every node of this project uses. It relies on rclpy 7.1 internals (handles, WaitSet,
+Scope: plain (non-async) callbacks and the tasks of ``create_task``, one thread, all
+callback groups treated alike: what every node of this project uses. It relies on rclpy
+7.1 internals (handles, WaitSet,
 Subscription.CallbackType), which requirements.txt pins; test_lean_executor checks it.
 """
 from __future__ import annotations
@@ -63,7 +64,24 @@ class LeanExecutor(Executor):
         while self._context.ok() and not self._is_shutdown:
             self.spin_once()
 
+    def _run_tasks(self) -> bool:
+        """The tasks handed over with ``create_task`` (from another thread, e.g. a serial
+        reader, or a future's done callback), oldest first, as rclpy's executor runs them;
+        an unfinished coroutine is resumed on a later spin. Whether any ran."""
+        with self._tasks_lock:
+            tasks = [t for t, _, _ in self._tasks]
+        if not tasks:
+            return False
+        for task in tasks:
+            if not task.executing() and not task.done():
+                task()
+        with self._tasks_lock:
+            self._tasks = [e for e in self._tasks if not (e[0].done() or e[0].cancelled())]
+        return True
+
     def spin_once(self, timeout_sec: float | None = None) -> None:
+        if self._run_tasks():
+            timeout_sec = 0.0          # then look at what is ready, without waiting
         entities = self._entities(self.get_nodes())
         key = tuple(map(len, entities)) + tuple(id(e) for group in entities for e in group)
         if key != self._key:

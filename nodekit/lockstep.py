@@ -46,6 +46,7 @@ ACK_TOPIC = '/lockstep/ack'
 READY_TOPIC = '/lockstep/ready'
 TICK_TOPIC = '/lockstep/tick'       # every tick, for the sources' samplers (/clock is slower)
 SETTLE_S = 1.0          # after the last node is ready: the rest of discovery, the recorder
+YIELD_S = 0.02          # a composed graph's tick loop hands the executor back this often
 _NS = 1_000_000_000
 _SKIP_INPUTS = ('/clock', '/parameter_events', ACK_TOPIC, READY_TOPIC, TICK_TOPIC)
 
@@ -187,6 +188,19 @@ class ClockMaster:
             node.close_with(self._join)
             return
         self.loop = SampleLoop(node, 'hardware', rate_hz)
+        # the master's own clock is the simulated time it ticks (LabNode: one time base for
+        # the graph); what waits on the wall clock (start-up, the timeout, pacing) says so
+        from rclpy.clock import Clock as RclClock, ClockType
+        from rclpy.time import Time
+        self._time = Time
+        self._own_clock = node.get_clock()
+        steady = RclClock(clock_type=ClockType.STEADY_TIME)
+        self._steady = steady
+        comp = getattr(node, '_composition', None)      # composed (nodekit.container):
+        self._after_tick: list[Callable[[int], None]] = []   # members polling their devices
+        if comp is not None:
+            comp.clock_master = self
+            self._after_tick = comp.after_tick
         self._clock_pub = node.create_publisher(Clock, '/clock', qos.STREAM_LOCKSTEP)
         self._tick_pub = node.create_publisher(Clock, TICK_TOPIC, qos.STREAM_LOCKSTEP)
         self.clock_every = max(1, int(round(rate_hz / clock_publish_hz)))
@@ -195,12 +209,13 @@ class ClockMaster:
         self.round_trip = SampleWindow()         # wall time from a tick to its last answer
         node.create_subscription(StringStamped, ACK_TOPIC, self._on_ack, qos.STREAM_LOCKSTEP)
         self._pace = None
-        self._watch = node.create_timer(0.05, self._check_timeout)
+        self._in_loop = False
+        self._watch = node.create_timer(0.05, self._check_timeout, clock=steady)
         self.expected_nodes = {n for n in nodes if n}
         self.ready_nodes: set[str] = set()
         self._all_ready_at: float | None = None
         node.create_subscription(StringStamped, READY_TOPIC, self._on_ready, qos.READY_READER)
-        self._startup = node.create_timer(0.1, self._start_when_ready)
+        self._startup = node.create_timer(0.1, self._start_when_ready, clock=steady)
         node.add_status('lockstep', self._status)
 
     # ---------------------------------------------------------------- lockstep
@@ -227,7 +242,7 @@ class ClockMaster:
         self.node.get_logger().info(f'lockstep: the graph is up, t = 0 at {self.rate_hz:g} Hz '
                                     f'(real_time_factor {self.rtf:g})')
         self._wall0 = time.monotonic()
-        self._next()
+        self._loop()
 
     def expect(self, key: str, stamp_ns: int | None = None) -> None:
         """In lockstep: the next tick waits for ``key`` stamped ``stamp_ns`` (default: this
@@ -251,7 +266,8 @@ class ClockMaster:
             del self.waiting[key]
             if not self.waiting:
                 self.round_trip.add(time.monotonic() - self._waited_since)
-                self._schedule()
+                if not self._in_loop:        # else the tick loop under way goes on
+                    self._schedule()
 
     def _on_ack(self, msg: StringStamped) -> None:
         self.answer(msg.string, msg.header.stamp.sec * _NS + msg.header.stamp.nanosec)
@@ -259,20 +275,55 @@ class ClockMaster:
     def _schedule(self) -> None:
         if self.faulted:
             return
-        if self.rtf > 0.0:
-            due = self._wall0 + (self.k + 1) * self.period_ns * 1e-9 / self.rtf
-            delay = due - time.monotonic()
-            if delay > 5e-4:
-                if self._pace is not None:
-                    self.node.destroy_timer(self._pace)
-                self._pace = self.node.create_timer(delay, self._paced)
-                return
-        self._next()
+        if self._pace_delay() > 0.0:
+            self._pace_later()
+            return
+        self._loop()
+
+    def _pace_delay(self) -> float:
+        """Wall time to wait before the next tick (real_time_factor > 0), else 0."""
+        if self.rtf <= 0.0:
+            return 0.0
+        due = self._wall0 + (self.k + 1) * self.period_ns * 1e-9 / self.rtf
+        delay = due - time.monotonic()
+        return delay if delay > 5e-4 else 0.0
+
+    def _pace_later(self, delay: float | None = None) -> None:
+        if self._pace is not None:
+            self.node.destroy_timer(self._pace)
+        self._pace = self.node.create_timer(self._pace_delay() if delay is None else delay,
+                                            self._paced, clock=self._steady)
 
     def _paced(self) -> None:
         self.node.destroy_timer(self._pace)
         self._pace = None
-        self._next()
+        if not self.faulted:
+            self._loop()
+
+    def _loop(self) -> None:
+        """Ticks, one after the other, while every answer of the last one is in: in a
+        composed process (nodekit.container) the answers come within the tick itself (the
+        drive's callback runs inside the encoder's publish), so the graph runs in this loop
+        without a wake-up per tick; answers still to come over DDS end it (their arrival
+        calls it again), and so does pacing. It hands the executor back every YIELD_S of
+        wall time (timers, services, readers outside the process), resuming at once."""
+        if self._in_loop:
+            return
+        self._in_loop = True
+        t_end = time.monotonic() + YIELD_S
+        try:
+            while True:
+                self._next()
+                if self.waiting or self.faulted:
+                    return
+                if self._pace_delay() > 0.0:
+                    self._pace_later()
+                    return
+                if time.monotonic() > t_end:
+                    self._pace_later(0.0)            # the executor's turn, then on
+                    return
+        finally:
+            self._in_loop = False
 
     def _next(self) -> None:
         self.k += 1
@@ -286,8 +337,8 @@ class ClockMaster:
         self._waited_since = time.monotonic()
         with self.loop.tick(self.t_ns):
             self._run(self.t_ns)
-        if not self.waiting:
-            self._schedule()
+        for hook in self._after_tick:
+            hook(self.t_ns)
 
     def _check_timeout(self) -> None:
         if self.faulted or self._wall0 is None or not self.waiting:
@@ -361,6 +412,8 @@ class ClockMaster:
     # ---------------------------------------------------------------- both
     def _run(self, t_ns: int) -> None:
         with self.lock:
+            if self.mode == LOCKSTEP:
+                self._own_clock.set_ros_time_override(self._time(nanoseconds=t_ns))
             self.t_ns = t_ns
             self.ticks += 1
             self._tick(t_ns)

@@ -38,6 +38,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSCompatibility, qos_check_compatible
 from rclpy.signals import SignalHandlerOptions
+from rclpy.time import Time as RclTime
 
 from . import qos
 from .lifeline import bind_to_launcher
@@ -46,6 +47,7 @@ from .params import Param, ParameterError, ParamSpec, declare_params
 from .period_stats import PeriodStats, SampleWindow
 from .realtime import apply_realtime
 from .report_throttle import ReportThrottle
+from .transport import close_by_default
 from .watchdog import OnStale, Watchdog
 
 OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
@@ -105,19 +107,39 @@ class Sampled:
     """A subscription read on demand (LabNode.create_sampled_subscription). ``close()``
     removes its reader (the writers stop sending to it), ``open()`` makes it again."""
 
-    def __init__(self, node: Node, msg_type: type, topic: str, qos_profile: Any) -> None:
+    def __init__(self, node: Node, msg_type: type, topic: str, qos_profile: Any,
+                 composition: Any = None) -> None:
         self.node, self.msg_type, self.topic, self.qos = node, msg_type, topic, qos_profile
         self.sub: Any = None
         self.msg: Any = None             # the newest sample taken so far
         self.taken = 0
+        self._comp = composition         # composed: read in-process when a member publishes
+        self._routed = self._wanted = False
         self.open()
 
+    def _keep(self, msg: Any) -> None:
+        self.msg = msg
+        self.taken += 1
+
     def open(self) -> None:
+        if self._comp is not None:
+            # in a composed process the newest message is kept as it is published (a
+            # reference, no copy); a topic no member publishes is not read
+            self._wanted = True
+            if not self._routed and self._comp.finalized:
+                self._routed = self._comp.route(self.topic, self._keep)
+            return
         if self.sub is None:
             self.sub = self.node.create_subscription(self.msg_type, self.topic,
                                                      lambda _m: None, self.qos)
 
     def close(self) -> None:
+        if self._comp is not None:
+            if self._routed:
+                self._comp.unroute(self.topic, self._keep)
+            self._routed = self._wanted = False
+            self.msg = None
+            return
         if self.sub is not None:
             self.node.destroy_subscription(self.sub)
             self.sub, self.msg = None, None
@@ -125,6 +147,10 @@ class Sampled:
     def latest(self) -> Any:
         """The newest sample (taking what the middleware holds), or None before the first
         (or while closed)."""
+        if self._comp is not None:
+            if self._wanted:
+                self.open()              # routed once the composition is complete
+            return self.msg
         while self.sub is not None:
             got = self.sub.handle.take_message(self.sub.msg_type, self.sub.raw)
             if got is None:
@@ -216,8 +242,10 @@ class LabNode(Node):
         if composition is not None:
             kwargs.setdefault('cli_args', COMPOSE['cli_args'])
             kwargs.setdefault('use_global_arguments', False)
-        super().__init__(name, **kwargs)
+        # set before rclpy's Node.__init__: its time source subscribes to /clock there,
+        # which a composed node then hears in-process from a composed clock master
         self._composition = composition
+        super().__init__(name, **kwargs)
         try:
             self.p = declare_params(self, {**BASE_PARAMS, **self.PARAMS},
                                     on_change=lambda names: self.on_parameters(names))
@@ -229,6 +257,12 @@ class LabNode(Node):
         self.sim_time = bool(self.get_parameter('use_sim_time').value)
         # a lockstep graph: every node on sim time but the clock master (``clock: lockstep``)
         self.lockstep = self.sim_time or getattr(self.p, 'clock', None) == 'lockstep'
+        if self.lockstep and not self.sim_time:
+            # the clock master: its own clock is the simulated time it ticks (set every tick
+            # by nodekit.lockstep.ClockMaster), so the whole graph, the master's diagnostics
+            # and operating state included, has one time base
+            self.get_clock()._set_ros_time_is_active(True)      # noqa: SLF001 (rclpy 7.1)
+            self.get_clock().set_ros_time_override(RclTime(nanoseconds=0))
         # in lockstep nothing may be lost on a stream: reliable, a few deep
         self.qos_stream = qos.STREAM_LOCKSTEP if self.lockstep else qos.STREAM
         self._statuses: list[tuple[str, StatusFn]] = []
@@ -404,6 +438,10 @@ class LabNode(Node):
         executor never wakes for it (it lives on a helper node no executor spins), and
         ``latest()`` takes the newest sample from the middleware's keep-last queue. A
         viewer at 30 Hz then costs 30 takes a second on a 200 Hz topic, not 200."""
+        comp = self._composition
+        if comp is not None:       # composed: the newest in-process message, if one publishes it
+            return Sampled(self, msg_type, self.resolve_topic_name(topic),
+                           qos_profile or self.qos_stream, composition=comp)
         if self._sampler is None:
             self._sampler = rclpy.create_node(
                 f'{self.get_name()}_sampler', namespace=self.get_namespace(),
@@ -506,7 +544,7 @@ class LabNode(Node):
         self._state_pub = self.create_publisher(OperatingStateMsg, '~/operating_state',
                                                 qos.STATE)
         self.create_subscription(StringStamped, '~/state_command', self._on_state_command,
-                                 qos.STATE)
+                                 qos.COMMAND)
         self.create_timer(1.0, self.publish_operating_state)
         self.add_status('operating state', lambda: (
             ERROR if self.device_state.state == FAULT else OK, self.device_state.state,
@@ -622,12 +660,12 @@ def executor_kind() -> str:
     return os.environ.get('LAB_EXECUTOR', 'events')
 
 
-def make_executor() -> Any:
-    """The executor every node spins on, chosen by ``LAB_EXECUTOR``: ``events`` (default:
-    rclpy's EventsExecutor, always spun with a finite timeout, since an infinite wait
-    busy-spins in these wheels), ``lean`` (nodekit.lean_executor) or ``single`` (rclpy's
+def make_executor(default: str = 'events') -> Any:
+    """The executor every node spins on, chosen by ``LAB_EXECUTOR`` (else ``default``):
+    ``events`` (rclpy's EventsExecutor, always spun with a finite timeout, since an infinite
+    wait busy-spins in these wheels), ``lean`` (nodekit.lean_executor) or ``single`` (rclpy's
     SingleThreadedExecutor). bench/bench_node_cost.py measures them side by side."""
-    kind = executor_kind()
+    kind = os.environ.get('LAB_EXECUTOR', default)
     if kind == 'single':
         return SingleThreadedExecutor()
     if kind == 'lean':
@@ -688,6 +726,7 @@ def run_node(node_cls: Callable[..., Node], args: Sequence[str] | None = None) -
     the launcher ends with it, however the launcher ends (nodekit.lifeline).
     """
     bind_to_launcher()
+    close_by_default()
     stop: list[int] = []
 
     def on_signal(signum: int, _frame: object) -> None:

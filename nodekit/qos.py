@@ -3,8 +3,17 @@
 - ``STREAM``: streamed commands and feedback (setpoints, measured poses, joint states).
   Latest value wins: keep-last 1, best effort, volatile. A late or slow reader gets the
   newest sample, never a queue of stale ones, and a slow reader never blocks a writer.
-- ``STATE``: events and state (operating state, clutch/presence, state commands).
+- ``STATE``: events and state (operating state, clutch/presence).
   Reliable, keep-last, transient local: a late joiner gets the last value at once.
+- ``COMMAND``: what a node reads commands with (``state_command``, ``teleop/state_command``).
+  Reliable, volatile: it hears every writer a tool can make, the ROS default profile
+  (``ros2 topic pub``, a plain rclpy or Cyclone publisher) and a latched one alike; a
+  command written before the reader matched is not replayed to it (a command is an event
+  of its moment, not a state to catch up on).
+
+Streams are written best effort in real time and reliable in lockstep (nothing may be lost
+while the graph waits on it); a tool that reads them with a best-effort profile
+(``qos_profile_sensor_data``) hears both kinds of graph.
 """
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -29,6 +38,10 @@ def latched(depth: int) -> QoSProfile:
 
 
 STATE = latched(10)
+
+COMMAND = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.VOLATILE)
 
 # /lockstep/ready (nodekit.lockstep): each node's latest word is latched (depth 1 per
 # writer) and the master's reader is deep, because a keep-last reader's depth is shared by

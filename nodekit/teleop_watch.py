@@ -52,7 +52,7 @@ class TeleopWatch:
         node.create_subscription(Joy, 'console/clutch', self._on_clutch, qos.STATE)
         node.create_subscription(Joy, 'console/operator_present', self._on_present, qos.STATE)
         node.create_subscription(StringStamped, 'teleop/state_command', self._on_command,
-                                 qos.STATE)
+                                 qos.COMMAND)
         node.add_status('teleop state', lambda: (
             1 if self.sm.state == DISABLED else 0,
             self.sm.state, {'reason': self.sm.reason, 'transitions': self.sm.transitions}))

@@ -87,6 +87,24 @@ def spin_executor_until(executor: Any, predicate: Callable[[], bool] | None,
     return predicate is not None and predicate()
 
 
+def saying(publish: Callable[[], None], done: Callable[[], bool],
+           period_s: float = 0.3) -> Callable[[], bool]:
+    """A predicate for the spin loops that says a command (``publish()``) again every
+    ``period_s`` until ``done()``: a node reads commands volatile (nodekit.qos.COMMAND), so
+    one written before its reader matched the writer is not replayed to it."""
+    due = [0.0]
+
+    def predicate() -> bool:
+        if done():
+            return True
+        now = time.monotonic()
+        if now >= due[0]:
+            publish()
+            due[0] = now + period_s
+        return False
+    return predicate
+
+
 def spin_until(node: Node, predicate: Callable[[], bool], timeout: float = 10.0) -> bool:
     """Spin ``node`` until ``predicate()`` holds or ``timeout`` passes."""
     executor = SingleThreadedExecutor()
@@ -145,8 +163,9 @@ class NodeRig:
     def command(self, word: str, state: str) -> None:
         """Send a state command; return as soon as the device's own state changed (its
         on-change callback has run; no bus tick needed after it)."""
-        self.cmd.publish(self._word(string=word))
-        assert self.spin(5.0, lambda: self.dev.device_state.state == state), \
+        heard = saying(lambda: self.cmd.publish(self._word(string=word)),
+                       lambda: self.dev.device_state.state == state)
+        assert self.spin(5.0, heard), \
             f'{word}: device still {self.dev.device_state.state}'
 
     def close(self) -> None:

@@ -21,7 +21,7 @@ from delta_robot.launch.delta import graph, parser
 from delta_robot.pose import pose_msg
 from delta_robot.trajectories import NOMINAL
 from nodekit import qos
-from nodekit.testing import graph_running, spawn, spin_until, stop
+from nodekit.testing import graph_running, saying, spawn, spin_until, stop
 
 NS = '/delta'
 
@@ -213,14 +213,15 @@ def test_teleop_from_the_esd_console_moves_the_platform(node):
 
         def holding():
             return diag.get(f'{NS}/trajectory: teleop', 'holding_measured') == 'True'
-        command.publish(StringStamped(string='pause'))
-        assert spin_until(node, holding, 10.0), 'the paused teleop did not hold the measured pose'
+        paused = saying(lambda: command.publish(StringStamped(string='pause')), holding)
+        assert spin_until(node, paused, 10.0), 'the paused teleop did not hold the measured pose'
         spin_until(node, lambda: False, 1.0)
         gap = np.abs(setpoints[-1][:3] - measured[-1][:3]).max()
         assert gap < 0.5, f'paused: the setpoint is {gap:.2f} mm from the measured platform'
         n = len(setpoints)
-        command.publish(StringStamped(string='resume'))
-        assert spin_until(node, lambda: not holding(), 10.0)
+        resumed = saying(lambda: command.publish(StringStamped(string='resume')),
+                         lambda: not holding())
+        assert spin_until(node, resumed, 10.0)
         spin_until(node, lambda: False, 1.0)
         steps = np.abs(np.diff(np.array(setpoints[n - 5:])[:, :3], axis=0)).max()
         assert steps < 1.0, f'a setpoint step of {steps:.2f} mm on resume'

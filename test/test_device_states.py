@@ -324,3 +324,50 @@ def test_a_loop_whose_hardware_went_silent_pauses_until_the_hardware_reports(rig
     assert r.spin(2.0, lambda: f'{device} FAULT' in r.dev.device_state.reason)
     report('ENABLED', r.dev.now_ns())                       # enabled again: resumes
     assert r.spin(2.0, lambda: r.dev.device_state.state == 'ENABLED'), 'did not resume'
+
+
+DEVICES = ['esd_robot.nodes.mock_arm:MockArm', 'esd_robot.nodes.servo_drive:ServoDrive',
+           'esd_robot.nodes.master_console:MasterConsole',
+           'esd_robot.nodes.feedback_controller:FeedbackController',
+           'delta_robot.nodes.mock_delta:MockDelta', 'delta_robot.nodes.servo_drive:ServoDrive',
+           'urchin_robot.nodes.mock_urchin:MockUrchin',
+           'urchin_robot.nodes.controller:Controller']
+
+
+@pytest.mark.parametrize('device', DEVICES, ids=[d.split(':')[1] + '@' + d.split('.')[0]
+                                                 for d in DEVICES])
+def test_every_device_obeys_standard_tools_and_another_vendor(rig, node, device):
+    """A state command written with the ROS default QoS (reliable, volatile, depth 10: what
+    ``ros2 topic pub`` and a plain rclpy publisher use) and one from Eclipse Cyclone DDS (a
+    foreign participant, nodekit.foreign_peer) are both obeyed: the devices read commands
+    volatile (nodekit.qos.COMMAND)."""
+    import importlib
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from lab_robots_msgs.msg import StringStamped
+
+    from nodekit.testing import REPO, saying
+    module, cls = device.split(':')
+    r = rig(getattr(importlib.import_module(module), cls))
+    fqn = r.dev.get_fully_qualified_name()
+    plain = node.create_publisher(StringStamped, f'{fqn}/state_command', 10)
+    assert r.spin(5.0, saying(lambda: plain.publish(StringStamped(string='disable')),
+                              lambda: r.dev.device_state.state == 'DISABLED')), \
+        'a default-QoS disable was not obeyed'
+    peer = subprocess.Popen(
+        [sys.executable, '-m', 'nodekit.foreign_peer', '--domain', os.environ['ROS_DOMAIN_ID'],
+         '--peer', '127.0.0.1', '--interface', 'lo', '--seconds', '20', '--command', fqn,
+         'enable', '--watch', fqn, '--until-state', 'ENABLED'], cwd=str(REPO),
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        obeyed = r.spin(25.0, lambda: r.dev.device_state.state == 'ENABLED' and
+                        peer.poll() is not None)
+        out = peer.communicate(timeout=30)[0]
+    finally:
+        if peer.poll() is None:
+            peer.kill()
+    assert obeyed, f'a Cyclone DDS enable was not obeyed\n{out}'
+    assert json.loads(out.strip().splitlines()[-1])['states'][-1] == 'ENABLED', out

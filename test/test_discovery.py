@@ -6,6 +6,7 @@ other namespace, a participant that discovers its subnet hears a device started 
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET`` (so the path between them works) and hears nothing
 of the same device launched by the launcher with the default, while a participant on the
 device's own host still does. Needs root and iproute2 (skipped otherwise)."""
+import json
 import os
 import shutil
 import textwrap
@@ -43,6 +44,12 @@ def two_hosts():
         yield a, b
 
 
+@pytest.fixture
+def two_hosts_addressed():
+    with network_namespaces() as hosts:
+        yield hosts
+
+
 _in = in_namespace
 
 
@@ -75,6 +82,49 @@ def test_a_launched_graph_is_not_reachable_from_another_host(two_hosts):
         assert not heard, 'a default graph was reachable from another host'
         heard, out = _probe(host_a, 10, 'LOCALHOST', env)
         assert heard, f'the graph is not reachable on its own host either\n{out}'
+    finally:
+        graph.terminate()
+        graph.communicate(timeout=30)
+
+
+def _cyclone(ns, peer, interface, seconds, env):
+    """nodekit.foreign_peer in namespace ``ns``: Cyclone DDS, multicast off, discovery sent
+    to ``peer`` only; it says enable to the device and watches its state."""
+    p = _in(ns, ['-m', 'nodekit.foreign_peer', '--domain', env[0].split('=')[1], '--peer', peer,
+                 *(['--interface', interface] if interface else []), '--seconds', str(seconds),
+                 '--command', '/l4/device', 'enable', '--watch', '/l4/device',
+                 '--until-state', 'ENABLED'], env)
+    out = p.communicate(timeout=seconds + 30)[0]
+    return json.loads(out.strip().splitlines()[-1]), out
+
+
+@pytest.mark.parametrize('opened', [False, True], ids=['default', 'subnet'])
+def test_a_unicast_peer_on_another_host_cannot_reach_a_default_graph(two_hosts_addressed,
+                                                                      opened):
+    """The attack of issue 24: a participant of another vendor on another host names the
+    robot host as its unicast peer (no multicast). With the defaults it matches nothing and
+    cannot command the device, while a client on the robot host still can; a graph opened
+    with ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET`` is reachable and obeys it (the control)."""
+    host_a, host_b, addr_a, _ = two_hosts_addressed
+    domain = str(int(os.environ.get('ROS_DOMAIN_ID', '0')) % 200 + 20)
+    env = [f'ROS_DOMAIN_ID={domain}']
+    graph = _in(host_a, ['-c', LAUNCH], env + (['ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET']
+                                              if opened else []),
+                unset=('ROS_STATIC_PEERS', 'FASTRTPS_DEFAULT_PROFILES_FILE',
+                       'FASTDDS_DEFAULT_PROFILES_FILE')
+                + (() if opened else ('ROS_AUTOMATIC_DISCOVERY_RANGE',)))
+    try:
+        time.sleep(3.0)
+        remote, out = _cyclone(host_b, addr_a, None, 10 if not opened else 15, env)
+        if opened:
+            assert remote['matched_readers'] > 0 and remote['states'][-1:] == ['ENABLED'], \
+                f'the control failed: an opened graph was not reachable\n{out}'
+            return
+        assert remote == {'matched_readers': 0, 'matched_writers': 0, 'states': []}, \
+            f'a default graph was reachable from another host\n{out}'
+        local, out = _cyclone(host_a, '127.0.0.1', 'lo', 15, env)
+        assert local['states'][-1:] == ['ENABLED'], \
+            f'a client on the robot host could not command the device\n{out}'
     finally:
         graph.terminate()
         graph.communicate(timeout=30)

@@ -7,7 +7,8 @@ import time
 
 import pytest
 
-from nodekit.launcher import Launcher, NodeSpec, discovery_env
+from nodekit.launcher import Launcher, NodeSpec
+from nodekit.transport import THIS_HOST_PROFILE, dds_environment
 
 
 def _run(launcher):
@@ -79,10 +80,16 @@ def test_experiment_parameter_overrides():
             set_params(nodes, [bad])
 
 
-def test_discovery_is_this_host_only_unless_asked(monkeypatch):
-    assert discovery_env({}) == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-    assert discovery_env({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}) == {}
-    assert discovery_env({'ROS_STATIC_PEERS': '192.168.1.7'}) == {}
+def test_transport_is_this_host_only_unless_asked(monkeypatch):
+    closed = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+              'FASTRTPS_DEFAULT_PROFILES_FILE': str(THIS_HOST_PROFILE)}
+    assert THIS_HOST_PROFILE.is_file()
+    assert dds_environment({}) == closed
+    assert dds_environment({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}) == closed
+    assert dds_environment({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}) == {}
+    assert dds_environment({'ROS_STATIC_PEERS': '192.168.1.7'}) == {}
+    assert dds_environment({'FASTDDS_DEFAULT_PROFILES_FILE': '/etc/mine.xml'}) == {}
+    assert dds_environment({'FASTRTPS_DEFAULT_PROFILES_FILE': '/etc/mine.xml'}) == {}
     monkeypatch.delenv('ROS_AUTOMATIC_DISCOVERY_RANGE', raising=False)   # a user's shell
     launcher = Launcher([NodeSpec('dev', 'nodekit.demo.device', namespace='/l3')],
                         out=lambda line: None, duration_s=20.0)
@@ -91,6 +98,7 @@ def test_discovery_is_this_host_only_unless_asked(monkeypatch):
         _wait_started(launcher)
         env = open(f'/proc/{launcher.procs[0].popen.pid}/environ', 'rb').read().split(b'\0')
         assert b'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in env
+        assert f'FASTRTPS_DEFAULT_PROFILES_FILE={THIS_HOST_PROFILE}'.encode() in env
     finally:
         launcher.request_stop()
         t.join(timeout=40)

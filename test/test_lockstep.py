@@ -1,9 +1,11 @@
 """Lockstep: the result of a simulated run does not depend on how busy the machine is.
 
 The ESD graph in lockstep (mock_arm the clock master), closed loop, a short circle: run
-twice on a quiet machine and once with two busy loops beside it; every tracker measurement
-the feedback controller used (lifter/measured_cp) and every configuration setpoint is the
-same, bit for bit, at every common stamp, and the experiment's error is the same.
+twice on a quiet machine and once with two busy loops beside it, composed in one process
+(the experiments' default), and once as the graph deploys, a process per node or container
+over DDS (``--separate-processes``); every tracker measurement the feedback controller used
+(lifter/measured_cp) and every configuration setpoint is the same, bit for bit, at every
+common stamp, and the experiment's error is the same.
 """
 import subprocess
 import sys
@@ -35,24 +37,25 @@ def _busy_loops(n=2):
 
 
 def test_a_lockstep_run_is_the_same_on_a_busy_machine(tmp_path):
-    bags = [tmp_path / f'run{i}' for i in range(3)]
+    bags = [tmp_path / f'run{i}' for i in range(4)]
     for i, bag in enumerate(bags):
         busy = _busy_loops() if i == 2 else []
         try:
-            assert run_mode('closed_loop', bag, 0.3) == 0
+            assert run_mode('closed_loop', bag, 0.3, separate_processes=i == 3) == 0
         finally:
             for b in busy:
                 b.kill()
     runs = [_series(b) for b in bags]
     for t in TOPICS:
-        common = set(runs[0][t]) & set(runs[1][t]) & set(runs[2][t])
+        common = set.intersection(*(set(r[t]) for r in runs))
         assert len(common) > 0.9 * len(runs[0][t]) > 100, t
         for stamp in sorted(common):
-            assert runs[0][t][stamp] == runs[1][t][stamp] == runs[2][t][stamp], (t, stamp)
+            assert runs[0][t][stamp] == runs[1][t][stamp] == runs[2][t][stamp] == \
+                runs[3][t][stamp], (t, stamp)
     # the same error at every tracker sample the three recordings share (each recording
     # stops at its own wall-clock moment, so the last few samples differ in number)
     e = [dict(zip(*errors(b, 0.6)[:2])) for b in bags]
-    shared = sorted(set(e[0]) & set(e[1]) & set(e[2]))
+    shared = sorted(set.intersection(*(set(x) for x in e)))
     assert len(shared) > 0.9 * min(len(x) for x in e) > 50
     for t in shared:
-        assert e[0][t] == e[1][t] == e[2][t], t
+        assert e[0][t] == e[1][t] == e[2][t] == e[3][t], t

@@ -6,7 +6,7 @@ from lab_robots_msgs.msg import OperatingState, StringStamped
 from sensor_msgs.msg import JointState
 
 from nodekit import qos
-from nodekit.testing import spawn, spin_until, stop
+from nodekit.testing import saying, spawn, spin_until, stop
 
 
 def test_custom_messages_between_processes(node, tmp_path):
@@ -23,8 +23,10 @@ def test_custom_messages_between_processes(node, tmp_path):
         assert states[-1].state == OperatingState.DISABLED
         cmd_pub = node.create_publisher(StringStamped, '/t1/demo_device/state_command', qos.STATE)
         servo = node.create_publisher(JointState, '/t1/servo_jp', qos.STREAM)
-        cmd_pub.publish(StringStamped(string='enable'))
-        assert spin_until(node, lambda: states[-1].state == OperatingState.ENABLED, 10.0)
+        def said(word, state):
+            return saying(lambda: cmd_pub.publish(StringStamped(string=word)),
+                          lambda: states[-1].state == state)
+        assert spin_until(node, said('enable', OperatingState.ENABLED), 10.0)
         assert states[-1].reason == 'commanded enable'
         assert states[-1].header.stamp.sec > 0
 
@@ -32,8 +34,7 @@ def test_custom_messages_between_processes(node, tmp_path):
             servo.publish(JointState(name=['joint'], position=[0.8]))
             return js and abs(js[-1].position[0] - 0.8) < 0.01
         assert spin_until(node, moved, 10.0), 'device did not follow servo_jp'
-        cmd_pub.publish(StringStamped(string='pause'))
-        assert spin_until(node, lambda: states[-1].state == OperatingState.PAUSED, 10.0)
+        assert spin_until(node, said('pause', OperatingState.PAUSED), 10.0)
     finally:
         rc, out, err = stop(dev)
     assert rc == 0, err

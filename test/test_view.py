@@ -210,6 +210,15 @@ def test_a_foxglove_client_gets_the_shape_and_decodes_every_channel(esd_view, no
         assert decoded['/esd/mock_arm/operating_state'].state == 'ENABLED'
         frames = {ts.child_frame_id for ts in decoded['/tf'].transforms}
         assert {'lifter_tip', 'dissector_tip'} <= frames, frames
+        # the static frames of every latched publisher (the shape's, the console's): the
+        # frame_id of the console's poses is in the tree, under the robot's root
+        sid = subs[client.channel('/tf_static')['id']]
+        ch = client.channel('/tf_static')
+        static = {(ts.header.frame_id, ts.child_frame_id)
+                  for p in client.payloads(sid)
+                  for ts in decode(p, ch['schemaName'], ch['schema']).transforms}
+        assert {('esd_base', 'console_left'), ('esd_base', 'console_right'),
+                ('esd_base', 'lifter_base')} <= static, static
         ns = {m.ns for m in decoded['/esd/markers'].markers}
         assert {'measured/lifter/backbone', 'setpoint/lifter/backbone'} <= ns, ns
         # every channel that carried a message decoded (a wrong schema raises above); the

@@ -144,7 +144,8 @@ def report(results: dict[str, dict[str, Any]]) -> Report:
     return Report('teleop_fidelity', results, md)
 
 
-def run(robot: str, bag: Path, cycles: float, clock: str = 'lockstep') -> int:
+def run(robot: str, bag: Path, cycles: float, clock: str = 'lockstep',
+        separate_processes: bool = False) -> int:
     """One recorded scripted session of a teleop, ending with the script."""
     if robot == 'esd':
         from esd_robot.launch.esd import NS, graph, parser
@@ -163,7 +164,8 @@ def run(robot: str, bag: Path, cycles: float, clock: str = 'lockstep') -> int:
         regex = rf'^{NS}/(console/left/measured_cp|setpoint_cp|measured_cp|' \
                 r'teleop/current_state)$'
         timeout = 120.0 + 40.0 * cycles
-    return record_run(nodes, bag, NS, regex, timeout, f'{robot} teleop session')
+    return record_run(nodes, bag, NS, regex, timeout, f'{robot} teleop session',
+                      separate_processes)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -174,12 +176,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--out', type=Path, default=Path('results'))
     ap.add_argument('--report-only', action='store_true', help='use the existing bags')
     ap.add_argument('--clock', choices=('lockstep', 'realtime'), default='lockstep')
+    ap.add_argument('--separate-processes', action='store_true',
+                    help='lockstep: a process per node or container, over DDS')
+    ap.add_argument('--jobs', type=int, default=1, help='sessions run side by side')
     args = ap.parse_args(argv)
     bags = {robot: args.bags / f'{robot}_teleop' for robot in args.robots}
-    runs = {f'{r} session': (lambda r=r, b=b: run(r, b, args.cycles, args.clock))
+    runs = {f'{r} session': (lambda r=r, b=b: run(r, b, args.cycles, args.clock,
+                                                  args.separate_processes))
             for r, b in bags.items()}
     return run_then_report(runs, lambda: report({r: session(r, b) for r, b in bags.items()}),
-                           args.out, args.report_only)
+                           args.out, args.report_only, args.jobs)
 
 
 if __name__ == '__main__':

@@ -37,13 +37,13 @@ DRIVE_LOOPS = ('/urchin/controller control', '/urchin/mock_urchin hardware')
 
 
 def run(controller: str, bag: Path, walk_s: float, speed: float, clock: str = 'lockstep',
-        real_time_factor: float = 0.0) -> int:
+        real_time_factor: float = 0.0, separate_processes: bool = False) -> int:
     args = launch_parser().parse_args(['--controller', controller, '--until-console-done',
                                        '--script', '4 0 0', f'{walk_s} {speed} 0', '4 0 0',
                                        '--clock', clock,
                                        '--real-time-factor', str(real_time_factor)])
     return record_run(graph(args), bag, NS, RECORD_REGEX, 60.0 + 4.0 * (8.0 + walk_s),
-                      controller)
+                      controller, separate_processes)
 
 
 def analyse(bag: Path) -> dict:
@@ -74,7 +74,13 @@ def analyse(bag: Path) -> dict:
     xm = contact(qm[sel].reshape(-1, 12, 3)[:, :6], R_CONTACT, K_PRISM)
     stance = np.abs(xd[..., 1] - Y_STANCE) < 2e-4
     dy = float(np.abs(xm[..., 1] - xd[..., 1])[stance].mean())
-    odom = s[ODOM][-1][1].pose.pose.position
+    # walked: the odometry 3 s into the closing stand (the script holds 4 s, then ends; a
+    # recording's last messages depend on how its processes stop, this instant does not)
+    t_odom = t1 + 3.0
+    odom_at = [m for _, m in s[ODOM] if stamp_to_s(m.header.stamp) <= t_odom]
+    if not odom_at or stamp_to_s(odom_at[-1].header.stamp) < t_odom - 0.5:
+        raise RunRefused(f'{bag}: the recording ends before the closing stand')
+    odom = odom_at[-1].pose.pose.position
     health = run_health(bag)
     check_health(health, DRIVE_LOOPS)
     return {'joints': stats, 'stance_y_deflection_mm': 1e3 * dy, 'run': health,
@@ -124,9 +130,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     bags = {c: args.bags / f'urchin_walk_{c}' for c in CONTROLLERS}
     runs = {c: (lambda c=c, b=b: run(c, b, args.walk_s, args.speed, args.clock,
-                                     args.real_time_factor)) for c, b in bags.items()}
+                                     args.real_time_factor, args.separate_processes))
+            for c, b in bags.items()}
     return run_then_report(runs, lambda: report(list(bags.values())), args.out,
-                           args.report_only)
+                           args.report_only, args.jobs)
 
 
 if __name__ == '__main__':

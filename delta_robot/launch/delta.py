@@ -49,7 +49,8 @@ def graph(args) -> list[NodeSpec]:
         keyboard = args.console == 'keyboard'    # its q ends the session
         nodes.append(NodeSpec('master_console', 'esd_robot.nodes.master_console', namespace=NS,
                               params={'source': args.console, 'rate_hz': 100.0,
-                                      'motion': args.motion, 'cycles': 1000.0},
+                                      'motion': args.motion, 'cycles': 1000.0,
+                                      'frame_parent': 'delta_base'},
                               terminal=keyboard, exit_ends_graph=keyboard,
                               required=False, respawn=True))
     nodes += viewer(NS, node, args)
@@ -88,9 +89,9 @@ def parser():
                    'actuators/.*|valves/.*|muscles/.*)$')
     p.add_argument('--until-done', action='store_true', help='end with the trajectory program')
     p.add_argument('--compose', action=argparse.BooleanOptionalAction, default=True,
-                   help='encoder_driver, ik, servo_drive, force_driver and fk in one '
-                   'process (default; '
-                   '--no-compose: each its own)')
+                   help='real time: encoder_driver, ik, servo_drive, force_driver and fk '
+                   'in one process; lockstep: the whole graph but the Foxglove bridge '
+                   '(default; --no-compose: each its own)')
     return p
 
 

@@ -12,6 +12,7 @@ crashing; a channel that stays frozen for ``stuck_s`` while the others move is r
 """
 from __future__ import annotations
 
+import select
 import sys
 import threading
 import time
@@ -27,6 +28,9 @@ from delta_robot.nodes.mock_delta import default_serial_link
 from delta_robot.parameters import ACTUATORS
 from nodekit.node import ERROR, OK, WARN, LabNode, run_node, stamp_from_ns
 from nodekit.params import Param
+
+
+POLL_WAIT_S = 0.05        # composed lockstep: longest wait for a frame after a bus cycle
 
 
 class EncoderDriver(LabNode):
@@ -70,8 +74,18 @@ class EncoderDriver(LabNode):
         # a frame arrives, not after CPython's default 5 ms switch interval
         sys.setswitchinterval(min(sys.getswitchinterval(), 2e-4))
         self.running = True
-        self.reader = threading.Thread(target=self.read_loop, daemon=True)
-        self.reader.start()
+        self._ser: serial.Serial | None = None
+        comp = self._composition
+        # composed with the lockstep clock master: the port is read after each bus cycle,
+        # in the executor's thread (as a driver woken by the board's interrupt), not by a
+        # reader thread handing frames over through an executor wake-up per frame
+        self.polled = bool(self.lockstep and comp is not None and comp.clock_master)
+        if self.polled:
+            comp.after_tick.append(self.poll)
+            self.close_with(self._close_port)
+        else:
+            self.reader = threading.Thread(target=self.read_loop, daemon=True)
+            self.reader.start()
         self.add_status('serial', self.status)
 
     # ------------------------------------------------------------------ reader thread
@@ -97,6 +111,38 @@ class EncoderDriver(LabNode):
                                           f'{self.p.retry_s:g} s', throttle_duration_sec=10.0)
                 time.sleep(self.p.retry_s)
 
+    def poll(self, _t_ns: int) -> None:
+        """After a bus cycle of the clock master in this process: the frames it wrote (the
+        pty hands them on within microseconds; waited for up to POLL_WAIT_S)."""
+        if self._ser is None:
+            try:
+                self._ser = serial.Serial(self.port, self.p.baud, timeout=0)
+                self.connected = True
+            except (serial.SerialException, OSError) as err:
+                self.open_errors += 1
+                self.last_error = str(err)
+                return
+        frames = self.parser.frames + self.parser.corrupt
+        t_end = time.monotonic() + POLL_WAIT_S
+        while True:
+            try:
+                n = self._ser.in_waiting
+                data = self._ser.read(n) if n else b''
+            except (serial.SerialException, OSError) as err:
+                self.get_logger().error(f'serial port {self.port} lost: {err}')
+                self._close_port()
+                return
+            if data:
+                self.on_bytes(data, self.now_ns())
+            if self.parser.frames + self.parser.corrupt > frames or time.monotonic() > t_end:
+                return
+            select.select([self._ser.fileno()], [], [], POLL_WAIT_S)
+
+    def _close_port(self) -> None:
+        if self._ser is not None:
+            self._ser.close()
+            self._ser, self.connected = None, False
+
     def on_bytes(self, data: bytes, t_rx_ns: int) -> None:
         for seq, counts in self.parser.feed(data):
             n = 1 if self.seq is None else (seq - self.seq) & 0xFF
@@ -119,7 +165,9 @@ class EncoderDriver(LabNode):
             # decimated by the frame's index (its time / period): under lockstep the mock
             # expects the answers to the same frames
             ex = self.executor
-            if ex is not None and (t // self.period_ns) % self.p.publish_every == 0:
+            if self.polled and (t // self.period_ns) % self.p.publish_every == 0:
+                self.publish(t, q, vel)                    # in the executor's thread already
+            elif ex is not None and (t // self.period_ns) % self.p.publish_every == 0:
                 # published from the executor's thread (in a container its in-process
                 # subscribers run there, with the rest of their node); none before it spins
                 self.queued_ns = t

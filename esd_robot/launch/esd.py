@@ -34,7 +34,8 @@ def graph(args) -> list[NodeSpec]:
     # the console chain, the tracker's and the drive in one process (in-process delivery
     # between them, each still its own node): the CPU budget of the 200 Hz chains (README)
     nodes += [container('control', control)] if args.compose else control
-    console_params = {'source': args.console, 'exit_when_done': args.until_console_done}
+    console_params = {'source': args.console, 'exit_when_done': args.until_console_done,
+                      'frame_parent': 'esd_base'}
     if args.motion:
         console_params['motion'] = args.motion
     if args.cycles is not None:
@@ -77,9 +78,9 @@ def parser():
     p.add_argument('--until-console-done', action='store_true',
                    help='end the graph when the scripted console (or the replay) ends')
     p.add_argument('--compose', action=argparse.BooleanOptionalAction, default=True,
-                   help='tracker_driver, teleop, ik, feedback_controller and servo_drive in '
-                   'one process '
-                   '(default; --no-compose: each its own)')
+                   help='real time: tracker_driver, teleop, ik, feedback_controller and '
+                   'servo_drive in one process; lockstep: the whole graph but the Foxglove '
+                   'bridge (default; --no-compose: each its own)')
     return p
 
 

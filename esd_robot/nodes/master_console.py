@@ -37,6 +37,11 @@ KEY_HELP = ('w/s a/d r/f move the hand (x/y/z), 1/2 select the hand, g/h close/o
             'gripper, c clutch, p operator present, q quit')
 
 
+# where the console's device frames sit in the robot's root frame (m): the operator's
+# console beside the robot, the two Omega.7 a shoulder width apart, as in the seed's Fig. 6
+CONSOLE_FRAMES = {'left': (-0.40, 0.15, 0.0), 'right': (-0.40, -0.15, 0.0)}
+
+
 class MasterConsole(LabNode):
     PARAMS = {
         'rate_hz': Param(200.0, 'device sampling rate', range=(10.0, 2000.0)),
@@ -54,6 +59,9 @@ class MasterConsole(LabNode):
         'exit_when_done': Param(False, 'end the node when the script ends'),
         'noise_mm': Param(0.005, 'device position noise (1 sigma)', range=(0.0, 1.0)),
         'resolution_mm': Param(0.01, 'device position resolution', range=(0.0, 1.0)),
+        'frame_parent': Param('', 'the robot\'s root frame: console_left / console_right go on '
+                              '/tf_static under it, the console beside the robot (empty: '
+                              'not published)'),
         'gripper_every': Param(5, 'publish the gripper every N device samples',
                                range=(1, 1000), live=True),
         'keyboard_step_mm': Param(2.0, 'keyboard: position step per key press',
@@ -76,6 +84,8 @@ class MasterConsole(LabNode):
             m.header.frame_id = f'console_{h}'
         self.grip_pub = {h: self.create_publisher(JointState, f'console/{h}/gripper/measured_js',
                                                   qs) for h in HANDS}
+        if p.frame_parent:
+            self._publish_frames(p.frame_parent)
         self.clutch_pub = self.create_publisher(Joy, 'console/clutch', qos.STATE)
         self.present_pub = self.create_publisher(Joy, 'console/operator_present', qos.STATE)
         self.rendered = {h: np.zeros(3) for h in HANDS}
@@ -190,6 +200,17 @@ class MasterConsole(LabNode):
         if new != 'ENABLED':
             for h in HANDS:
                 self.rendered[h] = self.devices[h].render_force(np.zeros(3))
+
+    def _publish_frames(self, parent: str) -> None:
+        """console_<hand> in ``parent`` on /tf_static (latched, as tf2's static broadcaster):
+        the frame of each hand's measured_cp is in the graph's TF tree."""
+        from tf2_msgs.msg import TFMessage
+
+        from nodekit.shape import Frame, tf_message
+        self._frames_pub = self.create_publisher(TFMessage, '/tf_static', qos.latched(1))
+        self._frames_pub.publish(tf_message(
+            [Frame(parent, f'console_{h}', np.array(o)) for h, o in CONSOLE_FRAMES.items()],
+            self.stamp_now()))
 
     def on_force(self, hand: str, msg: WrenchStamped) -> None:
         if not self.device_state.enabled:

@@ -86,3 +86,34 @@ def message_class(msgtype: str) -> type:
     """The rclpy message class of ``pkg/msg/Type``."""
     pkg, kind, name = msgtype.split('/')
     return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+
+
+def ros_type_of(msg: Any) -> str:
+    """``pkg/msg/Type`` of an rclpy message object."""
+    cls = type(msg)
+    pkg, kind = cls.__module__.split('.')[:2]
+    return f'{pkg}/{kind}/{cls.__name__}'
+
+
+class CdrSerializer:
+    """rclpy message -> its exact CDR bytes, as a DDS reader takes them (encapsulation header
+    included). ``rclpy.serialization.serialize_message`` is not that: rmw_fastrtps returns its
+    estimate of the size (8 bytes too many for a JointState) with the buffer's stale bytes in
+    the padding, which rosbags refuses and which differ run to run; the bytes here are the
+    type store's serialization of the same values (deterministic; ~30 us a JointState)."""
+
+    def __init__(self) -> None:
+        self.store = get_typestore(Stores.ROS2_JAZZY)
+        self._defs: dict[type, tuple[Any, str]] = {}
+
+    def __call__(self, msg: Any) -> bytes:
+        from rclpy.serialization import serialize_message
+        entry = self._defs.get(type(msg))
+        if entry is None:
+            name = ros_type_of(msg)
+            typestore_for([name], store=self.store)
+            entry = self._defs[type(msg)] = (self.store.get_msgdef(name), name)
+        msgdef, name = entry
+        raw = serialize_message(msg)
+        value, _ = msgdef.deserialize_cdr_le(raw[4:], 0, msgdef.cls, self.store)
+        return bytes(self.store.serialize_cdr(value, name))

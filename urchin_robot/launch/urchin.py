@@ -51,7 +51,8 @@ def parser():
     p.add_argument('--record-regex', default=f'^{NS}/(cmd_vel|setpoint_js|measured_js|odom)$')
     p.add_argument('--until-console-done', action='store_true')
     p.add_argument('--compose', action=argparse.BooleanOptionalAction, default=True,
-                   help='encoder_driver, controller, ik and gait in one process (default; '
+                   help='real time: encoder_driver, controller, ik and gait in one '
+                   'process; lockstep: the whole graph but the Foxglove bridge (default; '
                    '--no-compose: each its own)')
     return p
 

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""What a simulated tick costs: the lockstep experiments of the three robots, in one process
+(the default) and as separate processes, as fast as they go and paced to the wall clock.
+
+    python bench/bench_lockstep.py [--graphs esd delta urchin] [--placements one separate]
+        [--paced]
+
+Each graph runs a short version of its experiment (ESD: one circle per mode; Delta: the
+``1d_x_alpha`` trajectory, one period, no load; urchin: a 10 s walk per controller) through
+the experiment command itself, recorder included, and reads each run's achieved real-time
+factor (``run.lockstep`` in the experiment's JSON: simulated over wall time from t = 0 to the
+last /diagnostics of the clock master). The wall time of one tick is the bus period over that
+factor (ESD 200 Hz, Delta 500 Hz, urchin 250 Hz). ``--paced`` runs them at
+``--real-time-factor 1`` as well (the bar: an achieved factor >= 0.99). Writes
+bench/results/lockstep.json.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+GRAPHS = {   # command, JSON file, bus rate (Hz)
+    'esd': (['-m', 'esd_robot.experiment', '--cycles', '1'], 'esd_circle.json', 200.0),
+    'delta': (['-m', 'delta_robot.experiment', 'tracking', '--trajectories', '1d_x_alpha',
+               '--loads', '0', '--periods', '1'], 'delta_tracking.json', 500.0),
+    'urchin': (['-m', 'urchin_robot.experiment', '--walk-s', '10'], 'urchin_tracking.json',
+               250.0),
+}
+PLACEMENTS = {'one': [], 'separate': ['--separate-processes']}
+
+
+def factors(doc: dict) -> dict[str, float]:
+    """run label -> achieved real-time factor, wherever the experiment's JSON keeps them."""
+    out = {}
+
+    def walk(d: object, path: str) -> None:
+        if isinstance(d, dict):
+            if 'achieved_real_time_factor' in d and 'sim_time_s' in d:
+                out[path] = float(d['achieved_real_time_factor'])
+                return
+            for k, v in d.items():
+                walk(v, f'{path}/{k}' if path else k)
+    walk(doc, '')
+    return out
+
+
+def run(graph: str, placement: str, rtf: float) -> dict:
+    cmd, name, rate = GRAPHS[graph]
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.monotonic()
+        p = subprocess.run([sys.executable, *cmd, *PLACEMENTS[placement],
+                            '--real-time-factor', str(rtf), '--bags', f'{tmp}/bags',
+                            '--out', f'{tmp}/results'], cwd=str(ROOT), capture_output=True,
+                           text=True)
+        wall = time.monotonic() - t0
+        if p.returncode != 0:
+            return {'error': (p.stdout + p.stderr)[-2000:], 'wall_s': wall}
+        f = factors(json.loads((Path(tmp) / 'results' / name).read_text()))
+    return {'achieved_real_time_factor': f, 'command_wall_s': round(wall, 1),
+            'tick_us': {k: round(1e6 / (rate * v), 1) for k, v in f.items() if v > 0}}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--graphs', nargs='+', choices=list(GRAPHS), default=list(GRAPHS))
+    ap.add_argument('--placements', nargs='+', choices=list(PLACEMENTS),
+                    default=list(PLACEMENTS))
+    ap.add_argument('--paced', action='store_true', help='also at --real-time-factor 1')
+    ap.add_argument('--out', type=Path, default=ROOT / 'bench' / 'results' / 'lockstep.json')
+    args = ap.parse_args()
+    os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 100 + 120))
+    results: dict = {'date': time.strftime('%Y-%m-%d %H:%M'), 'cores': os.cpu_count()}
+    for graph in args.graphs:
+        for placement in args.placements:
+            for rtf in ([0.0, 1.0] if args.paced else [0.0]):
+                r = run(graph, placement, rtf)
+                results[f'{graph} {placement} rtf={rtf:g}'] = r
+                fac = r.get('achieved_real_time_factor', {})
+                print(f'{graph:6s} {placement:8s} rtf {rtf:g}: ' + (', '.join(
+                    f'{k.split("/")[-2] if "/" in k else k} x{v:.2f} '
+                    f'({r["tick_us"].get(k, 0):.0f} us/tick)' for k, v in fac.items())
+                    or r.get('error', '')[-300:]) + f'; {r.get("command_wall_s", 0)} s',
+                    flush=True)
+    args.out.write_text(json.dumps(results, indent=1) + '\n')
+    print(args.out)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

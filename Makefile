@@ -108,14 +108,14 @@ bench: env
 
 # hand -> tool following error of both teleops (ESD lifter, Delta platform), lockstep
 experiment-teleop: env
-	$(PY) tools/teleop_fidelity.py
+	$(PY) tools/teleop_fidelity.py --jobs 2
 
 experiment-esd: env
-	$(PY) -m esd_robot.experiment --cycles 2
+	$(PY) -m esd_robot.experiment --cycles 2 --jobs 2
 
-# Tables 2-4: the 18 trajectories, without load and with 1.1 kg (about 12 min)
+# Tables 2-4: the 18 trajectories, without load and with 1.1 kg, the two loads side by side
 experiment-delta-tracking: env
-	$(PY) -m delta_robot.experiment tracking
+	$(PY) -m delta_robot.experiment tracking --jobs 2
 
 # Tables 5-6: CYCLES cycles through P1..P5, 50 s each (the seed: 117; 59 min in lockstep, measured)
 CYCLES ?= 117
@@ -139,7 +139,7 @@ experiment-delta-sensitivity: env
 
 # Figs. 5.2-5.8: a walk with each controller (about 2.5 min)
 experiment-urchin: env
-	$(PY) -m urchin_robot.experiment
+	$(PY) -m urchin_robot.experiment --jobs 2
 
 clean:
 	rm -rf $(BUILD) $(MSGS_STAMP) $(TF2_STAMP) $(PKG_STAMP) $(KERNEL_STAMP)

@@ -11,8 +11,9 @@ the experiment command itself, recorder included, and reads each run's achieved 
 factor (``run.lockstep`` in the experiment's JSON: simulated over wall time from t = 0 to the
 last /diagnostics of the clock master). The wall time of one tick is the bus period over that
 factor (ESD 200 Hz, Delta 500 Hz, urchin 250 Hz). ``--paced`` runs them at
-``--real-time-factor 1`` as well (the bar: an achieved factor >= 0.99). Writes
-bench/results/lockstep.json.
+``--real-time-factor 1`` as well (the bar: an achieved factor >= 0.99). Before each run a
+fixed pure-Python loop is timed (``reference_loop_s``): the VM's speed moves with the
+hypervisor, so placements are compared within one run. Writes bench/results/lockstep.json.
 """
 from __future__ import annotations
 
@@ -52,6 +53,24 @@ def factors(doc: dict) -> dict[str, float]:
     return out
 
 
+def label(path: str) -> str:
+    """A run's name from its path in the JSON (open_loop/run/lockstep, runs/pid/lockstep,
+    runs/bags/delta_tracking_0kg/lockstep)."""
+    parts = [p for p in path.split('/') if p not in ('runs', 'run', 'lockstep')]
+    return parts[-1] if parts else path
+
+
+def reference_loop_s() -> float:
+    """The machine's speed now: a fixed pure-Python loop (10^7 additions), in seconds; this
+    VM's speed moves with the hypervisor, so each run's figures go with the reference taken
+    beside them, and placements are compared within one run."""
+    t0 = time.perf_counter()
+    s = 0
+    for i in range(10_000_000):
+        s += i
+    return round(time.perf_counter() - t0, 3)
+
+
 def run(graph: str, placement: str, rtf: float) -> dict:
     cmd, name, rate = GRAPHS[graph]
     with tempfile.TemporaryDirectory() as tmp:
@@ -81,13 +100,16 @@ def main() -> int:
     for graph in args.graphs:
         for placement in args.placements:
             for rtf in ([0.0, 1.0] if args.paced else [0.0]):
+                ref = reference_loop_s()
                 r = run(graph, placement, rtf)
+                r['reference_loop_s'] = ref
                 results[f'{graph} {placement} rtf={rtf:g}'] = r
                 fac = r.get('achieved_real_time_factor', {})
                 print(f'{graph:6s} {placement:8s} rtf {rtf:g}: ' + (', '.join(
-                    f'{k.split("/")[-2] if "/" in k else k} x{v:.2f} '
+                    f'{label(k)} x{v:.2f} '
                     f'({r["tick_us"].get(k, 0):.0f} us/tick)' for k, v in fac.items())
-                    or r.get('error', '')[-300:]) + f'; {r.get("command_wall_s", 0)} s',
+                    or r.get('error', '')[-300:]) + f'; {r.get("command_wall_s", 0)} s; '
+                    f'reference loop {ref} s',
                     flush=True)
     args.out.write_text(json.dumps(results, indent=1) + '\n')
     print(args.out)

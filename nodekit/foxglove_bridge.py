@@ -41,6 +41,7 @@ from .node import LabNode, run_node
 from .params import Param
 
 PARAM_TTL_S = 5.0             # parameters fetched again after this long, when asked
+PARAM_WAIT_S = 3.0            # a client's request waits this long for the graph's answers
 
 
 class _Listener:
@@ -136,7 +137,7 @@ class FoxgloveBridge(LabNode):
         self.refused_parameter_sets = self.work_errors = 0
         self._params: dict[str, Any] = {}
         self._params_at = -PARAM_TTL_S
-        self._params_fetched = threading.Event()
+        self._fetch_cv = threading.Condition()              # an answer came
         self._param_clients: dict[str, Any] = {}
         self.param_subs: set[str] = set()
         self._published_params: dict[str, Any] = {}
@@ -341,33 +342,30 @@ class FoxgloveBridge(LabNode):
     # ------------------------------------------------------------------ parameters
     def parameters(self, names: list[str], wait: bool = False) -> list[Any]:
         """``/ns/node.param`` -> value, as foxglove_bridge names them (all when ``names`` is
-        empty); fetched again in the executor when older than PARAM_TTL_S. ``wait``: until
-        the first fetch is done (at most 3 s: a node's service that does not answer)."""
-        if time.monotonic() - self._params_at > PARAM_TTL_S and self.executor is not None:
-            self._params_at = time.monotonic()
-            self.executor.create_task(self._fetch_parameters)
-        if wait:
-            self._params_fetched.wait(3.0)
+        empty); asked of the nodes again in the executor when older than PARAM_TTL_S, or
+        while none is known. ``wait``: until the nodes have answered (at most PARAM_WAIT_S;
+        asked again every 0.5 s while none has: a node's parameter services are discovered
+        after its topics, and a request sent before a service matched is lost), so a
+        client's first request is answered in full."""
+        t_end = time.monotonic() + PARAM_WAIT_S
+        while self.executor is not None:
+            with self.lock:
+                empty = not self._params
+            if empty or time.monotonic() - self._params_at > PARAM_TTL_S:
+                self._params_at = time.monotonic()
+                self.executor.create_task(self._fetch_parameters)
+            if not (wait and empty) or time.monotonic() >= t_end:
+                break
+            with self._fetch_cv:
+                self._fetch_cv.wait_for(lambda: bool(self._params),
+                                        timeout=min(0.5, max(t_end - time.monotonic(), 0.0)))
         with self.lock:
             got = dict(self._params)
         return [v for k, v in got.items() if not names or k in names]
 
-    async def _fetch_parameters(self) -> None:
-        try:
-            await self._fetch()
-        except Exception as err:                  # noqa: BLE001 (a node that went away)
-            self.report_recurring('parameters', f'fetching parameters failed: {err!r}')
-        finally:
-            self._params_fetched.set()
-        with self.lock:
-            changed = [v for k, v in self._params.items() if k in self.param_subs
-                       and self._published_params.get(k) != v.get_value()]
-            self._published_params.update({v.name: v.get_value() for v in changed})
-        if changed:
-            self._guarded('publishing parameters', self.server.publish_parameter_values,
-                          changed)
-
-    async def _fetch(self) -> None:
+    def _fetch_parameters(self) -> None:
+        """Ask every node of the graph for its parameters; the answers come as futures'
+        callbacks (a node that never answers holds up nobody)."""
         from rclpy.parameter_client import AsyncParameterClient
         me = self.get_fully_qualified_name()
         for name, ns in self.get_node_names_and_namespaces():
@@ -377,18 +375,32 @@ class FoxgloveBridge(LabNode):
             client = self._param_clients.get(fqn)
             if client is None:
                 client = self._param_clients[fqn] = AsyncParameterClient(self, fqn)
-            if not client.wait_for_services(timeout_sec=0.0):
-                continue
-            listed = await client.list_parameters()
-            names = list(listed.result.names)
-            values = (await client.get_parameters(names)).values
-            out = {}
-            for n, v in zip(names, values):
-                native = _native(v)
-                if native is not None:
-                    out[f'{fqn}.{n}'] = self._fg.Parameter(f'{fqn}.{n}', value=native)
-            with self.lock:
-                self._params.update(out)
+            if client.wait_for_services(timeout_sec=0.0):
+                client.list_parameters().add_done_callback(
+                    lambda f, fqn=fqn, c=client: self._guarded(
+                        f'listing the parameters of {fqn}', self._got_names, fqn, c, f))
+
+    def _got_names(self, fqn: str, client: Any, fut: Any) -> None:
+        names = list(fut.result().result.names)
+        client.get_parameters(names).add_done_callback(
+            lambda f: self._guarded(f'the parameters of {fqn}', self._got_values, fqn, names,
+                                    f))
+
+    def _got_values(self, fqn: str, names: list[str], fut: Any) -> None:
+        out = {}
+        for n, v in zip(names, fut.result().values):
+            native = _native(v)
+            if native is not None:
+                out[f'{fqn}.{n}'] = self._fg.Parameter(f'{fqn}.{n}', value=native)
+        with self.lock:
+            self._params.update(out)
+            changed = [v for k, v in self._params.items() if k in self.param_subs
+                       and self._published_params.get(k) != v.get_value()]
+            self._published_params.update({v.name: v.get_value() for v in changed})
+        with self._fetch_cv:
+            self._fetch_cv.notify_all()
+        if changed:
+            self.server.publish_parameter_values(changed)
 
     def on_shutdown(self) -> None:
         self.server.stop()

@@ -289,14 +289,19 @@ class ClockMaster:
         return delay if delay > 5e-4 else 0.0
 
     def _pace_later(self, delay: float | None = None) -> None:
-        if self._pace is not None:
-            self.node.destroy_timer(self._pace)
-        self._pace = self.node.create_timer(self._pace_delay() if delay is None else delay,
-                                            self._paced, clock=self._steady)
+        """The next tick loop after ``delay`` of wall time, on one timer re-armed each time
+        (a timer made and destroyed per tick changes the executor's entities, and the lean
+        executor rebuilds its wait set for that: 0.8 of real time paced, 1.4 unpaced)."""
+        delay = self._pace_delay() if delay is None else delay
+        if self._pace is None:
+            self._pace = self.node.create_timer(max(delay, 1e-6), self._paced,
+                                                clock=self._steady)
+            return
+        self._pace.timer_period_ns = max(int(delay * 1e9), 1000)
+        self._pace.reset()
 
     def _paced(self) -> None:
-        self.node.destroy_timer(self._pace)
-        self._pace = None
+        self._pace.cancel()
         if not self.faulted:
             self._loop()
 

@@ -12,6 +12,7 @@ import struct
 import time
 
 import pytest
+from websockets.exceptions import ConnectionClosed
 
 from nodekit.testing import free_port, spawn, spin_until, stop
 
@@ -97,11 +98,20 @@ def test_what_a_teleop_panel_and_bad_clients_send_is_answered_and_the_bridge_sta
         assert 'no message type nope_msgs/msg/Foo' in text, text
         assert 'the graph carries sensor_msgs/msg/JointState there' in text, text
         assert 'is not a ROS message type' in text, text
-        # frames that are no request at all, and a fuzzed stream of them
+        # frames that are no request at all, and a fuzzed stream of them: the SDK may drop
+        # a client that breaks the protocol (then the next frames go on a new connection);
+        # the bridge must stay up
+        dropped = 0
         for frame in _fuzz_frames(300):
-            c.send_raw(frame)
+            try:
+                c.send_raw(frame)
+            except (OSError, ConnectionClosed):
+                dropped += 1
+                c.close()
+                c = _client(port)
         time.sleep(1.0)
         assert br.poll() is None, 'the bridge died'
+        print(f'{dropped} connections dropped by the server during the fuzz')
     finally:
         c.close()
     c2 = _client(port)               # still serving

@@ -59,3 +59,11 @@ def test_a_lockstep_run_is_the_same_on_a_busy_machine(tmp_path):
     assert len(shared) > 0.9 * min(len(x) for x in e) > 50
     for t in shared:
         assert e[0][t] == e[1][t] == e[2][t] == e[3][t], t
+    # one time base: every /diagnostics of the graph, the clock master's included, is
+    # stamped with simulated time (it was the master's wall clock), in both placements
+    for bag in (bags[0], bags[3]):
+        diag = decoded(bag, ['/diagnostics'])['/diagnostics']
+        masters = [m for _, m in diag if m.status and m.status[0].hardware_id == '/esd/mock_arm']
+        assert masters, 'no diagnostics of the clock master recorded'
+        assert all(0 <= stamp_ns(m.header.stamp) < 100 * 10**9 for _, m in diag), \
+            sorted({stamp_ns(m.header.stamp) // 10**9 for _, m in diag})[-3:]

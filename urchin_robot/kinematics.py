@@ -39,6 +39,16 @@ def spike_frames(r_s: float) -> np.ndarray:
     return np.array(out)
 
 
+def spike_to_body(x: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """(12, 3) points, each in its own spike frame -> the body frame (``frames``: spike_frames)."""
+    return np.einsum('ijk,ik->ij', frames[:, :3, :3], x) + frames[:, :3, 3]
+
+
+def body_to_spike(p: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """(12, 3) points in the body frame -> point i in spike i's frame (spike_to_body's inverse)."""
+    return np.einsum('ikj,ik->ij', frames[:, :3, :3], p - frames[:, :3, 3])
+
+
 def axis(q: np.ndarray) -> np.ndarray:
     """z_2, the cylinder axis (third column of eq. 1.4)."""
     q = np.asarray(q, dtype=float)

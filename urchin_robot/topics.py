@@ -5,7 +5,7 @@ from nodekit.topic_table import COMMON, VIEW, J, Table, Topic, device_state_topi
 TABLE = Table('/urchin', [
     Topic('cmd_vel', 'geometry_msgs/msg/TwistStamped', 'm/s, rad/s', '20 Hz',
           'master_console'),
-    Topic('foot_targets', 'geometry_msgs/msg/PoseArray', 'm (each spike frame)', '50 Hz',
+    Topic('foot_targets', 'geometry_msgs/msg/PoseArray', 'm (urchin_body)', '50 Hz',
           'gait'),
     Topic('setpoint_js', J, 'theta_1, theta_2: rad; d_3: m; velocities /s', '50 Hz', 'ik'),
     Topic('servo_jf', J, 'effort: N m (theta_1, theta_2), N (d_3)', '250 Hz', 'controller'),

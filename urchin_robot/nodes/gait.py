@@ -1,5 +1,5 @@
 """gait: ``cmd_vel`` (TwistStamped) -> ``foot_targets`` (geometry_msgs/PoseArray, frame
-``urchin_spikes``: pose i is spike i's contact-point target in its own spike frame, m;
+``urchin_body``: pose i is spike i's contact-point target, m;
 spikes 0-5 lower, 6-11 upper) at ``rate_hz`` on the node's clock (a source: simulated under
 lockstep, the samples on the grid k / rate_hz; the sample at t then uses the walk command
 stamped at or before ``t - cmd_delay_s``, and waits for the console to reach it).
@@ -26,6 +26,7 @@ from nodekit.lockstep import Gate, Join, Sampler
 from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.params import Param, ParameterError
 from urchin_robot.gait import FootCycle, GaitScheduler
+from urchin_robot.kinematics import spike_to_body
 from urchin_robot.parameters import GEOMETRY
 
 
@@ -79,7 +80,7 @@ class Gait(LabNode):
         self.create_subscription(TwistStamped, 'cmd_vel', self.on_cmd, self.qos_stream)
         self.wd = self.create_watchdog('cmd_vel', p.cmd_timeout_s, 'stop')
         self.msg = PoseArray()
-        self.msg.header.frame_id = 'urchin_spikes'
+        self.msg.header.frame_id = 'urchin_body'       # in the TF tree (the shape node's)
         self.msg.poses = [Pose() for _ in range(12)]
         self.last: int | None = None
         self.device_states = {n: 'ENABLED' for n in p.devices if n}   # unheard: ENABLED
@@ -133,7 +134,7 @@ class Gait(LabNode):
             t = targets[rear]
             targets[rear] = t * (1.0 + 0.04 / max(np.linalg.norm(t), 1e-9))
         self.msg.header.stamp = stamp_from_ns(t_ns)
-        for pose, x in zip(self.msg.poses, targets):
+        for pose, x in zip(self.msg.poses, spike_to_body(targets, self.gait.frames)):
             pose.position.x, pose.position.y, pose.position.z = (float(v) for v in x)
             pose.orientation.w = 1.0
         self.pub.publish(self.msg)

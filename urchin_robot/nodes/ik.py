@@ -1,4 +1,5 @@
-"""ik: ``foot_targets`` -> ``setpoint_js`` (one JointState, 36 joints ``<spike>_theta_1``,
+"""ik: ``foot_targets`` (PoseArray in ``urchin_body``: spike i's contact point) ->
+``setpoint_js`` (one JointState, 36 joints ``<spike>_theta_1``,
 ``_theta_2``, ``_d_3``; rad and m; velocities by finite difference, low-passed), on receipt,
 with the targets' stamp.
 
@@ -15,7 +16,7 @@ from nodekit.filters import VelocityEstimator
 from nodekit.node import WARN, LabNode, run_node
 from nodekit.params import Param
 from nodekit.stamps import stamp_to_s
-from urchin_robot.kinematics import ik
+from urchin_robot.kinematics import body_to_spike, ik, spike_frames
 from urchin_robot.parameters import GEOMETRY, JOINTS
 
 
@@ -29,6 +30,7 @@ class Ik(LabNode):
         self.q: np.ndarray | None = None
         self.vel = VelocityEstimator(self.p.velocity_filter)
         self.refused = 0
+        self.frames = spike_frames(self.p.shell_radius_m)
         self.pub = self.create_publisher(JointState, 'setpoint_js', self.qos_stream)
         self.out = JointState(name=list(JOINTS))
         self.create_subscription(PoseArray, 'foot_targets', self.on_targets, self.qos_stream)
@@ -43,7 +45,8 @@ class Ik(LabNode):
         if len(msg.poses) != 12:
             self.refused += 12
             return
-        x = np.array([(p.position.x, p.position.y, p.position.z) for p in msg.poses])
+        x = body_to_spike(np.array([(p.position.x, p.position.y, p.position.z)
+                                    for p in msg.poses]), self.frames)
         q, ok = ik(x, self.p.contact_offset_m, self.p.prism_length_m)
         ok &= np.all(np.isfinite(x), axis=1)
         if not ok.all():

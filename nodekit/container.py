@@ -57,10 +57,15 @@ class IntraPublisher:
         self._next_query, self._listeners = 0.0, 0
 
     def publish(self, msg: Any) -> None:
+        obj = msg
+        if isinstance(msg, (bytes, bytearray, memoryview)) and (self._routes or self._always):
+            # serialized (a bag player's CDR): the members get the message, as DDS hands it
+            from rclpy.serialization import deserialize_message
+            obj = deserialize_message(bytes(msg), self.msg_type)
         if self._always:
-            self.last = msg
+            self.last = obj
         for cb in self._routes:
-            cb(msg)
+            cb(obj)
         if self._always or self._outside():
             self._pub.publish(msg)
 

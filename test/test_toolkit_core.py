@@ -205,6 +205,40 @@ def test_composition_hands_a_latched_message_to_a_later_in_process_subscriber():
     assert state._pub.sent == ['ENABLED', 'FAULT'] and stream._pub.sent == []   # DDS: latched only
 
 
+def test_a_composed_publisher_of_serialized_messages_hands_its_members_messages(ros):
+    """A bag player publishes CDR; a composed member gets the message, as DDS would hand it
+    (a composed replay crashed the teleop with 'bytes' object has no attribute 'buttons'), and
+    a raw (recorder) member gets the exact CDR of the same values."""
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import Joy
+
+    from nodekit import qos
+    from nodekit.bags.types import CdrSerializer
+    from nodekit.container import Composition
+
+    class Pub:
+        topic_name, qos_profile, msg_type, handle = '/c', qos.STATE, Joy, None
+
+        def publish(self, msg):
+            pass
+
+        def get_subscription_count(self):
+            return 0
+
+    class Node:
+        def resolve_topic_name(self, topic):
+            return topic
+    comp = Composition()
+    pub = comp.publisher(None, Pub())
+    got, raw = [], []
+    comp.subscription(Node(), (None, '/c', got.append), {})
+    comp.subscription(Node(), (None, '/c', raw.append), {'raw': True})
+    comp.finalize()
+    pub.publish(serialize_message(Joy(buttons=[1, 0])))
+    assert isinstance(got[0], Joy) and list(got[0].buttons) == [1, 0]
+    assert raw == [CdrSerializer()(Joy(buttons=[1, 0]))]
+
+
 def test_velocity_estimator_filters_skips_old_samples_and_restarts_after_a_gap():
     import numpy as np
     from nodekit.filters import VelocityEstimator

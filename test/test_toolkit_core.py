@@ -166,29 +166,33 @@ def test_recurring_reports_are_throttled_with_a_count():
     assert ReportThrottle.suffix(0) == ''
 
 
+class _FakePub:
+    """What Composition needs of a DDS publisher: it records what went out on DDS."""
+
+    def __init__(self, topic, profile, msg_type=None):
+        self.topic_name, self.qos_profile, self.msg_type, self.handle = (
+            topic, profile, msg_type, None)
+        self.sent = []
+
+    def publish(self, msg):
+        self.sent.append(msg)
+
+    def get_subscription_count(self):
+        return 0
+
+
+class _FakeNode:
+    def resolve_topic_name(self, topic):
+        return topic
+
+
 def test_composition_hands_a_latched_message_to_a_later_in_process_subscriber():
     """As transient-local durability does on DDS: a state published while the composed nodes
     were constructed reaches the subscribers routed after it; a stream's old sample does
     not."""
     from nodekit import qos
     from nodekit.container import Composition
-
-    class Pub:
-        def __init__(self, topic, profile):
-            self.topic_name, self.qos_profile, self.msg_type, self.handle = (
-                topic, profile, None, None)
-            self.sent = []
-
-        def publish(self, msg):
-            self.sent.append(msg)
-
-        def get_subscription_count(self):
-            return 0
-
-    class Node:
-        def resolve_topic_name(self, topic):
-            return topic
-
+    Pub, Node = _FakePub, _FakeNode
     comp = Composition()
     state, stream = comp.publisher(None, Pub('/s', qos.STATE)), comp.publisher(None, Pub('/x',
                                                                                       qos.STREAM))
@@ -216,23 +220,11 @@ def test_a_composed_publisher_of_serialized_messages_hands_its_members_messages(
     from nodekit.bags.types import CdrSerializer
     from nodekit.container import Composition
 
-    class Pub:
-        topic_name, qos_profile, msg_type, handle = '/c', qos.STATE, Joy, None
-
-        def publish(self, msg):
-            pass
-
-        def get_subscription_count(self):
-            return 0
-
-    class Node:
-        def resolve_topic_name(self, topic):
-            return topic
     comp = Composition()
-    pub = comp.publisher(None, Pub())
+    pub = comp.publisher(None, _FakePub('/c', qos.STATE, Joy))
     got, raw = [], []
-    comp.subscription(Node(), (None, '/c', got.append), {})
-    comp.subscription(Node(), (None, '/c', raw.append), {'raw': True})
+    comp.subscription(_FakeNode(), (None, '/c', got.append), {})
+    comp.subscription(_FakeNode(), (None, '/c', raw.append), {'raw': True})
     comp.finalize()
     pub.publish(serialize_message(Joy(buttons=[1, 0])))
     assert isinstance(got[0], Joy) and list(got[0].buttons) == [1, 0]

@@ -138,15 +138,16 @@ class Composition:
         if callback in subs:
             subs.remove(callback)
 
-    def _route(self, node: Any, args: tuple, kwargs: dict) -> bool:
+    def _route(self, node: Any, args: tuple, kwargs: dict) -> str | None:
         """One subscription: in-process when a member publishes its topic (a ``raw`` one
-        gets the message serialized, as DDS would hand it over), else on DDS."""
+        gets the message serialized, as DDS would hand it over; returns the topic), else on
+        DDS (None)."""
         from rclpy.node import Node
         topic, callback = args[1], args[2]
         resolved = node.resolve_topic_name(topic)
         if resolved not in self.published:
             Node.create_subscription(node, *args, **kwargs)
-            return False
+            return None
         if kwargs.get('raw'):
             serialize = self.serializer()
             raw_cb = callback
@@ -157,7 +158,7 @@ class Composition:
         for pub in self.latched.get(resolved, []):
             if pub.last is not None:
                 callback(pub.last)
-        return True
+        return resolved
 
     def audit(self, node: Any) -> None:
         """Warn (once per topic) of a publisher outside the process on an in-process topic:
@@ -180,8 +181,8 @@ class Composition:
         joiner on DDS."""
         routed: dict[str, int] = {}
         for node, args, kwargs in self.deferred:
-            if self._route(node, args, kwargs):
-                resolved = node.resolve_topic_name(args[1])
+            resolved = self._route(node, args, kwargs)
+            if resolved is not None:
                 routed[resolved] = routed.get(resolved, 0) + 1
         self.deferred.clear()
         self.finalized = True

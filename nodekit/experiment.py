@@ -13,7 +13,8 @@ from typing import Callable, Sequence
 import yaml
 
 from .bags.report import Report, RunRefused, emit
-from .launcher import Launcher, NodeSpec, compose_all, failure_lines, recorder
+from .launcher import (Launcher, NodeSpec, compose_all, failure_lines, lockstep_master,
+                       recorder)
 
 __all__ = ['add_run_arguments', 'emit', 'emit_report', 'record_run', 'run_then_report',
            'set_params']
@@ -34,12 +35,11 @@ def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
         shutil.rmtree(bag)
     print(f'[experiment] {label}: recording into {bag}', flush=True)
     rec = recorder(namespace, str(bag), f'(?:{regex})|^/(clock|diagnostics)$')
-    masters = [leaf for n in nodes for leaf in n.leaves()
-               if leaf.clock_master and leaf.params.get('clock') == 'lockstep']
-    if masters:                  # on the simulated clock, and waited for before t = 0
+    master = lockstep_master(nodes)
+    if master is not None:       # on the simulated clock, and waited for before t = 0
         rec.params['use_sim_time'] = True
-        rec.params['lockstep_nodes'] = [*masters[0].params['lockstep_nodes'], masters[0].fqn]
-        masters[0].params['lockstep_nodes'] = [*masters[0].params['lockstep_nodes'], rec.fqn]
+        rec.params['lockstep_nodes'] = [*master.params['lockstep_nodes'], master.fqn]
+        master.params['lockstep_nodes'] = [*master.params['lockstep_nodes'], rec.fqn]
     lines: list[str] = []
 
     def out(line: str) -> None:
@@ -47,7 +47,7 @@ def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
         if 'ERROR' in line or 'invalid parameter' in line:
             print(line, flush=True)
     graph = [*nodes, rec]
-    if masters and not separate_processes:
+    if master is not None and not separate_processes:
         graph = compose_all(graph)
     domain = getattr(_job, 'domain', None)
     if domain is not None:          # a run beside others (--jobs): a domain of its own

@@ -126,7 +126,6 @@ class FoxgloveBridge(LabNode):
         self.inbox: list[tuple[int, int, bytes]] = []
         self.unadvertised: list[tuple[int, int]] = []      # (client, channel) gone
         self.served: dict[str, set[int]] = {}              # topic -> clients it was sent to
-        self.latched: set[str] = set()                     # topics subscribed transient local
         self.channels: dict[str, Any] = {}                 # topic -> foxglove Channel
         self.types: dict[str, str] = {}                    # topic -> ROS type
         self.by_id: dict[int, str] = {}                    # channel id -> topic
@@ -208,6 +207,7 @@ class FoxgloveBridge(LabNode):
         ch = self.channels.pop(topic)
         self.by_id.pop(ch.id(), None)
         self.types.pop(topic, None)
+        self.served.pop(topic, None)
         sub = self.subs.pop(topic, None)
         if sub is not None:
             self.destroy_subscription(sub)
@@ -253,7 +253,7 @@ class FoxgloveBridge(LabNode):
             inbox, self.inbox = self.inbox, []
             gone, self.unadvertised = self.unadvertised, []
         for topic, who in wanted.items():
-            if topic not in self.subs or (topic in self.latched and
+            if topic not in self.subs or (self._latched(topic) and
                                           who - self.served.get(topic, set())):
                 self._guarded(f'subscribing to {topic}', self._subscribe, topic)
             self.served[topic] = who
@@ -270,27 +270,25 @@ class FoxgloveBridge(LabNode):
         for client, channel, data in inbox:
             self._guarded('a client message', self._publish, client, channel, data)
 
-    def _subscribe(self, topic: str) -> None:
+    def _latched(self, topic: str) -> bool:
+        """Whether the topic's subscription is transient local (every publisher latched)."""
         from rclpy.qos import DurabilityPolicy
+        return self.subs[topic].qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
 
+    def _subscribe(self, topic: str) -> None:
         from .bags.types import message_class
         old = self.subs.pop(topic, None)
         if old is not None:                 # latched: anew, so the new client gets the last
             self.destroy_subscription(old)  # messages of every publisher
         offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
-        qos = subscription_qos(offered, 10)
         ch = self.channels[topic]
         self.subs[topic] = self.create_subscription(
             message_class(self.types[topic]), topic,
-            lambda data, ch=ch: self._forward(ch, data), qos, raw=True)
-        if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL:
-            self.latched.add(topic)
-        else:
-            self.latched.discard(topic)
+            lambda data, ch=ch: self._forward(ch, data), subscription_qos(offered, 10),
+            raw=True)
 
     def _unsubscribe(self, topic: str) -> None:
         self.served.pop(topic, None)
-        self.latched.discard(topic)
         self.destroy_subscription(self.subs.pop(topic))
 
     def _accept(self, key: tuple[int, int], cc: Any) -> None:

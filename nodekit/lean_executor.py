@@ -12,8 +12,8 @@ guard conditions, clients, services).
 
 Scope: plain (non-async) callbacks and the tasks of ``create_task``, one thread, all
 callback groups treated alike: what every node of this project uses. It relies on rclpy
-7.1 internals (handles, WaitSet,
-Subscription.CallbackType), which requirements.txt pins; test_lean_executor checks it.
+7.1 internals (handles, WaitSet, Subscription.CallbackType), which requirements.txt pins;
+test_lean_executor checks it.
 """
 from __future__ import annotations
 

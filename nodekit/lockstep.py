@@ -33,6 +33,8 @@ from typing import Any, Callable
 
 import rclpy
 from lab_robots_msgs.msg import StringStamped
+from rclpy.clock import Clock as RclClock, ClockType
+from rclpy.time import Time as RclTime
 from rosgraph_msgs.msg import Clock
 
 from . import qos
@@ -76,7 +78,6 @@ class ReadyAnnouncer:
     ``lockstep_missing()`` for a condition of its own."""
 
     def __init__(self, node: LabNode) -> None:
-        from rclpy.clock import Clock as RclClock, ClockType
         self.node = node
         self.ready: bool | None = None
         self._n_subs = -1
@@ -190,12 +191,8 @@ class ClockMaster:
         self.loop = SampleLoop(node, 'hardware', rate_hz)
         # the master's own clock is the simulated time it ticks (LabNode: one time base for
         # the graph); what waits on the wall clock (start-up, the timeout, pacing) says so
-        from rclpy.clock import Clock as RclClock, ClockType
-        from rclpy.time import Time
-        self._time = Time
         self._own_clock = node.get_clock()
-        steady = RclClock(clock_type=ClockType.STEADY_TIME)
-        self._steady = steady
+        self._steady = steady = RclClock(clock_type=ClockType.STEADY_TIME)
         comp = getattr(node, '_composition', None)      # composed (nodekit.container):
         self._after_tick: list[Callable[[int], None]] = []   # members polling their devices
         if comp is not None:
@@ -418,7 +415,7 @@ class ClockMaster:
     def _run(self, t_ns: int) -> None:
         with self.lock:
             if self.mode == LOCKSTEP:
-                self._own_clock.set_ros_time_override(self._time(nanoseconds=t_ns))
+                self._own_clock.set_ros_time_override(RclTime(nanoseconds=t_ns))
             self.t_ns = t_ns
             self.ticks += 1
             self._tick(t_ns)

@@ -148,7 +148,7 @@ class Sampled:
         """The newest sample (taking what the middleware holds), or None before the first
         (or while closed)."""
         if self._comp is not None:
-            if self._wanted:
+            if self._wanted and not self._routed:
                 self.open()              # routed once the composition is complete
             return self.msg
         while self.sub is not None:
@@ -655,9 +655,9 @@ class LabNode(Node):
         self._state_pub.publish(msg)
 
 
-def executor_kind() -> str:
-    """``LAB_EXECUTOR``, or ``events`` when it is not set."""
-    return os.environ.get('LAB_EXECUTOR', 'events')
+def executor_kind(default: str = 'events') -> str:
+    """``LAB_EXECUTOR``, or ``default`` when it is not set."""
+    return os.environ.get('LAB_EXECUTOR', default)
 
 
 def make_executor(default: str = 'events') -> Any:
@@ -665,7 +665,7 @@ def make_executor(default: str = 'events') -> Any:
     ``events`` (rclpy's EventsExecutor, always spun with a finite timeout, since an infinite
     wait busy-spins in these wheels), ``lean`` (nodekit.lean_executor) or ``single`` (rclpy's
     SingleThreadedExecutor). bench/bench_node_cost.py measures them side by side."""
-    kind = os.environ.get('LAB_EXECUTOR', default)
+    kind = executor_kind(default)
     if kind == 'single':
         return SingleThreadedExecutor()
     if kind == 'lean':

@@ -164,10 +164,12 @@ class EncoderDriver(LabNode):
             self.n_frames += 1
             # decimated by the frame's index (its time / period): under lockstep the mock
             # expects the answers to the same frames
+            if (t // self.period_ns) % self.p.publish_every != 0:
+                continue
             ex = self.executor
-            if self.polled and (t // self.period_ns) % self.p.publish_every == 0:
+            if self.polled:
                 self.publish(t, q, vel)                    # in the executor's thread already
-            elif ex is not None and (t // self.period_ns) % self.p.publish_every == 0:
+            elif ex is not None:
                 # published from the executor's thread (in a container its in-process
                 # subscribers run there, with the rest of their node); none before it spins
                 self.queued_ns = t

@@ -28,7 +28,8 @@ PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots
 
 .PHONY: all env demo demo-graph test lint bench experiment-esd experiment-delta-tracking \
         experiment-delta-repeatability experiment-delta-sensitivity experiment-urchin \
-        experiment-teleop experiment-faults fuzz \
+        experiment-teleop experiment-faults fuzz experiment-esd-mismatch identify-esd \
+        identify-delta experiment-urchin-spike \
         clean distclean
 all: env
 env: $(KERNEL_STAMP)
@@ -110,12 +111,24 @@ bench: env
 experiment-teleop: env
 	$(PY) tools/teleop_fidelity.py --jobs 2
 
+# Table 1 over three noise seeds (each its own arm units), then with the controller's model
+# off by -30 % and +30 % (results/esd_mismatch/<factor>/)
 experiment-esd: env
-	$(PY) -m esd_robot.experiment --cycles 2 --jobs 2
+	$(PY) -m esd_robot.experiment --cycles 2 --seeds 3 --jobs 2
+experiment-esd-mismatch: env
+	@for f in -0.3 0.3; do $(PY) -m esd_robot.experiment --cycles 2 --seeds 3 --jobs 2 \
+	  --mismatch $$f --bags /tmp/lab_robots_mismatch --out results/esd_mismatch/$$f || exit 1; done
+
+# the mock arm's tendon-sheath fitted to Table 1's open loop (results/esd_tendon_fit.*), and
+# the Delta servo's muscle model fitted to a recorded run (results/delta_muscle_fit.*)
+identify-esd: env
+	$(PY) -m esd_robot.identification
+identify-delta: env
+	$(PY) -m delta_robot.identification
 
 # Tables 2-4: the 18 trajectories, without load and with 1.1 kg, the two loads side by side
 experiment-delta-tracking: env
-	$(PY) -m delta_robot.experiment tracking --jobs 2
+	$(PY) -m delta_robot.experiment tracking --seeds 2 --jobs 2
 
 # Tables 5-6: CYCLES cycles through P1..P5, 50 s each (the seed: 117; 59 min in lockstep, measured)
 CYCLES ?= 117
@@ -128,18 +141,22 @@ experiment-delta-repeatability: env
 SENSITIVITY := \
 	defaults: \
 	no_friction_model:servo_drive.friction_model=0.0,servo_drive.friction_ff=0.6 \
-	friction_identified_30pct_low:servo_drive.model_friction_n=2.1,servo_drive.model_friction_per_bar=2.1 \
-	friction_identified_30pct_high:servo_drive.model_friction_n=3.9,servo_drive.model_friction_per_bar=3.9 \
 	lead_10ms:servo_drive.lead_s=0.01
 experiment-delta-sensitivity: env
 	@for v in $(SENSITIVITY); do name=$${v%%:*}; set=$$(echo $${v#*:} | tr , ' '); \
 	  $(PY) -m delta_robot.experiment tracking --trajectories 1d_x_alpha 1d_y_beta --loads 0 \
 	    --bags /tmp/lab_robots_sensitivity --out results/delta_sensitivity/$$name \
 	    $${set:+--set $$set} || exit 1; done
+	@for f in -0.3 0.3; do $(PY) -m delta_robot.experiment tracking --trajectories 1d_x_alpha \
+	  1d_y_beta --loads 0 --mismatch $$f --bags /tmp/lab_robots_sensitivity \
+	  --out results/delta_sensitivity/model_mismatch_$$f || exit 1; done
 
 # Figs. 5.2-5.8: a walk with each controller (about 2.5 min)
 experiment-urchin: env
 	$(PY) -m urchin_robot.experiment --jobs 2
+# the thesis's own single-spike experiment (the appendix script's trajectory), about 1 min
+experiment-urchin-spike: env
+	$(PY) -m urchin_robot.experiment --spike
 
 clean:
 	rm -rf $(BUILD) $(MSGS_STAMP) $(TF2_STAMP) $(PKG_STAMP) $(KERNEL_STAMP)

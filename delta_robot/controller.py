@@ -15,7 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from delta_robot.devices.muscle import DahlFriction, MuscleParams, pressure_for_force
+from delta_robot.muscle_model import DahlFriction, MuscleModel, pressure_for_force
+
+# The servo's own model of its muscles (one model for the type, all twelve): identified from a
+# recorded run of the rig by ``python -m delta_robot.identification`` (results/
+# delta_muscle_fit.json), the way a lab fits its rig; never the mock's parameters.
+NOMINAL_MUSCLE = MuscleModel(c0=0.002823, c1=-0.008946, c2=-0.001731, friction_n=5.12,
+                             friction_per_bar=2.57, dahl_stiffness_n_per_m=3e5)
 
 
 @dataclass
@@ -26,7 +32,10 @@ class ServoParams:
     derivative_filter_s: float = 0.004
     cocontraction_n: float = 900.0    # T_1 + T_2: the stiffness term
     min_tension_n: float = 40.0
-    force_gain_pa_per_n: float = 300.0   # tension feedback
+    # tension feedback: it corrects the twelve muscles' difference from the identified model
+    # and their friction's wander (on the mock, 1d_x_alpha without load, lockstep: l 1.84 mm
+    # at 300, 1.21 at 800; at 1500 two loaded rows oscillate: docs/fidelity.md)
+    force_gain_pa_per_n: float = 800.0
     integral_limit: float = 0.05      # rad s: the integral torque is at most ki * this
     # while an arm's prescribed angle stands still (|q_d_dot| < hold_speed) the integral
     # gain is ki_hold: a hold integrates the braid friction's static error out in about a
@@ -49,13 +58,17 @@ class ServoParams:
     jump_rad: float = 0.05            # a measured step this large restarts the rate limiter
     lead_s: float = 0.02              # loop + valve lag the prescribed angle is advanced by
     u_max_v: float = 10.0
+    # the drive's design (the drawings): pulley, muscle rest length and pre-contraction
     pulley_diameter_m: float = 0.06366
+    rest_length_m: float = 0.40
     eps0: float = 0.12
     q_mid: float = -math.pi / 6
+    p_max_pa: float = 6e5             # the pressure at 10 V (the supply setting)
+    valve_dead_zone_v: float = 0.1    # the valves' datasheet dead zone, compensated
 
 
 class ServoDrive:
-    def __init__(self, p: ServoParams, muscle: MuscleParams, n: int = 6) -> None:
+    def __init__(self, p: ServoParams, muscle: MuscleModel = NOMINAL_MUSCLE, n: int = 6) -> None:
         self.p, self.muscle = p, muscle
         self.integral = np.zeros(n)               # N m
         self.derivative = np.zeros(n)
@@ -67,7 +80,7 @@ class ServoDrive:
         self.u = np.zeros(2 * n)
         self.saturated = np.zeros(n, dtype=bool)
         self.friction = DahlFriction(2 * n, muscle)
-        self._pressure = np.full(2 * n, 0.5 * muscle.p_max_pa)
+        self._pressure = np.full(2 * n, 0.5 * p.p_max_pa)
         self._side_rp = np.tile([-1.0, 1.0], n) * 0.5 * p.pulley_diameter_m
 
     def reset(self) -> None:
@@ -132,17 +145,19 @@ class ServoDrive:
         t1 = np.maximum(0.5 * p.cocontraction_n + half, p.min_tension_n)
         t2 = np.maximum(0.5 * p.cocontraction_n - half, p.min_tension_n)
         t_d = np.column_stack((t1, t2)).ravel()
-        d = r_p * (q - p.q_mid) / self.muscle.rest_length_m
+        d = r_p * (q - p.q_mid) / p.rest_length_m
         eps = np.column_stack((p.eps0 + d, p.eps0 - d)).ravel()
         t_static = t_d
         if p.friction_model > 0.0 and qd_dot is not None:
             # muscle 1 lengthens as q falls: its lengthening velocity is -r_p q_dot
             f = self.friction.step(dt, self._side_rp * np.repeat(qd_dot, 2), self._pressure)
             t_static = np.maximum(t_d - p.friction_model * f, 0.0)
-        pressure = pressure_for_force(self.muscle, t_static, eps)
+        pressure = pressure_for_force(self.muscle, t_static, eps, p.p_max_pa)
         self._pressure = pressure
         pressure = pressure + p.force_gain_pa_per_n * (t_d - tension)
-        u = pressure / self.muscle.p_max_pa * p.u_max_v
+        # the valve's nominal map inverted: its dead zone at the bottom of the range
+        dz = p.valve_dead_zone_v
+        u = np.where(pressure > 0.0, dz + pressure / p.p_max_pa * (p.u_max_v - dz), 0.0)
         self.u = np.clip(u, 0.0, p.u_max_v)
         sat = (self.u != u).reshape(-1, 2)
         self.saturated = sat.any(axis=1)

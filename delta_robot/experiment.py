@@ -16,6 +16,7 @@ Writes results/delta_tracking.{json,md,png} or results/delta_repeatability.{json
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -28,7 +29,9 @@ from delta_robot.parameters import POSE_NAMES
 from delta_robot.pose import pose_from_msg
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
                                  run_health)
-from nodekit.experiment import add_run_arguments, record_run, run_then_report, set_params
+from delta_robot.controller import NOMINAL_MUSCLE
+from nodekit.experiment import (add_run_arguments, mismatch_params, over_seed_runs, record_run,
+                                run_then_report, seed_label, set_params, with_spread)
 from nodekit.stamps import stamp_to_s
 
 SETPOINT, MEASURED, SEGMENT = f'{NS}/setpoint_cp', f'{NS}/measured_cp', f'{NS}/trajectory/segment'
@@ -38,13 +41,23 @@ RECORD_REGEX = (rf'^({NS}/(setpoint_cp|measured_cp|trajectory/segment|\w+/operat
 COORDS = POSE_NAMES
 
 
+# the servo's own muscle model (--mismatch scales it): the static model's coefficients and
+# the braid friction it compensates (delta_robot.controller.NOMINAL_MUSCLE)
+NOMINAL_MODEL = {'servo_drive': {f'model_{k}': getattr(NOMINAL_MUSCLE, k)
+                                 for k in ('c0', 'c1', 'c2', 'friction_n', 'friction_per_bar')}}
+
+
+MODEL_WORDS = "the servo's muscle model"
+
+
 def run(bag: Path, launch_args: list[str], timeout_s: float, overrides: Sequence[str] = (),
-        separate_processes: bool = False) -> int:
+        separate_processes: bool = False, mismatch: float = 0.0) -> int:
     """One recorded run; ``timeout_s`` of the program's time (the wall-clock limit allows a
     lockstep run four times slower than real time)."""
     nodes = graph(launch_parser().parse_args(launch_args + ['--until-done']))
     timeout_s = 60.0 + 4.0 * timeout_s
     set_params(nodes, overrides)
+    mismatch_params(nodes, NOMINAL_MODEL, mismatch)
     return record_run(nodes, bag, NS, RECORD_REGEX, timeout_s,
                       ' '.join([*launch_args, *(f'--set {o}' for o in overrides)]),
                       separate_processes)
@@ -78,6 +91,12 @@ def segment_windows(segs: list[tuple[float, str]]) -> list[tuple[str, float, flo
             for i, (t0, name) in enumerate(segs)]
 
 
+def load_of(bag: Path) -> float:
+    """The payload a run's bag is named for (``..._1.1kg`` or ``..._1.1kg_seed2``), kg."""
+    m = re.search(r'_(\d+(?:\.\d+)?)kg(?:_seed\d+)?$', bag.name)
+    return float(m.group(1)) if m else 0.0
+
+
 DRIVE_LOOPS = ('/delta/servo_drive control', '/delta/mock_delta hardware',
                '/delta/encoder_driver frames')
 
@@ -92,12 +111,13 @@ def bag_health(bags: list[Path]) -> dict[str, dict]:
     return out
 
 
-def tracking_report(bags: list[Path]) -> Report:
-    rows, data, plots = [], [], []
+def tracking_data(bags: list[Path]) -> tuple[dict, list]:
+    """One seed's tracking table ({'trajectories': rows, 'runs': health}) and its plots."""
+    data, plots = [], []
     runs = bag_health([Path(b) for b in bags])
     for bag in bags:
         bag = Path(bag)
-        load = float(bag.name.rsplit('_', 1)[-1].replace('kg', '')) if 'kg' in bag.name else 0.0
+        load = load_of(bag)
         t, pm, pd, segs = series(bag)
         for name, t0, t1 in segment_windows(segs):
             if name not in tj.TRAJECTORIES:
@@ -109,7 +129,6 @@ def tracking_report(bags: list[Path]) -> Report:
                 # the FK stopped publishing (a FAULT relaxed the drives): no result, said so
                 data.append({'name': name, 'dims': tr.dims, 'load_kg': load, 'text': tr.text,
                              'failed': f'{int(sel.sum())} measured poses', 'bag': str(bag)})
-                rows.append([name, f'{load:g}', *['-'] * 7, seed_l])
                 continue
             e = np.abs(pm[sel] - pd[sel]).mean(axis=0)                  # eq. 22
             l_mm = float(np.linalg.norm(e[:3]))                         # eq. 23
@@ -118,12 +137,33 @@ def tracking_report(bags: list[Path]) -> Report:
                          'e_rad': dict(zip(COORDS[3:], map(float, e[3:]))),
                          'l_mm': l_mm, 'max_abs_mm': float(np.abs(pm[sel] - pd[sel])[:, :3].max()),
                          'samples': int(sel.sum()), 'seed_l_mm': seed_l, 'bag': str(bag)})
-            rows.append([name, f'{load:g}', *[f'{v:.3f}' for v in e], f'{l_mm:.3f}', seed_l])
             plots.append((name, load, t[sel] - t0, pm[sel], pd[sel]))
+    return {'trajectories': data, 'runs': runs}, plots
+
+
+def tracking_report(bag_sets: list[list[Path]], mismatch: float = 0.0) -> Report:
+    """Tables 2-4 from each noise seed's bags (one per load): each entry the mean over the
+    seeds, l with its SD beside it when there are several."""
+    merged, plots, words = over_seed_runs(bag_sets, tracking_data, mismatch, MODEL_WORDS)
+    rows = []
+    for d in merged['trajectories']:
+        if 'failed' in d:
+            rows.append([d['name'], f"{d['load_kg']:g}", *['-'] * 7, d.get('seed_l_mm', '-')])
+            continue
+        e = [d['e_mm'][c] for c in COORDS[:3]] + [d['e_rad'][c] for c in COORDS[3:]]
+        rows.append([d['name'], f"{d['load_kg']:g}", *[f'{v:.3f}' for v in e],
+                     with_spread(d, 'l_mm', '.3f'), d['seed_l_mm']])
     md = ('Tracking (Tables 2-4): mean absolute errors (eq. 22), l (eq. 23), from the online '
-          'FK of the measured encoder angles\n\n'
+          f'FK of the measured encoder angles{words}\n\n'
           + markdown_table(['trajectory', 'load kg', 'e_x mm', 'e_y mm', 'e_z mm', 'e_alpha rad',
                             'e_beta rad', 'e_gamma rad', 'l mm', 'seed l mm'], rows))
+    merged['within_half_of_seed'] = near = {}
+    for load in sorted({d['load_kg'] for d in merged['trajectories']}):
+        ds = [d for d in merged['trajectories'] if d['load_kg'] == load]
+        near[f'{load:g}'] = sum(1 for d in ds if 'l_mm' in d
+                                and 0.5 <= d['l_mm'] / d['seed_l_mm'] <= 1.5)
+        md += f"\nl within +-50 % of the seed's: {near[f'{load:g}']} of {len(ds)} at {load:g} kg."
+    md += '\n'
     import matplotlib.pyplot as plt
     names = sorted({p[0] for p in plots}, key=list(tj.TRAJECTORIES).index)
     # every run faulted: a figure that says so rather than none
@@ -146,8 +186,7 @@ def tracking_report(bags: list[Path]) -> Report:
     axes[-1, 0].set_xlabel('t [s] (black: prescribed)')
     axes[-1, 1].set_xlabel('t [s]')
     fig.tight_layout()
-    return Report('delta_tracking', {'trajectories': data, 'runs': runs}, md,
-                  {'delta_tracking': fig})
+    return Report('delta_tracking', merged, md, {'delta_tracking': fig})
 
 
 def holds(t: np.ndarray, pm: np.ndarray, segs: list[tuple[float, str]]
@@ -165,31 +204,43 @@ def holds(t: np.ndarray, pm: np.ndarray, segs: list[tuple[float, str]]
     return out
 
 
-def repeatability_report(bags: list[Path]) -> Report:
+def repeatability_data(bags: list[Path]) -> tuple[dict, dict]:
+    """One seed's repeatability table and the errors per (point, load)."""
     points: dict[tuple[str, float], list[np.ndarray]] = {}
     cycles = 0
     for bag in bags:
         bag = Path(bag)
-        load = float(bag.name.rsplit('_', 1)[-1].replace('kg', '')) if 'kg' in bag.name else 0.0
+        load = load_of(bag)
         t, pm, _, segs = series(bag)
         for name, _, err, _ in holds(t, pm, segs):
             points.setdefault((name, load), []).append(err)
         cycles = max([cycles] + [len(v) for v in points.values()])
     if not points:
         raise RunRefused('no complete hold in the bags')
-    data, rows = [], []
+    data = []
     for (name, load), errs in sorted(points.items()):
         e = np.array(errs)
         coords = {c: {'mean_abs': float(np.abs(e[:, k]).mean()),
                       'max': float(np.abs(e[:, k]).max()), 'sd': float(e[:, k].std())}
                   for k, c in enumerate(COORDS)}
         data.append({'name': name, 'load_kg': load, 'cycles': len(errs), 'coords': coords})
+    return ({'cycles': cycles, 'points': data, 'runs': bag_health([Path(b) for b in bags])},
+            points)
+
+
+def repeatability_report(bag_sets: list[list[Path]], mismatch: float = 0.0) -> Report:
+    """Tables 5-6 from each noise seed's bags: each entry the mean over the seeds, with its
+    SD beside it when there are several."""
+    merged, points, words = over_seed_runs(bag_sets, repeatability_data, mismatch, MODEL_WORDS)
+    rows = []
+    for d in merged['points']:
         for stat in ('mean_abs', 'max', 'sd'):
-            seed = tj.SEED_REPEATABILITY.get(name, {}).get(stat)
-            rows.append([name, f'{load:g}', stat, *[f"{coords[c][stat]:.3f}" for c in COORDS],
+            seed = tj.SEED_REPEATABILITY.get(d['name'], {}).get(stat)
+            rows.append([d['name'], f"{d['load_kg']:g}", stat,
+                         *[with_spread(d['coords'][c], stat, '.3f') for c in COORDS],
                          ' / '.join(f'{v:.3f}' for v in seed) if seed else '-'])
     md = (f'Repeatability (Tables 5-6): error of the mean pose over seconds 4-5 of each hold, '
-          f'{cycles} cycles (mm, rad)\n\n'
+          f"{int(merged['cycles'])} cycles (mm, rad){words}\n\n"
           + markdown_table(['point', 'load kg', 'stat', *COORDS, 'seed'], rows))
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 2, figsize=(12, 4))
@@ -201,9 +252,7 @@ def repeatability_report(bags: list[Path]) -> Report:
     for ax in axes:
         ax.set_xlabel('cycle'), ax.legend(fontsize=7)
     fig.tight_layout()
-    return Report('delta_repeatability', {'cycles': cycles, 'points': data,
-                                          'runs': bag_health([Path(b) for b in bags])}, md,
-                  {'delta_repeatability': fig})
+    return Report('delta_repeatability', merged, md, {'delta_repeatability': fig})
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -215,10 +264,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--cycles', type=int, default=117)
     add_run_arguments(ap)
     args = ap.parse_args(argv)
-    bags = {f'{load:g} kg': args.bags / f'delta_{args.experiment}_{load:g}kg'
-            for load in args.loads}
+    bag_sets = [[args.bags / seed_label(f'delta_{args.experiment}_{load:g}kg', s, args.seeds)
+                 for load in args.loads] for s in range(args.seeds)]
 
-    def run_load(load: float, bag: Path) -> int:
+    def run_load(load: float, bag: Path, seed: int) -> int:
         clock = ['--clock', args.clock, '--real-time-factor', str(args.real_time_factor)]
         if args.experiment == 'tracking':
             launch = [*clock, '--mode', 'tracking', '--payload', str(load), '--periods',
@@ -228,11 +277,12 @@ def main(argv: list[str] | None = None) -> int:
             launch = [*clock, '--mode', 'repeatability', '--payload', str(load), '--cycles',
                       str(args.cycles)]
             timeout = 30.0 + args.cycles * 50.0 + 10.0
-        return run(bag, launch, timeout, args.set, args.separate_processes)
-    runs = {label: (lambda load=load, bag=bag: run_load(load, bag))
-            for load, (label, bag) in zip(args.loads, bags.items())}
+        return run(bag, launch, timeout, [f'mock_delta.seed={seed}', *args.set],
+                   args.separate_processes, args.mismatch)
+    runs = {bag.name: (lambda load=load, bag=bag, s=s: run_load(load, bag, s))
+            for s, bags in enumerate(bag_sets) for load, bag in zip(args.loads, bags)}
     make = tracking_report if args.experiment == 'tracking' else repeatability_report
-    return run_then_report(runs, lambda: make(list(bags.values())), args.out,
+    return run_then_report(runs, lambda: make(bag_sets, args.mismatch), args.out,
                            args.report_only, args.jobs)
 
 

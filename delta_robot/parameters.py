@@ -36,12 +36,3 @@ def geometry(p: SimpleNamespace) -> Geometry:
 
 def default_geometry() -> Geometry:
     return geometry(SimpleNamespace(**{k: v.default for k, v in GEOMETRY.items()}))
-
-# the muscle drive as both the mock (the device) and the servo (its model) see it
-DRIVE = {
-    'muscle_rest_length_m': Param(0.40, 'muscle rest length', range=(0.05, 2.0)),
-    'muscle_radius_m': Param(0.010, 'muscle radius r0', range=(0.001, 0.1)),
-    'muscle_braid_angle_deg': Param(23.0, 'braid angle alpha0', range=(5.0, 50.0)),
-    'supply_bar': Param(6.0, 'supply pressure = pressure at 10 V', range=(0.5, 10.0)),
-    'pulley_diameter_mm': Param(63.66, 'belt pulley pitch diameter (seed)', range=(1.0, 500.0)),
-}

@@ -1,4 +1,4 @@
-"""The manipulator as the controller sees it: six muscle drives, arms, platform, payload.
+"""The manipulator as the mock simulates it: six muscle drives, arms, platform, payload.
 
 Per drive i: two muscles on a toothed belt over a pulley of pitch diameter d_p = 63.66 mm
 (seed 002, section 2). Muscle 1 shortens as the arm angle q grows: eps_1 = eps0 + r_p (q -
@@ -11,26 +11,59 @@ M_p the platform + payload mass and inertia (Euler-angle rates taken as angular 
 fine for the +/-15 deg range), W its weight. M and g are refreshed every ``load_update_s``
 from the FK of the present angles; the step in between is semi-implicit Euler. Hard stops
 just outside the limits of eq. 21.
+
+A rig as built: each of the 12 muscles and valves its own parameters (``units``: drawn
+around the nominal ones, TOLERANCE), and in service the supply pressure drifts and ripples
+and each muscle's friction wanders (``scatter``), from the rig's own random stream.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from delta_robot.devices.drive_step import drive_steps
-from delta_robot.devices.muscle import DahlFriction, MuscleParams, pressure_for_force
-from delta_robot.devices.valve import ValveBank, ValveParams
+from delta_robot.devices.drive_step import A_V, C0, F_BAR, F_N, MUSCLE_COLUMNS, drive_steps
+from delta_robot.devices.muscle import MuscleParams
+from delta_robot.devices.supply import Supply, SupplyParams
+from delta_robot.devices.valve import ValveBank, ValveMap, ValveParams
+from delta_robot.muscle_model import DahlFriction, pressure_for_force
+from nodekit.tolerance import Wander, drawn
 from delta_robot.kinematics import FKError, ForwardKinematics, Geometry, actuator_jacobian
 
 GRAVITY = 9.81
+
+
+# the unit-to-unit spread (1 sigma, relative) of the rig's parts, drawn per run: each of
+# the 12 muscles and valves its own
+TOLERANCE = {
+    'muscle': {'radius_m': 0.02, 'braid_angle_deg': 0.02, 'k': 0.03, 'friction_n': 0.25,
+               'friction_per_bar': 0.25, 'dahl_stiffness_n_per_m': 0.20},
+    'valve': {'time_constant_s': 0.15, 'gain': 0.01, 'dead_zone_v': 0.30,
+              'hysteresis_pa': 0.30},
+}
+
+
+@dataclass
+class ScatterParams:
+    """What varies while the rig runs: the supply, and each muscle's friction from one cycle
+    to the next (temperature, the braid's wear): a relative wander of SD ``friction_sd`` and
+    correlation time ``friction_tau_s``."""
+    supply: SupplyParams = field(default_factory=SupplyParams)
+    friction_sd: float = 0.3
+    friction_tau_s: float = 5.0
 
 
 @dataclass
 class PlantParams:
     muscle: MuscleParams = field(default_factory=MuscleParams)
     valve: ValveParams = field(default_factory=ValveParams)
+    # the 12 units as built (muscle 1 of drive 0, muscle 2 of drive 0, ...): empty, every one
+    # nominal (``muscle``, ``valve``); ``units`` draws them
+    muscles: tuple[MuscleParams, ...] = ()
+    valves: tuple[ValveParams, ...] = ()
+    scatter: ScatterParams | None = None        # None: a rig that never varies
     pulley_diameter_m: float = 0.06366
     eps0: float = 0.12                 # contraction of both muscles at q_mid
     q_mid: float = -math.pi / 6        # centre of the actuator range of eq. 21
@@ -51,18 +84,29 @@ class PlantParams:
     def r_p(self) -> float:
         return 0.5 * self.pulley_diameter_m
 
+    def units(self, rng: np.random.Generator, scale: float = 1.0) -> PlantParams:
+        """The rig as built: each muscle and valve drawn around the nominal ones."""
+        return dataclasses.replace(
+            self, muscles=tuple(drawn(self.muscle, TOLERANCE['muscle'], rng, scale)
+                                for _ in range(12)),
+            valves=tuple(drawn(self.valve, TOLERANCE['valve'], rng, scale) for _ in range(12)))
+
 
 class DeltaPlant:
     """State: arm angles q (6), velocities, valve pressures (12), muscle friction (12).
     Muscle order: [drive0 muscle1, drive0 muscle2, drive1 muscle1, ...]."""
 
     def __init__(self, g: Geometry, p: PlantParams, dt: float, q0: np.ndarray,
-                 p0: np.ndarray) -> None:
+                 p0: np.ndarray, rng: np.random.Generator | None = None) -> None:
         self.g, self.p, self.dt = g, p, dt
         self.q = np.array(q0, dtype=float)
         self.qd = np.zeros(6)
-        self.valves = ValveBank(12, p.valve, dt)
-        self.friction = DahlFriction(12, p.muscle)
+        self.muscles = list(p.muscles) or [p.muscle] * 12
+        valves = list(p.valves) or [p.valve] * 12
+        self.valve_map = ValveMap(valves)
+        self.valves = ValveBank(12, p.valve, dt, np.array([v.time_constant_s for v in valves]))
+        models = [m.model() for m in self.muscles]
+        self.friction = DahlFriction(12, models[0])
         self.tension = np.zeros(12)
         self._fk = ForwardKinematics(g, p0)
         self.pose = np.array(p0, dtype=float)
@@ -74,7 +118,7 @@ class DeltaPlant:
         self.clipped_commands = 0
         self.fk_failures = 0
         side = np.tile([-1.0, 1.0], 6)                      # muscle 1, muscle 2 of each drive
-        self._side = side * p.r_p / p.muscle.rest_length_m
+        self._side = side * p.r_p / np.array([m.rest_length_m for m in self.muscles])
         self._side_rp = side * p.r_p
         self._eps_offset = p.eps0 + self._side * p.q_mid
         # pressures that hold q0 at rest with equal co-contraction: start from equilibrium
@@ -82,15 +126,23 @@ class DeltaPlant:
         # the valves' dead time as a ring buffer (ValveBank's queue), for the compiled step
         self._ring = np.array(self.valves._queue)                  # noqa: SLF001
         self._head = 0
-        m = p.muscle
-        self._consts = np.array([p.valve.u_max_v, p.valve.p_max_pa,
-                                 dt / (p.valve.time_constant_s + dt), m.area, m.a, m.b, m.k,
-                                 m.friction_n, m.friction_per_bar, m.dahl_stiffness_n_per_m,
-                                 p.r_p, p.viscous, self.stops[0], self.stops[1]])
+        self._consts = np.array([p.r_p, p.viscous, self.stops[0], self.stops[1]])
+        self._mus = np.zeros((12, MUSCLE_COLUMNS))
+        self._mus[:, A_V] = self.valves.a
+        for i, m in enumerate(models):
+            self._mus[i, C0:] = [m.c0, m.c1, m.c2, m.friction_n, m.friction_per_bar,
+                                 m.dahl_stiffness_n_per_m]
+        self._friction_nominal = self._mus[:, F_N:F_BAR + 1].copy()
+        # what varies in service, from the rig's own random stream
+        sc, rng = p.scatter, rng if rng is not None else np.random.default_rng(0)
+        self.supply = Supply(sc.supply, rng) if sc is not None else None
+        self.friction_wander = Wander(sc.friction_sd, sc.friction_tau_s, rng, 12) \
+            if sc is not None else None
+        self.supply_scale = 1.0
         drive_steps(0, dt, np.zeros(12), self._ring.copy(), 0, self.valves.pressure.copy(),
                     self.q.copy(), self.qd.copy(), self.friction.force.copy(),
-                    self.tension.copy(), self._minv, self._gq, self._consts, self._side,
-                    self._side_rp, self._eps_offset)        # compiled (or loaded) now
+                    self.tension.copy(), self._minv, self._gq, self._consts, self._mus,
+                    self._side, self._side_rp, self._eps_offset)   # compiled (or loaded) now
 
     def holding_voltages(self, cocontraction_n: float = 900.0) -> np.ndarray:
         """Valve voltages that hold the present angles against the load (the state the robot
@@ -99,14 +151,14 @@ class DeltaPlant:
         t1 = 0.5 * (cocontraction_n - self._gq / self.p.r_p)
         t2 = cocontraction_n - t1
         tension = np.column_stack((t1, t2)).ravel()
-        pressure = pressure_for_force(self.p.muscle, tension, self.contraction(self.q))
+        eps = self._eps_offset - self._side * np.repeat(self.q, 2)
+        pressure = np.array([pressure_for_force(m.model(), tension[i], eps[i], m.p_max_pa)
+                             for i, m in enumerate(self.muscles)])
         self.valves.pressure[:] = pressure
         self._ring[:] = pressure                    # and the commands in the valves' dead time
-        return pressure / self.p.valve.p_max_pa * self.p.valve.u_max_v
-
-    def contraction(self, q: np.ndarray) -> np.ndarray:
-        d = self.p.r_p * (q - self.p.q_mid) / self.p.muscle.rest_length_m
-        return np.column_stack((self.p.eps0 + d, self.p.eps0 - d)).ravel()
+        u = self.valve_map.voltage_for(pressure)
+        self.valve_map.play = pressure.copy()
+        return u
 
     def _update_load(self) -> None:
         p = self.p
@@ -143,17 +195,21 @@ class DeltaPlant:
         p = self.p
         if u_v.min() < 0.0 or u_v.max() > p.valve.u_max_v:
             self.clipped_commands += 1
-        u = np.ascontiguousarray(u_v, dtype=float)
+        if self.supply is not None:              # what wandered since the last command
+            self.supply_scale = self.supply.step(n * self.dt)
+            self._mus[:, F_N:F_BAR + 1] = self._friction_nominal * np.maximum(
+                1.0 + self.friction_wander.step(n * self.dt), 0.0)[:, None]
+        p_cmd = np.ascontiguousarray(self.valve_map.pressure(u_v, self.supply_scale))
         while n > 0:
             if self._since_update >= p.load_update_s:
                 self._update_load()
                 self._since_update = 0.0
             k = min(n, max(1, int(math.ceil((p.load_update_s - self._since_update) / self.dt
                                             - 1e-9))))
-            self._head = drive_steps(k, self.dt, u, self._ring, self._head,
+            self._head = drive_steps(k, self.dt, p_cmd, self._ring, self._head,
                                      self.valves.pressure, self.q, self.qd,
                                      self.friction.force, self.tension, self._minv,
-                                     self._gq, self._consts, self._side, self._side_rp,
-                                     self._eps_offset)
+                                     self._gq, self._consts, self._mus, self._side,
+                                     self._side_rp, self._eps_offset)
             self._since_update += k * self.dt
             n -= k

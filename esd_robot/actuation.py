@@ -32,17 +32,10 @@ class WireGeometry:
         """u = [l1 - s, l2 - s] = d theta."""
         return self.d_mm * np.asarray(theta, dtype=float)
 
-    def theta_from_pairs(self, u: np.ndarray) -> np.ndarray:
-        return np.asarray(u, dtype=float) / self.d_mm
-
     @property
     def jacobian(self) -> np.ndarray:
         """J_q = dtheta/du = diag(1/d, 1/d) (A18); constant, so never singular."""
         return np.eye(2) / self.d_mm
-
-    @property
-    def jacobian_inv(self) -> np.ndarray:
-        return np.eye(2) * self.d_mm
 
 
 @dataclass(frozen=True)

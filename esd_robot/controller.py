@@ -74,10 +74,6 @@ class KinematicFeedback:
             lim = self.cfg.error_limit_rad
             self.theta_e = e if n <= lim else e * (lim / n)
 
-    def lose_measurement(self) -> None:
-        self.theta_e = np.zeros(2)
-        self.t_measured = None
-
     def has_measurement(self, t: float) -> bool:
         """A measurement captured within measurement_timeout_s (plus the latency it
         arrives with, which the caller's clock already includes) is current."""

@@ -1,7 +1,8 @@
 """The circle experiment of the seed (section 3.1, Table 1), through the ESD node graph.
 
-``python -m esd_robot.experiment [--cycles N] [--out results] [--bags bags]`` runs the graph
-twice with the scripted circle on the lifter, open loop then closed loop, each recorded by
+``python -m esd_robot.experiment [--cycles N] [--seeds N] [--mismatch F]`` runs the graph with
+the scripted circle on the lifter, open loop, closed loop, and closed loop under the seed's
+own law (regulation, no feed-forward, no backlash compensation), per noise seed, each recorded by
 bag_recorder (console topics, the lifter's configuration setpoint and the tracker's
 measurement), then computes from the bags the error |theta_d - theta_m| (rad) at every
 tracker measurement of the circle phase: theta_m from the measured tip orientation, theta_d
@@ -21,7 +22,10 @@ from esd_robot import kinematics as kin
 from esd_robot.launch.esd import graph, parser as launch_parser
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, error_stats,
                                  markdown_table, run_health)
-from nodekit.experiment import add_run_arguments, record_run, run_then_report, set_params
+from esd_robot.controller import FeedbackConfig
+from esd_robot.parameters import WIRE_OFFSET
+from nodekit.experiment import (add_run_arguments, mismatch_params, over_seed_runs, record_run,
+                                run_then_report, seed_label, set_params, with_spread)
 from nodekit.stamps import stamp_to_s
 
 NS = '/esd'
@@ -30,19 +34,34 @@ RECORD_REGEX = (rf'^({NS}/(console/.*|lifter/configuration/setpoint_js|lifter/me
                 r'|/tf|/tf_static)$')        # the shape too: Foxglove shows the robot
 MOVING_RAD = 0.02      # rad/s: the circle moves at 0.47; the console's noise at rest far less
 SEED_TABLE = {'open_loop': (0.0785, 0.482, 0.0204), 'closed_loop': (0.0181, 0.150, 0.0067)}
+# the runs per noise seed: (name, the graph's mode, parameter overrides); the seed's own law
+# is the closed loop as the seed states it: regulation, no feed-forward, no backlash
+# compensation
+RUNS = (('open_loop', 'open_loop', ()), ('closed_loop', 'closed_loop', ()),
+        ('seed_law', 'closed_loop', ('feedback_controller.feedforward=false',
+                                     'feedback_controller.backlash_comp_mm=0.0')))
+LABELS = {'open_loop': 'Open loop', 'closed_loop': 'Closed loop (this controller)',
+          'seed_law': "Closed loop (the seed's law)"}
 
 
 DRIVE_LOOPS = ('/esd/servo_drive servo', '/esd/mock_arm hardware', '/esd/master_console device')
 
 
+# the controllers' own nominal model (--mismatch scales it): the wire offset d of the
+# configuration Jacobian and the inverse-backlash width (FeedbackConfig)
+NOMINAL_MODEL = {'feedback_controller': {'wire_offset_mm': WIRE_OFFSET.default,
+                                         'backlash_comp_mm': FeedbackConfig().backlash_comp_mm}}
+
+
 def run_mode(mode: str, bag: Path, cycles: float, clock: str = 'lockstep',
              real_time_factor: float = 0.0, overrides: list[str] = (),
-             separate_processes: bool = False) -> int:
+             separate_processes: bool = False, seed: int = 0, mismatch: float = 0.0) -> int:
     args = launch_parser().parse_args(['--mode', mode, '--until-console-done',
                                        '--cycles', str(cycles), '--clock', clock,
                                        '--real-time-factor', str(real_time_factor)])
     nodes = graph(args)
-    set_params(nodes, overrides)
+    set_params(nodes, [f'mock_arm.seed={seed}', *overrides])
+    mismatch_params(nodes, NOMINAL_MODEL, mismatch)
     return record_run(nodes, bag, NS, RECORD_REGEX, 90.0 + 20.0 * cycles, mode,
                       separate_processes)
 
@@ -112,11 +131,12 @@ def check_setpoint_circle(mode: str, qd: np.ndarray, amplitude: float,
     return fit
 
 
-def report(bags: list[Path], amplitude: float = 0.6) -> Report:
-    """Table 1 from the open-loop and closed-loop bags (in that order)."""
+def seed_data(bags: list[Path], amplitude: float) -> tuple[dict, dict]:
+    """One seed's Table 1 (data, plotted series) from its bags, in the order of RUNS (the
+    open and closed loop, and the seed's law if there is a third)."""
     data: dict = {}
     series = {}
-    for mode, bag in zip(('open_loop', 'closed_loop'), bags):
+    for (mode, _, _), bag in zip(RUNS, bags):
         t, e, qd, qm = errors(Path(bag), amplitude)
         st = error_stats(e)
         health = run_health(bag)
@@ -127,18 +147,37 @@ def report(bags: list[Path], amplitude: float = 0.6) -> Report:
                       'clock': 'lockstep' if health['lockstep'] else 'realtime',
                       'run': health}
         series[mode] = (t - t[0], e, qd, qm)
-    ol, cl = data['open_loop'], data['closed_loop']
-    data['reduction_pct'] = {'mean': 100.0 * (1.0 - cl['mean_abs_rad'] / ol['mean_abs_rad']),
-                             'max': 100.0 * (1.0 - cl['max_rad'] / ol['max_rad'])}
-    rows = [[label, f"{d['mean_abs_rad']:.4f} rad", f"{d['max_rad']:.4f} rad",
-             f"{d['sd_rad']:.4f} rad", f'{SEED_TABLE[m][0]} / {SEED_TABLE[m][1]} / '
-             f'{SEED_TABLE[m][2]} rad']
-            for m, label, d in (('open_loop', 'Open loop', ol), ('closed_loop', 'Closed loop', cl))]
-    md = ('Circle experiment (lifter), error |theta_d - theta_m| at the tracker measurements\n\n'
+    ol = data['open_loop']
+    for mode, key in (('closed_loop', 'reduction_pct'), ('seed_law', 'seed_law_reduction_pct')):
+        if mode in data:
+            cl = data[mode]
+            data[key] = {'mean': 100.0 * (1.0 - cl['mean_abs_rad'] / ol['mean_abs_rad']),
+                         'max': 100.0 * (1.0 - cl['max_rad'] / ol['max_rad'])}
+    return data, series
+
+
+def report(bag_sets: list[list[Path]], amplitude: float = 0.6, mismatch: float = 0.0) -> Report:
+    """Table 1 from each noise seed's open-loop and closed-loop bags (in that order): each
+    entry the mean over the seeds, with its SD beside it when there are several."""
+    data, series, words = over_seed_runs(bag_sets, lambda bags: seed_data(bags, amplitude),
+                                         mismatch, "the controller's model")
+    red = data['reduction_pct']
+    seed_row = {'open_loop': 'open_loop', 'closed_loop': 'closed_loop', 'seed_law': 'closed_loop'}
+    rows = [[LABELS[m], with_spread(data[m], 'mean_abs_rad', unit=' rad'),
+             with_spread(data[m], 'max_rad', unit=' rad'),
+             with_spread(data[m], 'sd_rad', unit=' rad'),
+             ' / '.join(map(str, SEED_TABLE[seed_row[m]])) + ' rad']
+            for m, _, _ in RUNS if m in data]
+    md = ('Circle experiment (lifter), error |theta_d - theta_m| at the tracker measurements'
+          f'{words}\n\n'
           + markdown_table(['', 'Mean absolute error', 'Maximum error', 'SD',
                             'seed (mean / max / SD)'], rows)
-          + f"\nReduction by the feedback controller: mean {data['reduction_pct']['mean']:.0f} %,"
-          f" max {data['reduction_pct']['max']:.0f} % (seed: 77 %, 68 %).\n")
+          + f"\nReduction by the feedback controller: mean {with_spread(red, 'mean', '.0f')} %,"
+          f" max {with_spread(red, 'max', '.0f')} % (seed: 77 %, 68 %).\n")
+    if 'seed_law_reduction_pct' in data:
+        red = data['seed_law_reduction_pct']
+        md += (f"By the seed's law: mean {with_spread(red, 'mean', '.0f')} %, max "
+               f"{with_spread(red, 'max', '.0f')} %.\n")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(2, 2, figsize=(11, 7))
     for col, mode in enumerate(('open_loop', 'closed_loop')):
@@ -159,11 +198,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--cycles', type=float, default=2.0)
     add_run_arguments(ap)
     args = ap.parse_args(argv)
-    bags = {m: args.bags / f'esd_circle_{m}' for m in ('open_loop', 'closed_loop')}
-    runs = {m: (lambda m=m, b=b: run_mode(m, b, args.cycles, args.clock, args.real_time_factor,
-                                          args.set, args.separate_processes))
-            for m, b in bags.items()}
-    return run_then_report(runs, lambda: report(list(bags.values())), args.out,
+    bag_sets = [[args.bags / seed_label(f'esd_circle_{name}', s, args.seeds)
+                 for name, _, _ in RUNS] for s in range(args.seeds)]
+    runs = {b.name: (lambda mode=mode, b=b, s=s, extra=extra: run_mode(
+        mode, b, args.cycles, args.clock, args.real_time_factor, [*extra, *args.set],
+        args.separate_processes, s, args.mismatch))
+        for s, bags in enumerate(bag_sets) for (_, mode, extra), b in zip(RUNS, bags)}
+    return run_then_report(runs, lambda: report(bag_sets, mismatch=args.mismatch), args.out,
                            args.report_only, args.jobs)
 
 

@@ -1,10 +1,10 @@
 """One ESD arm as the mock hardware simulates it: motors -> tendon-sheath -> continuum.
 
-Motor order per arm: insertion, bend_x pair, bend_y pair, then the tool motors (lifter:
-upper and lower jaw; dissector: knife hinge). Tools are direct-drive angles.
+Motors in the order of esd_robot.joints (insertion, bend_x pair, bend_y pair, tools).
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -15,20 +15,8 @@ from .actuation import Transmission, WireGeometry
 from .devices.continuum import ContinuumParams, bending
 from .devices.motor import MotorBank, MotorParams
 from .devices.tendon_sheath import TendonSheath, TendonSheathParams
-
-TOOLS = {'lifter': ('jaw_upper', 'jaw_lower'), 'dissector': ('knife_hinge',)}
-ARMS = tuple(TOOLS)                 # ('lifter', 'dissector')
-
-
-# joint names of the chain's JointStates: the configuration (ik -> controller) and the
-# actuator space (controller -> servo drive)
-CONFIG_NAMES = ('theta_x', 'theta_y', 'insertion')
-ACTUATOR_NAMES = ('insertion', 'bend_x', 'bend_y')
-
-
-def motor_names(arm: str) -> list[str]:
-    return [f'{arm}_insertion', f'{arm}_bend_x', f'{arm}_bend_y',
-            *(f'{arm}_{t}' for t in TOOLS[arm])]
+from .joints import motor_names
+from nodekit.tolerance import drawn
 
 
 @dataclass
@@ -36,16 +24,36 @@ class ArmParams:
     geometry: WireGeometry = field(default_factory=WireGeometry)
     transmission: Transmission = field(default_factory=Transmission)
     motor: MotorParams = field(default_factory=MotorParams)
-    tendon: TendonSheathParams = field(default_factory=TendonSheathParams)
+    # one per wire pair (bend_x, bend_y): each transmission its own (nominal: the same)
+    tendon: tuple[TendonSheathParams, TendonSheathParams] = field(
+        default_factory=lambda: (TendonSheathParams(), TendonSheathParams()))
     continuum: ContinuumParams = field(default_factory=ContinuumParams)
 
 
+# the unit-to-unit spread (1 sigma, relative) of each arm's parts, drawn per run from ``seed``:
+# each wire pair its own transmission, each arm its own motors and section
+TOLERANCE = {
+    'tendon': {'compliance_mm_per_n': 0.15, 'friction': 0.15, 'pretension_n': 0.10,
+               'sheath_bend_rad': 0.05, 'gain': 0.01},
+    'motor': {'coulomb': 0.20, 'viscous': 0.20},
+    'continuum': {'sag_rad': 0.30, 'coupling': 0.30},
+}
+
+
+def arm_unit(nominal: ArmParams, rng: np.random.Generator, scale: float = 1.0) -> ArmParams:
+    """One arm as built: its parts drawn around ``nominal`` (TOLERANCE x ``scale``)."""
+    return dataclasses.replace(
+        nominal, motor=drawn(nominal.motor, TOLERANCE['motor'], rng, scale),
+        tendon=tuple(drawn(t, TOLERANCE['tendon'], rng, scale) for t in nominal.tendon),
+        continuum=drawn(nominal.continuum, TOLERANCE['continuum'], rng, scale))
+
+
 class ArmModel:
-    def __init__(self, arm: str, p: ArmParams) -> None:
+    def __init__(self, arm: str, p: ArmParams, rng: np.random.Generator | None = None) -> None:
         self.arm, self.p = arm, p
         self.names = motor_names(arm)
         self.motors = MotorBank(len(self.names), p.motor)
-        self.tendon = TendonSheath(2, p.tendon)
+        self.tendon = TendonSheath(list(p.tendon), p.geometry.d_mm, rng)
         self.theta = bending(np.zeros(2), p.geometry.d_mm, p.continuum)
         self.insertion = 0.0
 

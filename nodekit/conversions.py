@@ -67,18 +67,6 @@ def fill_pose(msg: PoseStamped, p: np.ndarray,
     return msg
 
 
-def np_to_pose_stamped(p: np.ndarray, rot: Rotation | None, stamp: Time,
-                       frame_id: str = '') -> PoseStamped:
-    msg = PoseStamped()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(x) for x in p)
-    q = (0.0, 0.0, 0.0, 1.0) if rot is None else rot.as_quat()
-    (msg.pose.orientation.x, msg.pose.orientation.y, msg.pose.orientation.z,
-     msg.pose.orientation.w) = (float(x) for x in q)
-    return msg
-
-
 def joint_state(names: Sequence[str], position: Sequence[float], stamp: Time,
                 velocity: Sequence[float] = (), effort: Sequence[float] = ()) -> JointState:
     msg = JointState(name=list(names), position=[float(x) for x in position],

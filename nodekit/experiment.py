@@ -8,7 +8,7 @@ import shutil
 import sys
 import threading
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import yaml
 
@@ -16,8 +16,9 @@ from .bags.report import Report, RunRefused, emit
 from .launcher import (Launcher, NodeSpec, compose_all, failure_lines, lockstep_master,
                        recorder)
 
-__all__ = ['add_run_arguments', 'emit', 'emit_report', 'record_run', 'run_then_report',
-           'set_params']
+__all__ = ['add_run_arguments', 'bag_sets', 'emit', 'emit_report', 'mismatch_params',
+           'over_seed_runs', 'over_seeds',
+           'record_run', 'run_then_report', 'seed_label', 'set_params', 'with_spread']
 
 _job = threading.local()      # the DDS domain of the run this thread does (--jobs)
 
@@ -75,6 +76,87 @@ def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:
         by_name[node].params[param] = yaml.safe_load(value)
 
 
+def mismatch_params(nodes: Sequence[NodeSpec], nominal: dict[str, dict[str, float]],
+                    factor: float) -> None:
+    """Give the controllers a nominal model off by ``factor`` (``--mismatch``): each
+    ``nominal[node][param]`` (the controller's own model value: its default, unless the
+    graph set it) times (1 + factor), on the graph's NodeSpecs."""
+    if factor <= -1.0:
+        raise ValueError(f'--mismatch {factor}: the model would be scaled by '
+                         f'{1.0 + factor:g}, it must stay positive (factor > -1)')
+    by_name = {leaf.name: leaf for n in nodes for leaf in n.leaves()}
+    for node, params in nominal.items():
+        for param, default in params.items():
+            spec = by_name[node]
+            spec.params[param] = float(spec.params.get(param, default)) * (1.0 + factor)
+
+
+def bag_sets(bags: Sequence) -> list[list[Path]]:
+    """A report's bags per noise seed: ``[[bag, ...] per seed]``; a flat list of bags (one
+    seed, as bag_report passes them) is one set."""
+    if bags and isinstance(bags[0], (str, Path)):
+        return [[Path(b) for b in bags]]
+    return [[Path(b) for b in s] for s in bags]
+
+
+def over_seed_runs(bags: Sequence, one_seed: Callable[[list[Path]], tuple[dict, Any]],
+                   mismatch: float, model: str) -> tuple[dict, Any, str]:
+    """A report's data over its noise seeds: ``one_seed(bags of a seed) -> (data, extra)``
+    for each seed (bag_sets), the data merged (over_seeds) with ``mismatch`` beside, the
+    first seed's extra (what its figures plot), and the title's words for both (``model``:
+    what the mismatch changed, e.g. "the controller's model")."""
+    per_seed = [one_seed(b) for b in bag_sets(bags)]
+    merged = over_seeds([d for d, _ in per_seed])
+    merged['mismatch'] = mismatch
+    words = f' over {len(per_seed)} noise seeds (mean +- SD)' if len(per_seed) > 1 else ''
+    if mismatch:
+        words += f', {model} off by {100.0 * mismatch:+.0f} %'
+    return merged, per_seed[0][1], words
+
+
+def seed_label(label: str, seed: int, seeds: int) -> str:
+    """A run's name: the label alone for one seed (the bags' names as ever), else
+    ``label_seedN``."""
+    return label if seeds == 1 else f'{label}_seed{seed}'
+
+
+def over_seeds(datas: Sequence[dict]) -> dict:
+    """One experiment's results over noise seeds: every number the mean over the seeds
+    (the key as for one seed) with its sample SD beside it (``key_sd``), recursively through
+    dicts and lists of rows (dicts, the same rows in every seed); what is not a number in
+    every seed (names, paths, flags) from the first seed; ``seeds`` the count. One seed: its
+    data unchanged."""
+    if len(datas) == 1:
+        return datas[0]
+    return {**_merged(datas), 'seeds': len(datas)}
+
+
+def _merged(datas: Sequence[dict]) -> dict:
+    import numpy as np
+    out: dict = {}
+    for key, first in datas[0].items():
+        vals = [d.get(key) for d in datas]
+        if all(isinstance(v, dict) for v in vals):
+            out[key] = _merged(vals)
+        elif (all(isinstance(v, list) and len(v) == len(first) for v in vals)
+              and all(isinstance(x, dict) for v in vals for x in v)):
+            out[key] = [_merged(items) for items in zip(*vals)]     # rows, in the same order
+        elif all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+            out[key] = float(np.mean(vals))
+            out[f'{key}_sd'] = float(np.std(vals, ddof=1))
+        else:
+            out[key] = first
+    return out
+
+
+def with_spread(d: dict, key: str, fmt: str = '.4f', unit: str = '') -> str:
+    """``d[key]`` formatted, with ``+- SD`` when ``d`` holds it (over_seeds)."""
+    text = f'{d[key]:{fmt}}'
+    if f'{key}_sd' in d:
+        text += f" +- {d[f'{key}_sd']:{fmt}}"
+    return text + unit
+
+
 def emit_report(make: Callable[[], Report], out: str | Path, prefix: str = '[experiment]',
                 refusals: tuple[type[Exception], ...] = (RunRefused, FileNotFoundError)
                 ) -> int:
@@ -107,6 +189,12 @@ def add_run_arguments(ap: argparse.ArgumentParser, overrides: bool = True) -> No
                     help='lockstep: run each node (or container) in its own process over DDS, '
                     'as the real-time graphs deploy (default: the whole graph in one process; '
                     'the same result)')
+    ap.add_argument('--seeds', type=int, default=1,
+                    help='noise seeds (the mock\'s noise and the units it draws): every '
+                    'table entry the mean over the seeds, with its SD')
+    ap.add_argument('--mismatch', type=float, default=0.0, metavar='F',
+                    help='the controllers\' nominal model off by the factor F (e.g. 0.3: '
+                    '+30 %%)')
     if overrides:
         ap.add_argument('--set', nargs='+', default=[], metavar='NODE.PARAM=VALUE',
                         help='change node parameters for this run (e.g. servo_drive.kp=60)')

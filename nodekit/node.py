@@ -50,8 +50,7 @@ from .report_throttle import ReportThrottle
 from .transport import close_by_default
 from .watchdog import OnStale, Watchdog
 
-OK, WARN, ERROR, STALE = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR,
-                          DiagnosticStatus.STALE)
+OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 StatusFn = Callable[[], tuple[bytes, str, dict[str, Any]]]
 
 EXIT_BAD_PARAMETER = 2

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from delta_robot import serial_frame, trajectories as tj
-from delta_robot.devices.muscle import MuscleParams, pressure_for_force, static_force
+from delta_robot.devices.muscle import MuscleParams
+from delta_robot.muscle_model import pressure_for_force, static_force
 from delta_robot.plant import DeltaPlant, PlantParams
 from delta_robot.devices.sensors import counts_to_angle, encoder_counts, RAD_PER_COUNT
 from delta_robot.kinematics import (Q1_LIMITS, Q3_LIMITS, FKError, ForwardKinematics, elbows, ik,
@@ -216,15 +217,21 @@ def test_encoder_quantisation():
 
 
 def test_muscle_model_inverse():
-    m = MuscleParams()
+    m = MuscleParams().model()
     eps = np.array([0.05, 0.12, 0.2])
     f = static_force(m, np.array([1e5, 3e5, 5e5]), eps)
-    np.testing.assert_allclose(pressure_for_force(m, f, eps), [1e5, 3e5, 5e5])
+    np.testing.assert_allclose(pressure_for_force(m, f, eps, 6e5), [1e5, 3e5, 5e5])
     assert static_force(m, np.array([6e5]), np.array([0.35]))[0] == 0.0   # beyond max contraction
+    # the expanded form is Tondu-Lopez's pi r0^2 P [a (1 - k eps)^2 - b]
+    p = MuscleParams()
+    a, b = 3.0 / math.tan(math.radians(p.braid_angle_deg)) ** 2, \
+        1.0 / math.sin(math.radians(p.braid_angle_deg)) ** 2
+    np.testing.assert_allclose(f, math.pi * p.radius_m ** 2 * np.array([1e5, 3e5, 5e5])
+                               * (a * (1.0 - p.k * eps) ** 2 - b))
 
 
 def test_servo_output_is_clamped_to_the_valve_range():
-    servo = ServoDrive(ServoParams(), MuscleParams())
+    servo = ServoDrive(ServoParams())
     q = np.zeros(6)
     for target in (np.full(6, 3.0), np.full(6, -3.0)):
         for _ in range(100):
@@ -237,9 +244,9 @@ def test_friction_model_asks_the_static_model_for_less_on_the_lengthening_muscle
     Coulomb level against that muscle's lengthening: the compensated servo asks the static
     muscle model for that much less tension on the lengthening muscle and that much more on
     the shortening one (muscle 1 lengthens as q falls), so the measured tensions match."""
-    m = MuscleParams()
-    plain = ServoDrive(ServoParams(friction_model=0.0, force_gain_pa_per_n=0.0), m)
-    comp = ServoDrive(ServoParams(friction_model=1.0, force_gain_pa_per_n=0.0), m)
+    plain = ServoDrive(ServoParams(friction_model=0.0, force_gain_pa_per_n=0.0))
+    comp = ServoDrive(ServoParams(friction_model=1.0, force_gain_pa_per_n=0.0))
+    m = comp.muscle
     q, v = np.full(6, -0.5), np.full(6, -0.2)             # q falling: muscle 1 lengthens
     for k in range(200):
         qd = q + v * 0.002
@@ -258,7 +265,7 @@ def run_loop(prog, load, servo_params=None, seconds=None):
     q0 = ik(G, tj.NOMINAL).q1
     pp = PlantParams(payload_kg=load)
     plant = DeltaPlant(G, pp, 0.001, q0, tj.NOMINAL)
-    servo = ServoDrive(servo_params or ServoParams(), pp.muscle)
+    servo = ServoDrive(servo_params or ServoParams())
     fk = ForwardKinematics(G, tj.NOMINAL)
     delayed = [(q0, np.zeros(6))] * 2
     prev = q0
@@ -317,7 +324,7 @@ def test_hold_integral_gain_removes_the_friction_offset_at_holds():
                                          ServoParams(ki_hold=ServoParams().ki))[:3])
     print(f'1d_x_alpha l {l_boost:.3f} mm with ki_hold, {l_plain:.3f} mm without')
     assert l_boost < 1.25 * l_plain
-    servo = ServoDrive(ServoParams(), MuscleParams())
+    servo = ServoDrive(ServoParams())
     q, qd = np.full(6, -0.5), np.full(6, -0.495)
     for _ in range(500):                                    # a hold with a standing error
         u_hold = servo.step(0.002, q, qd, np.full(12, 450.0), np.zeros(6), np.zeros(6)).copy()
@@ -379,28 +386,35 @@ def test_friction_model_beats_a_constant_friction_torque():
 
 def test_the_compiled_drive_step_is_the_models_step():
     """delta_robot.devices.drive_step (compiled) against the device models' numpy functions:
-    ValveBank, static_force, DahlFriction and the arm dynamics, step by step."""
-    from delta_robot.devices.muscle import DahlFriction
-    from delta_robot.devices.valve import ValveBank
-    p = PlantParams(payload_kg=1.1, load_update_s=1e9)       # M, g fixed: one refresh
+    ValveMap, ValveBank, static_force, DahlFriction and the arm dynamics, step by step, for a
+    rig whose twelve muscles and valves are each their own (drawn units)."""
+    from delta_robot.devices.valve import ValveBank, ValveMap
+    from delta_robot.muscle_model import DahlFriction
+    p = PlantParams(payload_kg=1.1, load_update_s=1e9).units(np.random.default_rng(3))
     plant = DeltaPlant(G, p, 1e-3, ik(G, tj.NOMINAL).q1, tj.NOMINAL)
     u0 = plant.holding_voltages()
     plant.step(u0, 1)                                         # the one refresh of M, g
-    valves = ValveBank(12, p.valve, 1e-3)
+    vmap = ValveMap(list(p.valves))
+    vmap.play = plant.valve_map.play.copy()
+    valves = ValveBank(12, p.valve, 1e-3, np.array([v.time_constant_s for v in p.valves]))
     valves.pressure[:] = plant.valves.pressure
     oldest_first = np.roll(plant._ring, -plant._head, axis=0)           # noqa: SLF001
     valves._queue = type(valves._queue)(list(oldest_first))             # noqa: SLF001
-    friction = DahlFriction(12, p.muscle)
-    friction.force[:] = plant.friction.force
+    models = [m.model() for m in p.muscles]
+    frictions = [DahlFriction(1, m) for m in models]
+    for i, f in enumerate(frictions):
+        f.force[:] = plant.friction.force[i]
     q, qd = plant.q.copy(), plant.qd.copy()
     side = plant._side                                        # noqa: SLF001
     for k in range(2000):
         u = u0 + 2.0 * np.sin(0.004 * k + np.arange(12))
         plant.step(u, 1)
-        pressure = valves.step(u)
+        pressure = valves.step(vmap.pressure(u))
         eps = plant._eps_offset - side * np.repeat(q, 2)       # noqa: SLF001
         v = plant._side_rp * np.repeat(qd, 2)                  # noqa: SLF001
-        tension = static_force(p.muscle, pressure, eps) + friction.step(1e-3, v, pressure)
+        tension = np.array([static_force(m, pressure[i], eps[i])
+                            + frictions[i].step(1e-3, v[i:i + 1], pressure[i:i + 1])[0]
+                            for i, m in enumerate(models)])
         tau = p.r_p * (tension[0::2] - tension[1::2])
         qd = qd + 1e-3 * (plant._minv @ (tau + plant._gq - p.viscous * qd))   # noqa: SLF001
         q = q + 1e-3 * qd

@@ -133,7 +133,7 @@ def _command_for(kind):
     """(device class, command topic, a valid command's JointState fields, watchdogs)."""
     if kind == 'esd':
         from esd_robot.nodes.mock_arm import MockArm
-        from esd_robot.plant import ARMS
+        from esd_robot.joints import ARMS
 
         def fields(dev):
             m = dev.arms['lifter']
@@ -201,7 +201,7 @@ def test_a_sample_stamped_in_the_far_future_does_not_stop_the_servo_loop(rig, no
     answered: one sample stamped 11 days ahead (tools/fuzz_inputs.py sent such) would make
     it refuse every real sample after. It is refused itself (LabNode.stamp_plausible)."""
     from esd_robot.nodes.servo_drive import ServoDrive
-    from esd_robot.plant import motor_names
+    from esd_robot.joints import motor_names
     r = rig(ServoDrive)
     names = motor_names('lifter')
     answers = []
@@ -246,7 +246,7 @@ def test_after_a_gap_in_its_cycles_the_servo_drive_waits_for_the_hardware_to_rep
     for a following error and FAULTed for good). It is PAUSED until the hardware reports,
     in a message stamped after the gap; a state from before the gap does not count."""
     from esd_robot.nodes.servo_drive import ServoDrive
-    from esd_robot.plant import motor_names
+    from esd_robot.joints import motor_names
     from nodekit.node import RESYNC_GAP_S
     r = rig(ServoDrive)
     names = motor_names('lifter')
@@ -289,7 +289,7 @@ def test_a_loop_whose_hardware_went_silent_pauses_until_the_hardware_reports(rig
     after the silence began."""
     if kind == 'esd':
         from esd_robot.nodes.servo_drive import ServoDrive as Loop
-        from esd_robot.plant import motor_names
+        from esd_robot.joints import motor_names
         names, topic, device = motor_names('lifter'), '/lifter/actuators/measured_js', 'mock_arm'
         timeout = Loop.PARAMS['encoder_timeout_s'].default
     else:

@@ -7,7 +7,7 @@ from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
 from esd_robot import kinematics as kin
-from esd_robot.plant import ACTUATOR_NAMES, CONFIG_NAMES, motor_names
+from esd_robot.joints import ACTUATOR_NAMES, CONFIG_NAMES, motor_names
 from nodekit import qos
 from nodekit.conversions import fill_pose
 from nodekit.testing import NodeRig

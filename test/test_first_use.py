@@ -39,7 +39,8 @@ def test_the_demo_entry_point_with_the_demos_arguments_prints_the_table(tmp_path
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert 'Traceback' not in proc.stdout + proc.stderr
-    for row in ('| Open loop |', '| Closed loop |', 'Reduction by the feedback controller'):
+    for row in ('| Open loop |', '| Closed loop (this controller) |',
+                "| Closed loop (the seed's law) |", 'Reduction by the feedback controller'):
         assert row in proc.stdout, proc.stdout
     assert (tmp_path / 'results' / 'esd_circle.json').exists()
 

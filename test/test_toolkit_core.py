@@ -2,6 +2,7 @@
 period statistics."""
 import math
 
+import numpy as np
 import pytest
 
 from nodekit.operating_state import DISABLED, ENABLED, FAULT, PAUSED, OperatingState
@@ -268,3 +269,56 @@ def test_pose_to_np_refuses_what_it_cannot_normalise():
         bad = Pose()
         bad.orientation.x, bad.orientation.y, bad.orientation.z, bad.orientation.w = q
         assert pose_to_np(bad) is None and pose_parts(bad) is None, q     # found by fuzzing
+
+
+def test_units_are_drawn_within_their_tolerance_and_fixed_by_the_seed():
+    import dataclasses
+
+    from nodekit.tolerance import TRUNCATE, drawn
+
+    @dataclasses.dataclass
+    class Part:
+        friction: float = 2.0
+        gain: float = 1.0
+    spread = {'friction': 0.2}
+    units = [drawn(Part(), spread, np.random.default_rng([7, i])) for i in range(200)]
+    f = np.array([u.friction for u in units])
+    assert np.all(np.abs(f / 2.0 - 1.0) <= 0.2 * TRUNCATE + 1e-12)
+    assert 0.1 < f.std() / 2.0 < 0.25 and all(u.gain == 1.0 for u in units)
+    assert drawn(Part(), spread, np.random.default_rng(3)) == \
+        drawn(Part(), spread, np.random.default_rng(3))
+    assert drawn(Part(), spread, np.random.default_rng(3), scale=0.0) == Part()
+    with pytest.raises(ValueError, match='stiffness'):
+        drawn(Part(), {'stiffness': 0.1}, np.random.default_rng(0))
+
+
+def test_a_wandering_parameter_keeps_its_spread_and_its_correlation_time():
+    from nodekit.tolerance import Wander
+    w = Wander(0.1, 2.0, np.random.default_rng(1), n=400)
+    xs = [w.step(0.5).copy() for _ in range(40)]
+    assert 0.08 < np.std(xs[-1]) < 0.12                    # stationary SD
+    lag1 = np.corrcoef(xs[-1], xs[-2])[0, 1]
+    assert abs(lag1 - np.exp(-0.5 / 2.0)) < 0.1            # e^(-dt/tau)
+    assert np.all(Wander(0.0, 1.0, np.random.default_rng(1), 3).step(1.0) == 0.0)
+
+
+def test_results_over_seeds_are_means_with_their_sd_beside():
+    from nodekit.experiment import over_seeds, with_spread
+    a = {'mode': 'x', 'err': {'mean': 1.0, 'n': 3}, 'rows': [{'name': 'P1', 'sd': 0.1}]}
+    b = {'mode': 'y', 'err': {'mean': 3.0, 'n': 5}, 'rows': [{'name': 'P1', 'sd': 0.3}]}
+    m = over_seeds([a, b])
+    assert m['seeds'] == 2 and m['mode'] == 'x'
+    assert m['err']['mean'] == 2.0 and m['err']['mean_sd'] == pytest.approx(np.sqrt(2.0))
+    assert m['rows'][0]['sd'] == pytest.approx(0.2) and m['rows'][0]['name'] == 'P1'
+    assert with_spread(m['err'], 'mean', '.1f') == '2.0 +- 1.4'
+    assert over_seeds([a]) is a and with_spread(a['err'], 'mean', '.1f') == '1.0'
+
+
+def test_mismatch_scales_the_controllers_model_as_the_graph_sets_it():
+    from nodekit.experiment import mismatch_params
+    from nodekit.launcher import NodeSpec
+    nodes = [NodeSpec('ctl', 'x.ctl', params={'gain': 2.0}), NodeSpec('other', 'x.other')]
+    mismatch_params(nodes, {'ctl': {'gain': 1.0, 'width': 0.1}}, 0.3)
+    assert nodes[0].params == {'gain': pytest.approx(2.6), 'width': pytest.approx(0.13)}
+    with pytest.raises(ValueError, match='factor > -1'):
+        mismatch_params(nodes, {'ctl': {'gain': 1.0}}, -1.0)

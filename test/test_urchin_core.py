@@ -124,7 +124,7 @@ def test_gait_keeps_three_in_stance_and_targets_reachable():
             assert st[:6].sum() >= 3
             assert ik(t)[1].all()
         assert st.all()          # stopped: everything in stance
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r'= 0\.23: on average 1\.4 of the six'):
         GaitScheduler(FootCycle(), 0.1)         # the seed's 3 s / 10 s: duty factor 0.23
 
 
@@ -174,3 +174,31 @@ def test_rolling_kick_rolls_the_body():
     assert s[-1, 3] > 0
     _, s0 = kick(RollParams(), force=0.0, duration=0.1)
     assert s0[-1, 2] < 0.04                                # no force: no kick
+
+
+def test_the_thesis_spike_trajectory_is_the_appendix_scripts():
+    """urchin_robot.spike_experiment: the script's boundary conditions (Table 2.2 as the script
+    sets them: y at t_h = 4.2 cm arriving at 2 cm/s, z from -1.5 to +1.5 cm over t_f, 3 s of
+    support back), x_e = 9 cm, 4 x 1000 samples inside the joint limits, the velocities the
+    script's gradient(., 0.02)."""
+    from urchin_robot import spike_experiment as se
+    t, q, qd = se.script_trajectory()
+    assert q.shape == (4000, 3) and t[-1] == pytest.approx(4 * 13.0 - 13.0 + 13.0, abs=1e-9)
+    foot = contact(q[:1000], se.R, se.K)
+    # y passes 4.2 cm at t_h rising at 2 cm/s (the script's top is later: 6.4 cm at 6.9 s)
+    assert np.interp(se.T_H, t[:500], foot[:500, 1]) == pytest.approx(4.2e-2, abs=1e-5)
+    assert np.interp(se.T_H, t[:500], np.gradient(foot[:500, 1], t[:500])) == \
+        pytest.approx(2e-2, abs=2e-4)
+    np.testing.assert_allclose(foot[[0, 499, 999], 2], [-1.5e-2, 1.5e-2, -1.5e-2], atol=1e-9)
+    np.testing.assert_allclose(foot[:, 0], 9e-2, atol=1e-9)
+    np.testing.assert_allclose(np.gradient(q[:1000], 0.02, axis=0), qd[:1000])
+
+
+def test_the_thesis_spike_tracks_under_both_controllers():
+    """The first two seconds of the single-spike run: both controllers follow the script's
+    trajectory on the script's links (continuous, stiff integration)."""
+    from urchin_robot.spike_experiment import simulate
+    for controller, limit in (('pid', 0.01), ('stiffness', 0.05)):
+        run = simulate(controller, t_end=2.0)
+        e = run.errors()
+        assert e['theta_1']['max'] < limit and e['d_3']['max'] < 1e-3, (controller, e)

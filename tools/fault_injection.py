@@ -67,7 +67,7 @@ class GraphSpec:
 def esd_spec() -> GraphSpec:
     from esd_robot.actuation import Transmission, motor_limits
     from esd_robot.parameters import DRUM_RADIUS, INSERTION_MAX, INSERTION_MIN, LEAD
-    from esd_robot.plant import ARMS, TOOLS
+    from esd_robot.joints import ARMS, TOOLS
     from esd_robot.nodes.servo_drive import ServoDrive
     sd = ServoDrive.PARAMS
     tr = Transmission(DRUM_RADIUS.default, LEAD.default)

@@ -9,7 +9,8 @@ measured_js and odom, and computes from the bags:
 - the compliance in y: the mean |y| deflection of the stance feet (contact point of the
   measured joints against that of the setpoint, spike frame y), where the ground pushes back;
 - the distance walked (odometry) against the commanded one (the integral of |cmd_vel|).
-Writes results/urchin_tracking.{json,md,png}.
+Writes results/urchin_tracking.{json,md,png}. ``--spike``: the thesis's own single-spike
+experiment instead (urchin_robot.spike_experiment), results/urchin_spike.{json,md,png}.
 """
 from __future__ import annotations
 
@@ -21,7 +22,8 @@ import numpy as np
 
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
                                  run_health)
-from nodekit.experiment import add_run_arguments, record_run, run_then_report
+from nodekit.experiment import (add_run_arguments, emit_report, over_seed_runs, record_run,
+                                run_then_report, seed_label, set_params, with_spread)
 from nodekit.stamps import stamp_to_s
 from urchin_robot.kinematics import K_PRISM, R_CONTACT, contact
 from urchin_robot.launch.urchin import NS, graph, parser as launch_parser
@@ -37,12 +39,14 @@ DRIVE_LOOPS = ('/urchin/controller control', '/urchin/mock_urchin hardware')
 
 
 def run(controller: str, bag: Path, walk_s: float, speed: float, clock: str = 'lockstep',
-        real_time_factor: float = 0.0, separate_processes: bool = False) -> int:
+        real_time_factor: float = 0.0, separate_processes: bool = False, seed: int = 0) -> int:
     args = launch_parser().parse_args(['--controller', controller, '--until-console-done',
                                        '--script', '4 0 0', f'{walk_s} {speed} 0', '4 0 0',
                                        '--clock', clock,
                                        '--real-time-factor', str(real_time_factor)])
-    return record_run(graph(args), bag, NS, RECORD_REGEX, 60.0 + 4.0 * (8.0 + walk_s),
+    nodes = graph(args)
+    set_params(nodes, [f'mock_urchin.seed={seed}'])
+    return record_run(nodes, bag, NS, RECORD_REGEX, 60.0 + 4.0 * (8.0 + walk_s),
                       controller, separate_processes)
 
 
@@ -89,8 +93,8 @@ def analyse(bag: Path) -> dict:
                        qm[sel].reshape(-1, 12, 3)[:, 0])}
 
 
-def report(bags: list[Path]) -> Report:
-    """results/urchin_tracking from the PID bag and the stiffness bag (in that order)."""
+def seed_data(bags: list[Path]) -> tuple[dict, dict]:
+    """One seed's walk (data, the analyses) from its PID bag and stiffness bag."""
     res = {c: analyse(Path(b)) for c, b in zip(CONTROLLERS, bags)}
     data = {'controllers': {c: r['joints'] for c, r in res.items()},
             'stance_y_deflection_mm': {c: r['stance_y_deflection_mm'] for c, r in res.items()},
@@ -98,14 +102,25 @@ def report(bags: list[Path]) -> Report:
             'commanded_m': {c: r['commanded_m'] for c, r in res.items()},
             'runs': {c: r['run'] for c, r in res.items()},
             'bags': [str(b) for b in bags]}
-    rows = [[c, j, f"{r['joints'][j]['rms']:.5f}", f"{r['joints'][j]['max']:.5f}"]
-            for c, r in res.items() for j in JOINT_TYPES]
-    md = ('Walking: tracking error setpoint - measured of the six walking spikes (rad, m)\n\n'
+    return data, res
+
+
+def report(bags: list) -> Report:
+    """results/urchin_tracking from each noise seed's PID bag and stiffness bag (in that
+    order): each figure the mean over the seeds, with its SD beside it when there are
+    several."""
+    data, res, words = over_seed_runs(bags, seed_data, 0.0, '')
+    rows = [[c, j, with_spread(data['controllers'][c][j], 'rms', '.5f'),
+             with_spread(data['controllers'][c][j], 'max', '.5f')]
+            for c in CONTROLLERS for j in JOINT_TYPES]
+    md = ('Walking: tracking error setpoint - measured of the six walking spikes (rad, m)'
+          f'{words}\n\n'
           + markdown_table(['controller', 'joint', 'RMS', 'max'], rows)
           + '\n' + markdown_table(
               ['controller', 'stance foot |y| deflection mm', 'walked m', 'commanded m'],
-              [[c, f"{r['stance_y_deflection_mm']:.3f}", f"{r['walked_m']:.4f}",
-                f"{r['commanded_m']:.4f}"] for c, r in res.items()]))
+              [[c, with_spread(data['stance_y_deflection_mm'], c, '.3f'),
+                with_spread(data['walked_m'], c, '.4f'),
+                with_spread(data['commanded_m'], c, '.4f')] for c in CONTROLLERS]))
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex=True)
     for col, (c, r) in enumerate(res.items()):
@@ -126,14 +141,28 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--walk-s', type=float, default=40.0)
     ap.add_argument('--speed', type=float, default=0.004)
+    ap.add_argument('--spike', action='store_true',
+                    help="the thesis's own experiment instead: one spike along the appendix "
+                    "script's trajectory under PID and stiffness control "
+                    '(urchin_robot.spike_experiment; no graph)')
     add_run_arguments(ap, overrides=False)
     args = ap.parse_args(argv)
-    bags = {c: args.bags / f'urchin_walk_{c}' for c in CONTROLLERS}
-    runs = {c: (lambda c=c, b=b: run(c, b, args.walk_s, args.speed, args.clock,
-                                     args.real_time_factor, args.separate_processes))
-            for c, b in bags.items()}
-    return run_then_report(runs, lambda: report(list(bags.values())), args.out,
-                           args.report_only, args.jobs)
+    if args.spike:
+        import matplotlib
+        matplotlib.use('Agg')
+        from urchin_robot.spike_experiment import report as spike_report
+        return emit_report(spike_report, args.out)
+    if args.mismatch:
+        ap.error("--mismatch: the urchin's controllers hold no model of the plant to put off "
+                 "(their gains are Table 5.1's, gravity compensation is off)")
+    bag_sets = [[args.bags / seed_label(f'urchin_walk_{c}', s, args.seeds)
+                 for c in CONTROLLERS] for s in range(args.seeds)]
+    runs = {b.name: (lambda c=c, b=b, s=s: run(c, b, args.walk_s, args.speed, args.clock,
+                                               args.real_time_factor,
+                                               args.separate_processes, s))
+            for s, bags in enumerate(bag_sets) for c, b in zip(CONTROLLERS, bags)}
+    return run_then_report(runs, lambda: report(bag_sets), args.out, args.report_only,
+                           args.jobs)
 
 
 if __name__ == '__main__':

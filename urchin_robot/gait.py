@@ -114,9 +114,11 @@ class GaitScheduler:
     """Foot targets (contact points in each spike frame) of the twelve spikes."""
 
     def __init__(self, cycle: FootCycle, r_s: float, phases: np.ndarray | None = None) -> None:
-        if cycle.t_stance / cycle.period < 0.5 - 1e-9:
-            raise ValueError('duty factor t_stance / period must be at least 0.5 so that three '
-                             'of the six walking spikes are always in stance')
+        beta = cycle.t_stance / cycle.period
+        if beta < 0.5 - 1e-9:      # e.g. the thesis's 3 s stance, 10 s transfer: 0.23
+            raise ValueError(f'duty factor t_stance / period = {beta:.2f}: on average '
+                             f'{6 * beta:.1f} of the six walking spikes would be in stance, '
+                             'and three must be at every instant (duty factor >= 0.5)')
         self.cycle = cycle
         self.profile = FootProfile(cycle)
         self.frames = spike_frames(r_s)

@@ -12,16 +12,37 @@ tangential
 stick at the touchdown point (a stance foot does not slip unless the friction cone is left).
 The body is massless and slides on its stance feet: it moves until the net tangential
 ground force vanishes, which is the body odometry. Integration: semi-implicit Euler with
-the damping implicit, at the physics step (1 kHz or faster).
+the damping implicit, at the physics step (1 kHz or faster). A robot as built: each spike
+its own link masses and actuator inertia and damping (``units``: drawn around the nominal
+ones, TOLERANCE); the controller's gravity model keeps the nominal links.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from nodekit.tolerance import drawn
+from urchin_robot import dynamics
 from urchin_robot.kinematics import D3_LIMITS, K_PRISM, N_SPIKES, R_CONTACT, spike_frames
-from urchin_robot.spike_step import spike_step
+from urchin_robot.spike_step import UNIT_COLUMNS, spike_step
+
+
+@dataclass
+class SpikeUnit:
+    """One spike as built: its links (the script's: urchin_robot.dynamics) and the
+    scale of its actuators' inertia and damping (1: the plant's nominal)."""
+    m_prism: float = dynamics.M_PRISM
+    m_cylinder: float = dynamics.M_CYL
+    c_prism: float = dynamics.C_PRISM
+    inertia_scale: float = 1.0
+    damping_scale: float = 1.0
+
+
+# the unit-to-unit spread (1 sigma, relative) of the spikes, drawn per run
+TOLERANCE = {'m_prism': 0.05, 'm_cylinder': 0.05, 'c_prism': 0.03, 'inertia_scale': 0.10,
+             'damping_scale': 0.20}
 
 
 @dataclass
@@ -39,6 +60,12 @@ class PlantParams:
     r: float = R_CONTACT
     k: float = K_PRISM
     g: float = 9.807
+    spikes: tuple[SpikeUnit, ...] = ()      # the 12 as built; empty: every one nominal
+
+    def units(self, rng: np.random.Generator, scale: float = 1.0) -> PlantParams:
+        """The robot as built: each spike drawn around the nominal one."""
+        return dataclasses.replace(self, spikes=tuple(
+            drawn(SpikeUnit(), TOLERANCE, rng, scale) for _ in range(N_SPIKES)))
 
 
 class SpikePlant:
@@ -63,7 +90,11 @@ class SpikePlant:
         ai, c = np.asarray(p.actuator_inertia, float), np.asarray(p.damping, float)
         self._consts = np.array([p.r, p.k, p.ground_y, p.ground_stiffness, p.ground_damping,
                                  p.friction_coefficient, p.settle_rate, p.body_weight_n, p.g,
-                                 ai[0], ai[1], ai[2], c[0], c[1], c[2], lo, hi])
+                                 lo, hi])
+        self._units = np.zeros((N_SPIKES, UNIT_COLUMNS))
+        for i, u in enumerate(p.spikes or [SpikeUnit()] * N_SPIKES):
+            self._units[i] = [*(ai * u.inertia_scale), *(c * u.damping_scale), u.m_prism,
+                              u.m_cylinder, u.c_prism]
         self.odometry = np.zeros(2)                    # body x, y in the start frame (m)
         self.sink = 0.0                                # body height change (m, down > 0)
         self.body_velocity = np.zeros(2)
@@ -71,7 +102,8 @@ class SpikePlant:
         # compile (or load the compiled) step now, on copies: not in the first physics step
         spike_step(self._q.copy(), self._qd.copy(), np.zeros((3, N_SPIKES)),
                    self.anchor_x.copy(), self.anchor_z.copy(), self.in_contact.copy(),
-                   self.force.copy(), self.lower, self._rot, dt, 0.0, self._consts)
+                   self.force.copy(), self.lower, self._rot, dt, 0.0, self._consts,
+                   self._units)
 
     @property
     def q(self) -> np.ndarray:
@@ -103,6 +135,6 @@ class SpikePlant:
         self.sink, sx, sy = spike_step(
             self._q, self._qd, np.ascontiguousarray(clipped.T), self.anchor_x, self.anchor_z,
             self.in_contact, self.force, self.lower, self._rot, self.dt, self.sink,
-            self._consts)
+            self._consts, self._units)
         self.body_velocity = np.array([-sx, -sy]) / self.dt
         self.odometry -= (sx, sy)

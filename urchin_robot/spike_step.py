@@ -19,18 +19,22 @@ import math
 import numba
 import numpy as np
 
-from urchin_robot.dynamics import C_PRISM, I_LINK, M_CYL, M_PRISM
+from urchin_robot.dynamics import I_LINK
 
 N = 12
+# the columns of the per-spike table ``units``: each spike as built
+AI1, AI2, AI3, C1, C2, C3, M_PRISM_, M_CYL_, C_PRISM_ = range(9)
+UNIT_COLUMNS = 9
 
 
 @numba.njit(cache=True, fastmath=False)
 def spike_step(q, qd, tau, anchor_x, anchor_z, in_contact, force, lower, rot, dt, sink,
-               consts):   # pragma: no cover - compiled; tested through SpikePlant
+               consts, units):   # pragma: no cover - compiled; tested through SpikePlant
     """Advance q, qd (3, 12, joint-major) by dt under tau (3, 12), in place, with the
-    anchors, contact flags and forces (12, 3); returns (sink, body shift x, y)."""
+    anchors, contact flags and forces (12, 3); returns (sink, body shift x, y). units[i]:
+    spike i's actuator inertias, dampings and link masses (UNIT_COLUMNS)."""
     r_c, k_p, ground_y, k_g, c_g, mu, settle, weight, g = consts[0:9]
-    ai1, ai2, ai3, c1_d, c2_d, c3_d, lo, hi = consts[9:17]
+    lo, hi = consts[9], consts[10]
     x0n = np.empty(N)
     x1n = np.empty(N)
     x2n = np.empty(N)
@@ -71,6 +75,9 @@ def spike_step(q, qd, tau, anchor_x, anchor_z, in_contact, force, lower, rot, dt
             fn_sum += fn
         force[i, 0], force[i, 1], force[i, 2] = fx, fy, fz
         # D (diagonal), C q_dot, g, J^T F
+        ai1, ai2, ai3 = units[i, 0], units[i, 1], units[i, 2]
+        c1_d, c2_d, c3_d = units[i, 3], units[i, 4], units[i, 5]
+        M_PRISM, M_CYL, C_PRISM = units[i, 6], units[i, 7], units[i, 8]
         rr = 0.5 * d3 + k_p                                 # the cylinder's centre
         fp = M_CYL * rr
         f = fp * rr + M_PRISM * C_PRISM ** 2

@@ -86,16 +86,5 @@ class MockConverter:
         except (BlockingIOError, OSError):
             self.dropped += 1          # nobody reads: the line buffer is full
 
-    def drain(self) -> None:
-        """Discard what the driver wrote back (a pty echoes nothing in raw mode; kept so a
-        misbehaving reader cannot fill the buffer)."""
-        if not self.plugged:
-            return
-        try:
-            while os.read(self.master, 4096):
-                pass
-        except (BlockingIOError, OSError):
-            pass
-
     def close(self) -> None:
         self.unplug()

@@ -33,11 +33,12 @@ from sensor_msgs.msg import JointState
 
 from delta_robot.devices.converter import ConverterParams, MockConverter
 from delta_robot.devices.muscle import MuscleParams
-from delta_robot.plant import DeltaPlant, PlantParams
+from delta_robot.devices.supply import SupplyParams
+from delta_robot.plant import DeltaPlant, PlantParams, ScatterParams
 from delta_robot.devices.sensors import ForceSensorParams, encoder_counts, force_to_volts
 from delta_robot.devices.valve import ValveParams
 from delta_robot.kinematics import ik
-from delta_robot.parameters import DRIVE, GEOMETRY, MUSCLES, geometry
+from delta_robot.parameters import GEOMETRY, MUSCLES, geometry
 from delta_robot.trajectories import NOMINAL
 from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
 from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
@@ -49,10 +50,20 @@ def default_serial_link() -> str:
     return f"/tmp/lab_robots_delta_{os.environ.get('ROS_DOMAIN_ID', '0')}/converter"
 
 
+_MU, _VA, _SC, _SU = MuscleParams(), ValveParams(), ScatterParams(), SupplyParams()
+
+
 class MockDelta(LabNode):
     PARAMS = {
         **GEOMETRY,
-        **DRIVE,
+        'muscle_rest_length_m': Param(_MU.rest_length_m, 'muscle rest length',
+                                      range=(0.05, 2.0)),
+        'muscle_radius_m': Param(_MU.radius_m, 'muscle radius r0', range=(0.001, 0.1)),
+        'muscle_braid_angle_deg': Param(_MU.braid_angle_deg, 'braid angle alpha0',
+                                        range=(5.0, 50.0)),
+        'supply_bar': Param(6.0, 'supply pressure = pressure at 10 V', range=(0.5, 10.0)),
+        'pulley_diameter_mm': Param(63.66, 'belt pulley pitch diameter (seed)',
+                                    range=(1.0, 500.0)),
         **CLOCK_PARAMS,
         'rate_hz': Param(500.0, 'converter frame rate (the hardware\'s clock)',
                          range=(10.0, 2000.0)),
@@ -69,8 +80,28 @@ class MockDelta(LabNode):
         'muscle_friction_n': Param(3.0, 'Coulomb friction at 0 bar', range=(0.0, 500.0)),
         'muscle_friction_per_bar': Param(3.0, 'friction increase per bar', range=(0.0, 500.0)),
         'muscle_dahl_stiffness': Param(3e5, 'pre-sliding stiffness, N/m', range=(1.0, 1e9)),
-        'valve_tau_s': Param(0.012, 'valve + muscle filling time constant', range=(1e-4, 1.0)),
-        'valve_delay_s': Param(0.002, 'valve dead time', range=(0.0, 0.1)),
+        'valve_tau_s': Param(_VA.time_constant_s, 'valve + muscle filling time constant',
+                             range=(1e-4, 1.0)),
+        'valve_delay_s': Param(_VA.delay_s, 'valve dead time', range=(0.0, 0.1)),
+        'valve_dead_zone_v': Param(_VA.dead_zone_v, 'valve dead zone at the bottom of the '
+                                   'command range, V', range=(0.0, 5.0)),
+        'valve_hysteresis_pa': Param(_VA.hysteresis_pa, 'valve hysteresis half-width, Pa',
+                                     range=(0.0, 1e5)),
+        'supply_drift_sd': Param(_SU.drift_sd, 'supply pressure drift, relative SD',
+                                 range=(0.0, 0.5)),
+        'supply_drift_tau_s': Param(_SU.drift_tau_s, 'supply drift correlation time',
+                                    range=(0.01, 1e5)),
+        'supply_ripple': Param(_SU.ripple, 'supply ripple, relative amplitude',
+                               range=(0.0, 0.5)),
+        'supply_ripple_hz': Param(_SU.ripple_hz, 'supply ripple frequency', range=(0.0, 100.0)),
+        'friction_wander_sd': Param(_SC.friction_sd, 'each muscle\'s friction from cycle to '
+                                    'cycle, relative SD', range=(0.0, 1.0)),
+        'friction_wander_tau_s': Param(_SC.friction_tau_s, 'its correlation time',
+                                       range=(0.01, 1e5)),
+        'tolerance_scale': Param(1.0, 'manufacturing spread of the 12 muscles and valves '
+                                 'around their nominal parameters (delta_robot.plant.TOLERANCE, '
+                                 '1 sigma): 1 as specified, 0 every unit nominal',
+                                 range=(0.0, 5.0)),
         'force_samples': Param(40, 'force readings per tick and channel', range=(1, 400)),
         'force_every': Param(2, 'publish the force readings every N ticks', range=(1, 100)),
         'force_noise_v': Param(0.02, 'strain-gauge noise, V RMS', range=(0.0, 5.0)),
@@ -83,7 +114,8 @@ class MockDelta(LabNode):
                                    '(10 frames)', range=(0.001, 10.0)),
         'quick_stop_s': Param(0.5, 'relaxed this long without commands, the valve controller '
                               'FAULTs (until enable)', range=(0.0, 60.0)),
-        'seed': Param(0, 'random seed of the noise', range=(0, 1 << 30)),
+        'seed': Param(0, 'random seed of the noise, of the rig\'s wander and of the units '
+                      'drawn', range=(0, 1 << 30)),
     }
 
     def __init__(self) -> None:
@@ -95,13 +127,20 @@ class MockDelta(LabNode):
                               friction_n=p.muscle_friction_n,
                               friction_per_bar=p.muscle_friction_per_bar,
                               dahl_stiffness_n_per_m=p.muscle_dahl_stiffness)
-        plant = PlantParams(muscle=muscle, valve=ValveParams(p.supply_bar * 1e5, p.valve_tau_s,
-                                                             p.valve_delay_s),
+        valve = ValveParams(p.supply_bar * 1e5, p.valve_tau_s, p.valve_delay_s,
+                            dead_zone_v=p.valve_dead_zone_v, hysteresis_pa=p.valve_hysteresis_pa)
+        scatter = ScatterParams(SupplyParams(p.supply_drift_sd, p.supply_drift_tau_s,
+                                             p.supply_ripple, p.supply_ripple_hz),
+                                p.friction_wander_sd, p.friction_wander_tau_s)
+        plant = PlantParams(muscle=muscle, valve=valve,
                             pulley_diameter_m=p.pulley_diameter_mm * 1e-3,
                             arm_inertia=p.arm_inertia, viscous=p.viscous,
-                            platform_mass_kg=p.platform_mass_kg, payload_kg=p.payload_kg)
+                            platform_mass_kg=p.platform_mass_kg, payload_kg=p.payload_kg,
+                            scatter=scatter)
+        plant = plant.units(np.random.default_rng([p.seed, 1]), p.tolerance_scale)
         self.dt = 1.0 / (p.rate_hz * p.substeps)
-        self.plant = DeltaPlant(g, plant, self.dt, ik(g, NOMINAL).q1, NOMINAL)
+        self.plant = DeltaPlant(g, plant, self.dt, ik(g, NOMINAL).q1, NOMINAL,
+                                np.random.default_rng([p.seed, 2]))
         self.rng = np.random.default_rng(p.seed)
         self.force = ForceSensorParams(noise_v=p.force_noise_v)
         # switched on at the home pose, where the drives have been holding it

@@ -26,10 +26,10 @@ from __future__ import annotations
 import numpy as np
 from sensor_msgs.msg import JointState
 
-from delta_robot.devices.muscle import MuscleParams
-from delta_robot.parameters import ACTUATORS, DRIVE, MUSCLES
+from delta_robot.controller import NOMINAL_MUSCLE, ServoParams
 from delta_robot.controller import ServoDrive as ServoCore
-from delta_robot.controller import ServoParams
+from delta_robot.muscle_model import MuscleModel
+from delta_robot.parameters import ACTUATORS, MUSCLES
 from nodekit.conversions import finite_joint_values
 from nodekit.filters import extrapolated
 from nodekit.lockstep import Gate, Join
@@ -38,12 +38,21 @@ from nodekit.operating_state import ENABLED
 from nodekit.params import Param
 
 _SP = ServoParams()
-_MP = MuscleParams()
+_MM = NOMINAL_MUSCLE
 
 
 class ServoDrive(LabNode):
     PARAMS = {
-        **DRIVE,
+        'pulley_diameter_mm': Param(_SP.pulley_diameter_m * 1e3, 'belt pulley pitch diameter '
+                                    '(the design)', range=(1.0, 500.0)),
+        'muscle_rest_length_m': Param(_SP.rest_length_m, 'muscle rest length (the design)',
+                                      range=(0.05, 2.0)),
+        'supply_bar': Param(_SP.p_max_pa * 1e-5, 'pressure at 10 V (the supply setting)',
+                            range=(0.5, 10.0)),
+        'model_c0': Param(_MM.c0, 'identified static muscle model F = P (c0 + c1 eps + c2 '
+                          'eps^2), m^2', range=(0.0, 1.0)),
+        'model_c1': Param(_MM.c1, 'identified static muscle model, m^2', range=(-1.0, 1.0)),
+        'model_c2': Param(_MM.c2, 'identified static muscle model, m^2', range=(-1.0, 1.0)),
         'kp': Param(_SP.kp, 'position gain, N m/rad', range=(0.0, 1e4), live=True),
         'ki': Param(_SP.ki, 'integral gain, N m/(rad s)', range=(0.0, 1e5), live=True),
         'kd': Param(_SP.kd, 'derivative gain, N m s/rad', range=(0.0, 1e3), live=True),
@@ -63,11 +72,11 @@ class ServoDrive(LabNode):
                             live=True),
         'friction_model': Param(_SP.friction_model, 'Dahl friction compensation, 0 (off) .. 1',
                                 range=(0.0, 2.0), live=True),
-        'model_friction_n': Param(_MP.friction_n, 'identified muscle friction at 0 bar, N',
+        'model_friction_n': Param(_MM.friction_n, 'identified muscle friction at 0 bar, N',
                                   range=(0.0, 1e3)),
-        'model_friction_per_bar': Param(_MP.friction_per_bar, 'identified friction per bar, N',
+        'model_friction_per_bar': Param(_MM.friction_per_bar, 'identified friction per bar, N',
                                         range=(0.0, 1e3)),
-        'model_dahl_stiffness': Param(_MP.dahl_stiffness_n_per_m,
+        'model_dahl_stiffness': Param(_MM.dahl_stiffness_n_per_m,
                                       'identified Dahl pre-sliding stiffness, N/m',
                                       range=(1.0, 1e9)),
         'lead_s': Param(_SP.lead_s, 'setpoint prediction over the pneumatic lag',
@@ -105,12 +114,11 @@ class ServoDrive(LabNode):
                                   friction_ff=p.friction_ff, inertia_ff=p.inertia_ff,
                                   friction_model=p.friction_model,
                                   max_speed_rad_s=p.max_speed_rad_s,
-                                  lead_s=p.lead_s, pulley_diameter_m=p.pulley_diameter_mm * 1e-3)
-        muscle = MuscleParams(p.muscle_rest_length_m, p.muscle_radius_m,
-                              p.muscle_braid_angle_deg, p_max_pa=p.supply_bar * 1e5,
-                              friction_n=p.model_friction_n,
-                              friction_per_bar=p.model_friction_per_bar,
-                              dahl_stiffness_n_per_m=p.model_dahl_stiffness)
+                                  lead_s=p.lead_s, pulley_diameter_m=p.pulley_diameter_mm * 1e-3,
+                                  rest_length_m=p.muscle_rest_length_m,
+                                  p_max_pa=p.supply_bar * 1e5)
+        muscle = MuscleModel(p.model_c0, p.model_c1, p.model_c2, p.model_friction_n,
+                             p.model_friction_per_bar, p.model_dahl_stiffness)
         self.core = ServoCore(self.params, muscle)
         self.tension0 = np.full(12, 0.5 * p.cocontraction_n)
         self.t_last: int | None = None                 # the last frame answered, ns

@@ -28,10 +28,6 @@ class Omega7:
         self.p = p
         self.rng = np.random.default_rng(seed)
 
-    def in_workspace(self, pos_mm: np.ndarray) -> bool:
-        return (np.hypot(pos_mm[0], pos_mm[1]) <= self.p.workspace_radius_mm
-                and abs(pos_mm[2]) <= self.p.workspace_half_height_mm)
-
     def sense(self, pos_mm: np.ndarray) -> np.ndarray:
         """What the encoders report for a hand at pos_mm (clipped to the workspace)."""
         r = np.hypot(pos_mm[0], pos_mm[1])

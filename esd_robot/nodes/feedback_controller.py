@@ -24,7 +24,7 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
-from esd_robot.plant import ACTUATOR_NAMES, ARMS, CONFIG_NAMES
+from esd_robot.joints import ACTUATOR_NAMES, ARMS, CONFIG_NAMES
 from esd_robot import kinematics as kin
 from esd_robot.controller import CLOSED_LOOP, OPEN_LOOP, FeedbackConfig, KinematicFeedback
 from esd_robot.parameters import ARM_LENGTH, WIRE_OFFSET

@@ -13,7 +13,7 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 
-from esd_robot.plant import ARMS, CONFIG_NAMES
+from esd_robot.joints import ARMS, CONFIG_NAMES
 from esd_robot import kinematics as kin
 from esd_robot.parameters import ARM_LENGTH, INSERTION_MAX, INSERTION_MIN
 from nodekit.conversions import pose_parts

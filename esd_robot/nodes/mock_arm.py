@@ -32,7 +32,8 @@ from sensor_msgs.msg import JointState
 
 from esd_robot import tracker as trk
 from esd_robot.actuation import Transmission, WireGeometry
-from esd_robot.plant import ARMS, ArmModel, ArmParams
+from esd_robot.joints import ARMS
+from esd_robot.plant import ArmModel, ArmParams, arm_unit
 from esd_robot.devices.continuum import ContinuumParams
 from esd_robot.devices.motor import MotorParams
 from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
@@ -71,8 +72,21 @@ class MockArm(LabNode):
                                         range=(16, 1 << 30)),
         'motor_limit_rad': Param(250.0, 'end stops, |phi| (rad): beyond every motor\'s range',
                                  range=(0.0, 1e4), live=True),
-        'backlash_mm': Param(_TEN.backlash_mm, 'tendon-sheath backlash half-width',
-                             range=(0.0, 10.0)),
+        'tendon_compliance_mm_per_n': Param(_TEN.compliance_mm_per_n, 'tendon stretch per N '
+                                            'of friction-raised tension', range=(0.0, 10.0)),
+        'tendon_pretension_n': Param(_TEN.pretension_n, 'wire pair tension at rest, N',
+                                     range=(0.0, 100.0)),
+        'section_n_per_rad': Param(_TEN.section_n_per_rad, 'tension the section\'s elastic '
+                                   'return adds per rad of bend, N/rad', range=(0.0, 100.0)),
+        'tendon_friction': Param(_TEN.friction, 'sliding friction coefficient, tendon on '
+                                 'sheath', range=(0.0, 1.0)),
+        'sheath_bend_rad': Param(_TEN.sheath_bend_rad, 'accumulated curvature of the '
+                                 'sheath\'s path (the carrier\'s channel)', range=(0.0, 20.0)),
+        'stick_excess': Param(_TEN.stick_excess, 'static over sliding friction: median of '
+                              'mu_s / mu - 1, drawn per reversal', range=(0.0, 10.0)),
+        'stick_spread': Param(_TEN.stick_spread, 'log-SD of that excess', range=(0.0, 5.0)),
+        'stick_excess_max': Param(_TEN.stick_excess_max, 'largest excess drawn',
+                                  range=(0.0, 10.0)),
         'tendon_gain': Param(_TEN.gain, 'tendon-sheath transmission gain', range=(0.1, 1.0)),
         'tendon_tau_s': Param(_TEN.tau_s, 'distal lag', range=(0.0, 1.0)),
         'sag_rad': Param(_CON.sag_rad, 'static droop of the section', range=(-0.5, 0.5)),
@@ -90,25 +104,36 @@ class MockArm(LabNode):
                                    range=(0.001, 10.0)),
         'quick_stop_s': Param(0.5, 'held this long without commands, the drives quick-stop '
                               '(FAULT until enable)', range=(0.0, 60.0)),
-        'seed': Param(0, 'random seed of the noise', range=(0, 1 << 30)),
+        'seed': Param(0, 'random seed of the noise and of the units drawn', range=(0, 1 << 30)),
+        'tolerance_scale': Param(1.0, 'manufacturing spread of the units drawn around the '
+                                 'nominal parameters (TOLERANCE, 1 sigma): 1 as specified, 0 '
+                                 'every unit nominal', range=(0.0, 5.0)),
     }
 
     def __init__(self) -> None:
         super().__init__('mock_arm')
         p = self.p
-        params = ArmParams(
-            geometry=WireGeometry(p.arm_length_mm, p.wire_offset_mm),
-            transmission=Transmission(p.drum_radius_mm, p.lead_mm_per_rev),
-            motor=MotorParams(p.motor_inertia, p.motor_viscous, p.motor_coulomb, p.drive_kp,
-                              p.drive_kd, p.torque_limit, p.encoder_counts_per_rev),
-            tendon=TendonSheathParams(p.backlash_mm, p.tendon_gain, p.tendon_tau_s),
-            continuum=ContinuumParams(p.sag_rad, p.coupling))
+        tendon = TendonSheathParams(
+            p.tendon_compliance_mm_per_n, p.tendon_pretension_n, p.section_n_per_rad,
+            p.tendon_friction, p.sheath_bend_rad, p.stick_excess, p.stick_spread,
+            p.stick_excess_max, p.tendon_gain, p.tendon_tau_s)
+        motor = MotorParams(p.motor_inertia, p.motor_viscous, p.motor_coulomb, p.drive_kp,
+                            p.drive_kd, p.torque_limit, p.encoder_counts_per_rev)
+        continuum = ContinuumParams(p.sag_rad, p.coupling)
+        nominal = ArmParams(WireGeometry(p.arm_length_mm, p.wire_offset_mm),
+                            Transmission(p.drum_radius_mm, p.lead_mm_per_rev), motor,
+                            (tendon, tendon), continuum)
+        units = np.random.default_rng([p.seed, 1])         # the units this run simulates
+        params = {a: arm_unit(nominal, units, p.tolerance_scale) for a in ARMS}
+        self.units = params
         tp = TrackerParams(p.tracker_rate_hz, p.tracker_latency_s, p.tracker_noise_mm,
                            p.tracker_dropout_prob, p.tracker_dropout_s)
-        self.arms = {a: ArmModel(a, params) for a in ARMS}
+        self.arms = {a: ArmModel(a, params[a], np.random.default_rng([p.seed, 2, i]))
+                     for i, a in enumerate(ARMS)}
         self.trackers = {a: OpticalTracker(tp, seed=p.seed + i) for i, a in enumerate(ARMS)}
         self.layout = trk.marker_layout(p.marker_radius_mm)
-        home = params.transmission.motor_from_insertion(p.home_insertion_mm)
+        home = Transmission(p.drum_radius_mm, p.lead_mm_per_rev).motor_from_insertion(
+            p.home_insertion_mm)
         for arm in self.arms.values():
             arm.motors.phi[0] = home
             arm.step(1e-4, arm.motors.phi.copy(), np.zeros_like(arm.motors.phi), True)

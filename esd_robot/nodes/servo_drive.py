@@ -32,7 +32,7 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from esd_robot.actuation import Transmission, motor_limits
-from esd_robot.plant import ACTUATOR_NAMES, ARMS, TOOLS, motor_names
+from esd_robot.joints import ACTUATOR_NAMES, ARMS, TOOLS, motor_names
 from esd_robot.parameters import DRUM_RADIUS, INSERTION_MAX, INSERTION_MIN, LEAD
 from nodekit.conversions import finite_joint_values
 from nodekit.filters import extrapolated

@@ -21,7 +21,7 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState
 
-from esd_robot.plant import TOOLS
+from esd_robot.joints import TOOLS
 from esd_robot.teleop_core import ArmTeleop, TeleopConfig
 from esd_robot.parameters import ARM_LENGTH, HOME_INSERTION, INSERTION_MAX, INSERTION_MIN
 from nodekit.conversions import fill_pose, joint_state, pitch, pose_parts

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from geometry_msgs.msg import PoseArray, PoseStamped
 
-from esd_robot.plant import ARMS
+from esd_robot.joints import ARMS
 from esd_robot import tracker as trk
 from nodekit.conversions import fill_pose
 from nodekit.node import WARN, LabNode, run_node

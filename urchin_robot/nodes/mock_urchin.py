@@ -70,7 +70,11 @@ class MockUrchin(LabNode):
                                    range=(0.001, 10.0)),
         'quick_stop_s': Param(0.5, 'braked this long without commands, the drives FAULT '
                               '(until enable)', range=(0.0, 60.0)),
-        'seed': Param(0, 'random seed', range=(0, 1 << 30)),
+        'seed': Param(0, 'random seed of the noise and of the spikes drawn', range=(0, 1 << 30)),
+        'tolerance_scale': Param(1.0, 'manufacturing spread of the 12 spikes around their '
+                                 'nominal links and actuators (urchin_robot.plant.TOLERANCE, '
+                                 '1 sigma): 1 as specified, 0 every spike nominal',
+                                 range=(0.0, 5.0)),
     }
 
     def __init__(self) -> None:
@@ -80,7 +84,8 @@ class MockUrchin(LabNode):
         pp = PlantParams(np.array(p.actuator_inertia), np.array(p.damping),
                          np.array(p.effort_limit), y0 - p.ground_press_m, p.ground_stiffness,
                          p.ground_damping, p.friction_coefficient, p.body_weight_n, 50.0,
-                         p.shell_radius_m, p.contact_offset_m, p.prism_length_m)
+                         p.shell_radius_m, p.contact_offset_m, p.prism_length_m
+                         ).units(np.random.default_rng([p.seed, 1]), p.tolerance_scale)
         stand = np.tile([p.stand_x_m, y0, 0.0], (12, 1))      # switched on standing
         q0, _ = ik(stand, p.contact_offset_m, p.prism_length_m)
         self.dt = 1.0 / (p.rate_hz * p.substeps)

@@ -31,7 +31,7 @@ from nodekit.bags.report import (Report, RunRefused, check_health, decoded, mark
                                  run_health)
 from delta_robot.controller import NOMINAL_MUSCLE
 from nodekit.experiment import (add_run_arguments, mismatch_params, over_seed_runs, record_run,
-                                run_then_report, seed_label, set_params, with_spread)
+                                run_then_report, seed_bag_sets, set_params, with_spread)
 from nodekit.stamps import stamp_to_s
 
 SETPOINT, MEASURED, SEGMENT = f'{NS}/setpoint_cp', f'{NS}/measured_cp', f'{NS}/trajectory/segment'
@@ -264,8 +264,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--cycles', type=int, default=117)
     add_run_arguments(ap)
     args = ap.parse_args(argv)
-    bag_sets = [[args.bags / seed_label(f'delta_{args.experiment}_{load:g}kg', s, args.seeds)
-                 for load in args.loads] for s in range(args.seeds)]
+    bag_sets = seed_bag_sets(args.bags, [f'delta_{args.experiment}_{load:g}kg'
+                                         for load in args.loads], args.seeds)
 
     def run_load(load: float, bag: Path, seed: int) -> int:
         clock = ['--clock', args.clock, '--real-time-factor', str(args.real_time_factor)]

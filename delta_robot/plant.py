@@ -105,8 +105,9 @@ class DeltaPlant:
         valves = list(p.valves) or [p.valve] * 12
         self.valve_map = ValveMap(valves)
         self.valves = ValveBank(12, p.valve, dt, np.array([v.time_constant_s for v in valves]))
-        models = [m.model() for m in self.muscles]
-        self.friction = DahlFriction(12, models[0])
+        self.models = [m.model() for m in self.muscles]
+        # the braid friction's state; the kernel steps it with each muscle's own model
+        self.friction = DahlFriction(12, self.models[0])
         self.tension = np.zeros(12)
         self._fk = ForwardKinematics(g, p0)
         self.pose = np.array(p0, dtype=float)
@@ -129,7 +130,7 @@ class DeltaPlant:
         self._consts = np.array([p.r_p, p.viscous, self.stops[0], self.stops[1]])
         self._mus = np.zeros((12, MUSCLE_COLUMNS))
         self._mus[:, A_V] = self.valves.a
-        for i, m in enumerate(models):
+        for i, m in enumerate(self.models):
             self._mus[i, C0:] = [m.c0, m.c1, m.c2, m.friction_n, m.friction_per_bar,
                                  m.dahl_stiffness_n_per_m]
         self._friction_nominal = self._mus[:, F_N:F_BAR + 1].copy()
@@ -152,8 +153,8 @@ class DeltaPlant:
         t2 = cocontraction_n - t1
         tension = np.column_stack((t1, t2)).ravel()
         eps = self._eps_offset - self._side * np.repeat(self.q, 2)
-        pressure = np.array([pressure_for_force(m.model(), tension[i], eps[i], m.p_max_pa)
-                             for i, m in enumerate(self.muscles)])
+        pressure = np.array([pressure_for_force(model, tension[i], eps[i], m.p_max_pa)
+                             for i, (model, m) in enumerate(zip(self.models, self.muscles))])
         self.valves.pressure[:] = pressure
         self._ring[:] = pressure                    # and the commands in the valves' dead time
         u = self.valve_map.voltage_for(pressure)

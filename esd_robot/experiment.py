@@ -25,7 +25,7 @@ from nodekit.bags.report import (Report, RunRefused, check_health, decoded, erro
 from esd_robot.controller import FeedbackConfig
 from esd_robot.parameters import WIRE_OFFSET
 from nodekit.experiment import (add_run_arguments, mismatch_params, over_seed_runs, record_run,
-                                run_then_report, seed_label, set_params, with_spread)
+                                run_then_report, seed_bag_sets, set_params, with_spread)
 from nodekit.stamps import stamp_to_s
 
 NS = '/esd'
@@ -55,14 +55,15 @@ NOMINAL_MODEL = {'feedback_controller': {'wire_offset_mm': WIRE_OFFSET.default,
 
 def run_mode(mode: str, bag: Path, cycles: float, clock: str = 'lockstep',
              real_time_factor: float = 0.0, overrides: list[str] = (),
-             separate_processes: bool = False, seed: int = 0, mismatch: float = 0.0) -> int:
+             separate_processes: bool = False, seed: int = 0, mismatch: float = 0.0,
+             label: str | None = None) -> int:
     args = launch_parser().parse_args(['--mode', mode, '--until-console-done',
                                        '--cycles', str(cycles), '--clock', clock,
                                        '--real-time-factor', str(real_time_factor)])
     nodes = graph(args)
     set_params(nodes, [f'mock_arm.seed={seed}', *overrides])
     mismatch_params(nodes, NOMINAL_MODEL, mismatch)
-    return record_run(nodes, bag, NS, RECORD_REGEX, 90.0 + 20.0 * cycles, mode,
+    return record_run(nodes, bag, NS, RECORD_REGEX, 90.0 + 20.0 * cycles, label or mode,
                       separate_processes)
 
 
@@ -198,11 +199,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--cycles', type=float, default=2.0)
     add_run_arguments(ap)
     args = ap.parse_args(argv)
-    bag_sets = [[args.bags / seed_label(f'esd_circle_{name}', s, args.seeds)
-                 for name, _, _ in RUNS] for s in range(args.seeds)]
+    bag_sets = seed_bag_sets(args.bags, [f'esd_circle_{name}' for name, _, _ in RUNS],
+                             args.seeds)
     runs = {b.name: (lambda mode=mode, b=b, s=s, extra=extra: run_mode(
         mode, b, args.cycles, args.clock, args.real_time_factor, [*extra, *args.set],
-        args.separate_processes, s, args.mismatch))
+        args.separate_processes, s, args.mismatch, b.name))
         for s, bags in enumerate(bag_sets) for (_, mode, extra), b in zip(RUNS, bags)}
     return run_then_report(runs, lambda: report(bag_sets, mismatch=args.mismatch), args.out,
                            args.report_only, args.jobs)

@@ -18,7 +18,7 @@ from .launcher import (Launcher, NodeSpec, compose_all, failure_lines, lockstep_
 
 __all__ = ['add_run_arguments', 'bag_sets', 'emit', 'emit_report', 'mismatch_params',
            'over_seed_runs', 'over_seeds',
-           'record_run', 'run_then_report', 'seed_label', 'set_params', 'with_spread']
+           'record_run', 'run_then_report', 'seed_bag_sets', 'set_params', 'with_spread']
 
 _job = threading.local()      # the DDS domain of the run this thread does (--jobs)
 
@@ -66,7 +66,7 @@ def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
 def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:
     """Apply ``NODE.PARAM=VALUE`` overrides (VALUE parsed as YAML) to the graph's NodeSpecs:
     how an experiment is rerun with one parameter changed (a sensitivity study)."""
-    by_name = {leaf.name: leaf for n in nodes for leaf in n.leaves()}
+    by_name = _leaves_by_name(nodes)
     for item in overrides:
         key, sep, value = item.partition('=')
         node, dot, param = key.partition('.')
@@ -74,6 +74,11 @@ def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:
             raise ValueError(f'--set {item!r}: expected NODE.PARAM=VALUE with NODE one of '
                              f'{", ".join(by_name)}')
         by_name[node].params[param] = yaml.safe_load(value)
+
+
+def _leaves_by_name(nodes: Sequence[NodeSpec]) -> dict[str, NodeSpec]:
+    """Every node of the graph (containers' members included) by its name."""
+    return {leaf.name: leaf for n in nodes for leaf in n.leaves()}
 
 
 def mismatch_params(nodes: Sequence[NodeSpec], nominal: dict[str, dict[str, float]],
@@ -84,7 +89,7 @@ def mismatch_params(nodes: Sequence[NodeSpec], nominal: dict[str, dict[str, floa
     if factor <= -1.0:
         raise ValueError(f'--mismatch {factor}: the model would be scaled by '
                          f'{1.0 + factor:g}, it must stay positive (factor > -1)')
-    by_name = {leaf.name: leaf for n in nodes for leaf in n.leaves()}
+    by_name = _leaves_by_name(nodes)
     for node, params in nominal.items():
         for param, default in params.items():
             spec = by_name[node]
@@ -114,10 +119,11 @@ def over_seed_runs(bags: Sequence, one_seed: Callable[[list[Path]], tuple[dict, 
     return merged, per_seed[0][1], words
 
 
-def seed_label(label: str, seed: int, seeds: int) -> str:
-    """A run's name: the label alone for one seed (the bags' names as ever), else
-    ``label_seedN``."""
-    return label if seeds == 1 else f'{label}_seed{seed}'
+def seed_bag_sets(bags_dir: Path, labels: Sequence[str], seeds: int) -> list[list[Path]]:
+    """The bags of an experiment's runs, ``[[bag per label] per seed]``: each named for its
+    label alone with one seed (the bags' names as ever), else ``label_seedN``."""
+    return [[bags_dir / (label if seeds == 1 else f'{label}_seed{s}') for label in labels]
+            for s in range(seeds)]
 
 
 def over_seeds(datas: Sequence[dict]) -> dict:

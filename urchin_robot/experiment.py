@@ -23,7 +23,7 @@ import numpy as np
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
                                  run_health)
 from nodekit.experiment import (add_run_arguments, emit_report, over_seed_runs, record_run,
-                                run_then_report, seed_label, set_params, with_spread)
+                                run_then_report, seed_bag_sets, set_params, with_spread)
 from nodekit.stamps import stamp_to_s
 from urchin_robot.kinematics import K_PRISM, R_CONTACT, contact
 from urchin_robot.launch.urchin import NS, graph, parser as launch_parser
@@ -155,8 +155,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.mismatch:
         ap.error("--mismatch: the urchin's controllers hold no model of the plant to put off "
                  "(their gains are Table 5.1's, gravity compensation is off)")
-    bag_sets = [[args.bags / seed_label(f'urchin_walk_{c}', s, args.seeds)
-                 for c in CONTROLLERS] for s in range(args.seeds)]
+    bag_sets = seed_bag_sets(args.bags, [f'urchin_walk_{c}' for c in CONTROLLERS], args.seeds)
     runs = {b.name: (lambda c=c, b=b, s=s: run(c, b, args.walk_s, args.speed, args.clock,
                                                args.real_time_factor,
                                                args.separate_processes, s))

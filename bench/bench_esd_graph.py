@@ -26,6 +26,7 @@ import argparse
 import json
 import os
 import sys
+import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -34,6 +35,7 @@ from nodekit.testing import isolate_dds  # noqa: E402
 isolate_dds()
 
 from esd_robot.launch.esd import graph, parser  # noqa: E402
+from nodekit.launcher import compose_graph  # noqa: E402
 from graph_probe import (GraphProbe, cpu_ratios, hop_table, loop_stats,  # noqa: E402
                          summary_line)
 from nodekit.launcher import failure_lines  # noqa: E402
@@ -62,10 +64,11 @@ def hops() -> dict[str, tuple[str, str, str, str]]:
     return h
 
 
-def run(rate: float, seconds: float, warmup: float, executor: str) -> dict:
+def run(rate: float, seconds: float, warmup: float, executor: str,
+        record: str | None = None, apart: bool = False) -> dict:
     os.environ['LAB_EXECUTOR'] = executor
-    nodes = graph(parser().parse_args(['--mode', 'closed_loop', '--cycles', '1000',
-                                       '--clock', 'realtime']))
+    argv = ['--mode', 'closed_loop', '--cycles', '1000', '--clock', 'realtime']
+    nodes = graph_of(argv + (['--record', record] if record else []), apart)
     for n in nodes:
         if n.name in ('master_console', 'teleop', 'mock_arm'):
             n.params['rate_hz'] = rate
@@ -92,11 +95,19 @@ def run(rate: float, seconds: float, warmup: float, executor: str) -> dict:
                'sample_to_command_p50': lat('mock_arm', 'sample_to_command_p50_ms'),
                'sample_to_command_p99': lat('mock_arm', 'sample_to_command_p99_ms')}
     table = hop_table(before, after, NS, hops(), seconds)
-    result = {'rate_hz': rate, 'executor': executor, 'seconds': seconds, 'loops': loops,
+    result = {'rate_hz': rate, 'executor': executor, 'recording': bool(record),
+              'processes': [n.name for n in nodes], 'seconds': seconds, 'loops': loops,
               'hops': table, 'latency_ms': latency, 'cpu_pct': cpu,
               'cpu_total_pct': sum(cpu.values()), 'errors': died[:10]}
     result['meets_bars'] = meets(result)
     return result
+
+
+def graph_of(argv: list[str], apart: bool = False) -> list:
+    """The processes ``esd_launch ARGV`` starts (launcher.compose_graph, as launch_main);
+    ``apart``: the recorder in a process of its own, the rest as without it."""
+    nodes = graph(parser().parse_args(argv))
+    return nodes if apart else compose_graph(nodes)
 
 
 def meets(r: dict) -> bool:
@@ -118,22 +129,34 @@ def main() -> None:
     ap.add_argument('--rates', type=float, nargs='+', default=[200.0])
     ap.add_argument('--executors', nargs='+', default=['events', 'single'],
                     choices=('events', 'lean', 'single'))
-    ap.add_argument('--out', default=str(Path(__file__).resolve().parent / 'results' /
-                                         'esd_graph.json'))
+    ap.add_argument('--record', action='store_true',
+                    help='the graph with --record (a bag of every /esd topic, in a temporary '
+                    'directory): what recording costs the live graph')
+    ap.add_argument('--recorder-apart', action='store_true',
+                    help='with --record: the recorder in a process of its own, the graph as '
+                    'without it (the layout a composed recording replaces)')
+    ap.add_argument('--out', default=None,
+                    help='default bench/results/esd_graph.json (esd_graph_record.json with '
+                    '--record)')
     args = ap.parse_args()
+    out = Path(args.out or Path(__file__).resolve().parent / 'results' / (
+        'esd_graph_record.json' if args.record else 'esd_graph.json'))
     runs = []
     for rate in args.rates:
         for ex in args.executors:
-            r = run(rate, args.seconds, args.warmup, ex)
+            with tempfile.TemporaryDirectory(prefix='esd_graph_') as tmp:
+                r = run(rate, args.seconds, args.warmup, ex,
+                        str(Path(tmp) / 'bag') if args.record else None,
+                        args.recorder_apart)
             runs.append(r)
             print(summary(r), flush=True)
     result = {'bars': BARS, 'runs': runs, 'load_before_after': os.getloadavg()}
     cpu_ratios(runs, 'rate_hz')
     met = [r['rate_hz'] for r in runs if r['meets_bars'] and r['executor'] == args.executors[0]]
     result['highest_rate_meeting_bars_hz'] = max(met) if met else None
-    Path(args.out).write_text(json.dumps(result, indent=2) + '\n')
+    out.write_text(json.dumps(result, indent=2) + '\n')
     print(f"highest rate meeting the bars ({args.executors[0]}): "
-          f"{result['highest_rate_meeting_bars_hz']} Hz; wrote {args.out}")
+          f"{result['highest_rate_meeting_bars_hz']} Hz; wrote {out}")
 
 
 if __name__ == '__main__':

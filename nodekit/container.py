@@ -20,12 +20,14 @@ launcher reports the container and its nodes).
 """
 from __future__ import annotations
 
+import collections
 import gc
 import importlib
 import inspect
 import json
 import signal
 import sys
+import threading
 import time
 from typing import Any, Callable
 
@@ -34,7 +36,7 @@ from rclpy.qos import DurabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from . import node as nodekit_node
-from .lifeline import bind_to_launcher
+from .lifeline import bind_to_launcher, bound_shutdown
 from .params import ParameterError
 from .realtime import apply_realtime
 from .transport import close_by_default
@@ -44,8 +46,9 @@ class IntraPublisher:
     """A publisher whose in-process subscribers are called directly; DDS only when someone
     outside the process subscribes."""
 
-    def __init__(self, pub: Any, routes: list[Callable[[Any], None]]) -> None:
-        self._pub, self._routes = pub, routes
+    def __init__(self, pub: Any, routes: list[Callable[[Any], None]],
+                 comp: 'Composition | None' = None) -> None:
+        self._pub, self._routes, self._comp = pub, routes, comp
         self.topic_name = pub.topic_name
         self.qos_profile = pub.qos_profile
         self.msg_type = pub.msg_type
@@ -64,8 +67,13 @@ class IntraPublisher:
             obj = deserialize_message(bytes(msg), self.msg_type)
         if self._always:
             self.last = obj
-        for cb in self._routes:
-            cb(obj)
+        comp = self._comp
+        if comp is not None and comp.executor is not None and \
+                threading.get_ident() != comp.owner:
+            comp.post(self._routes, obj)          # a thread of a member's own: as DDS would
+        else:
+            for cb in self._routes:
+                cb(obj)
         if self._always or self._outside():
             self._pub.publish(msg)
 
@@ -99,12 +107,18 @@ class Composition:
         self.clock_master: Any = None                # a lockstep master among the members
         self.after_tick: list[Callable[[int], None]] = []   # run after each of its ticks
         self._serializer: Callable[[Any], bytes] | None = None
+        # a member's own thread (a real-time hardware loop) does not call the others'
+        # callbacks: its messages wait here for the executor's thread (post, _deliver)
+        self.owner: int | None = None
+        self.executor: Any = None
+        self._posted: collections.deque = collections.deque()
+        self._scheduled = False
 
     def publisher(self, node: Any, pub: Any) -> IntraPublisher:
         topic = pub.topic_name
         self.published.add(topic)
         self.publisher_counts[topic] = self.publisher_counts.get(topic, 0) + 1
-        intra = IntraPublisher(pub, self.routes.setdefault(topic, []))
+        intra = IntraPublisher(pub, self.routes.setdefault(topic, []), self)
         if intra._always:
             self.latched.setdefault(topic, []).append(intra)
         return intra
@@ -173,12 +187,30 @@ class Composition:
                     f'{topic} has a publisher outside this process: its composed subscribers '
                     'hear only the in-process one (run the graph with --no-compose to mix)')
 
+    def post(self, routes: list[Callable[[Any], None]], msg: Any) -> None:
+        """A message published from another thread than the executor's: delivered to
+        ``routes`` on the executor's thread, in order (a member's callbacks never run in two
+        threads at once, as on DDS)."""
+        self._posted.append((routes, msg))
+        if not self._scheduled:                   # one task drains all that came before it
+            self._scheduled = True
+            self.executor.create_task(self._deliver)
+
+    def _deliver(self) -> None:
+        self._scheduled = False
+        while self._posted:
+            routes, msg = self._posted.popleft()
+            for cb in routes:
+                cb(msg)
+
     def finalize(self) -> dict[str, int]:
         """Route every deferred subscription in-process when a member publishes its topic,
         else create it on DDS. Returns topic -> in-process subscribers. A latched topic's
         last message, published while the nodes were constructed, is handed to its
         in-process subscribers here, as transient-local durability hands it to a late
-        joiner on DDS."""
+        joiner on DDS. The calling thread is the executor's (messages from other threads
+        wait for it: post)."""
+        self.owner = threading.get_ident()
         routed: dict[str, int] = {}
         for node, args, kwargs in self.deferred:
             resolved = self._route(node, args, kwargs)
@@ -208,6 +240,7 @@ def run_container(members: list[dict]) -> None:
 
     def on_signal(signum: int, _frame: object) -> None:
         stop.append(signum)
+        bound_shutdown()
         for n in nodes:
             if n.exit_code is None:
                 n.exit_code = 0
@@ -235,14 +268,15 @@ def run_container(members: list[dict]) -> None:
         names = ', '.join(n.get_fully_qualified_name() for n in nodes)
         nodes[0].get_logger().info(f'composed {names}; in-process topics: '
                                    + (', '.join(sorted(routed)) or 'none'))
-        # a process that holds the clock master and the nodes on its clock: the lean
-        # executor. rclpy 7.1.6's EventsExecutor fires ROS-time timers wrongly when /clock
-        # moves inside a callback (the nodes' 1 Hz diagnostics came ~35 times a simulated
-        # second, then stopped, and the teleop's heartbeat watchdogs with them)
+        # a process that holds a lockstep clock master runs the lean executor: rclpy
+        # 7.1.6's EventsExecutor fires ROS-time timers wrongly when /clock moves inside a
+        # callback (the nodes' 1 Hz diagnostics came ~35 times a simulated second, then
+        # stopped, and the teleop's heartbeat watchdogs with them)
         master = any(n.lockstep and not n.sim_time for n in nodes)
         executor = nodekit_node.make_executor('lean' if master else 'events')
         for n in nodes:
             executor.add_node(n)
+        comp.executor = executor
         gc.collect()
         gc.freeze()
         if stop:

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
-from .lifeline import ENV as LAUNCHER_PID_ENV
+from .lifeline import ENV as LAUNCHER_PID_ENV, SHUTDOWN_GRACE_S
 from .transport import dds_environment
 
 REPO = Path(__file__).resolve().parent.parent
@@ -194,7 +194,7 @@ class Launcher:
     """Runs a graph; ``run()`` returns the exit code."""
 
     def __init__(self, nodes: Sequence[NodeSpec], duration_s: float | None = None,
-                 grace_s: float = 5.0, out: Callable[[str], None] | None = None,
+                 grace_s: float = SHUTDOWN_GRACE_S, out: Callable[[str], None] | None = None,
                  duration_is_error: bool = False) -> None:
         """``duration_is_error``: the graph should have ended by itself (an experiment whose
         console exits when done); reaching ``duration_s`` is then a failure (exit 1)."""
@@ -401,6 +401,7 @@ def launch_argparser(description: str, clock: str = 'realtime') -> argparse.Argu
     return parser
 
 
+RECORDER = 'nodekit.bags.recorder'
 # what a recording adds to carry the robot's shape (nodekit.shape_node)
 SHAPE_TOPICS = ('/tf', '/tf_static')
 
@@ -426,10 +427,14 @@ def lockstep_master(nodes: Sequence[NodeSpec]) -> NodeSpec | None:
                  if leaf.clock_master and leaf.params.get('clock') == 'lockstep'), None)
 
 
-def compose_lockstep(nodes: Sequence[NodeSpec]) -> list[NodeSpec]:
-    """A lockstep graph in one process (compose_all), but the Foxglove bridge: a viewer
-    that dies leaves the simulation running. A real-time graph as it is."""
-    if lockstep_master(nodes) is None:
+def compose_graph(nodes: Sequence[NodeSpec]) -> list[NodeSpec]:
+    """The processes a launch script runs: a lockstep graph in one process (compose_all), and
+    a real-time graph that records (the recorder and every node whose topics it takes, as
+    rosbag2's composable recorder is composed: no DDS hop per recorded message), both but
+    the Foxglove bridge (a viewer that dies leaves the graph running); any other real-time
+    graph as it is."""
+    recording = any(leaf.module == RECORDER for n in nodes for leaf in n.leaves())
+    if lockstep_master(nodes) is None and not recording:
         return list(nodes)
     views = [n for n in nodes if n.module == 'nodekit.foxglove_bridge']
     return compose_all([n for n in nodes if n not in views]) + views
@@ -438,11 +443,12 @@ def compose_lockstep(nodes: Sequence[NodeSpec]) -> list[NodeSpec]:
 def launch_main(graph: Callable[[argparse.Namespace], Sequence[NodeSpec]],
                 parser: argparse.ArgumentParser, argv: Sequence[str] | None = None) -> int:
     """Parse the launch script's arguments, build its graph, run it; returns the exit code.
-    In lockstep the graph runs in one process (compose_lockstep) unless ``--no-compose``."""
+    In lockstep, or recording, the graph runs in one process (compose_graph) unless
+    ``--no-compose``."""
     args = parser.parse_args(argv)
     nodes = graph(args)
     if getattr(args, 'compose', True):
-        nodes = compose_lockstep(nodes)
+        nodes = compose_graph(nodes)
     return Launcher(nodes, duration_s=args.duration).run()
 
 
@@ -485,5 +491,5 @@ def recorder(namespace: str, output: str, regex: str) -> NodeSpec:
     """bag_recorder on the topics matching ``regex``; not required (a graph outlives it).
     In lockstep it records on the simulated clock, and the simulation starts only once it
     has subscribed to every topic it records."""
-    return NodeSpec('recorder', 'nodekit.bags.recorder', namespace=namespace, required=False,
+    return NodeSpec('recorder', RECORDER, namespace=namespace, required=False,
                     params={'output': output, 'regex': regex})

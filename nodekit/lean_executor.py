@@ -18,6 +18,8 @@ test_lean_executor checks it.
 from __future__ import annotations
 
 import inspect
+import itertools
+import time
 from typing import Any
 
 from rclpy.executors import Executor, ExternalShutdownException, ShutdownException
@@ -26,18 +28,35 @@ from rclpy.subscription import Subscription
 from rclpy.utilities import timeout_sec_to_nsec
 
 
+_KINDS = ('_subscriptions', '_timers', '_services', '_clients', '_guards', '_Node__waitables')
+
+
 class LeanExecutor(Executor):
+    # services and clients (parameter requests, mostly: ~7 services a node) are in the wait
+    # set of one spin per SLOW_PERIOD_S only: each entity in a wait set costs every spin
+    # (~1.7 us in rcl_wait alone, more to add), and a 200 Hz process of nine nodes spins
+    # ~600 times a second; a request is still answered within SLOW_PERIOD_S
+    SLOW_PERIOD_S = 0.02
+
     def __init__(self, *, context: Any = None) -> None:
         super().__init__(context=context)
         self._key: tuple | None = None
-        self._wait_set = None
+        self._wait_set = self._fast_set = None
+        self._next_slow = 0.0
 
     # ------------------------------------------------------------------ entities
     @staticmethod
-    def _entities(nodes: list) -> tuple[list, ...]:
+    def _lists(nodes: list) -> list[list]:
+        """The nodes' own lists of entities (rclpy 7.1 keeps them as lists it appends to
+        and removes from; its properties are generators, ~10x slower to walk), by kind:
+        subscriptions, timers, services, clients, guards, waitables of each node."""
+        return [getattr(n, attr) for attr in _KINDS for n in nodes]
+
+    @staticmethod
+    def _entities(lists: list[list], n_nodes: int) -> tuple[list, ...]:
         """(subscriptions, timers, services, clients, guards, waitables) of the nodes."""
-        return tuple([e for n in nodes for e in getattr(n, kind)] for kind in
-                     ('subscriptions', 'timers', 'services', 'clients', 'guards', 'waitables'))
+        return tuple([e for lst in lists[k * n_nodes:(k + 1) * n_nodes] for e in lst]
+                     for k in range(len(_KINDS)))
 
     def _rebuild(self, entities: tuple[list, ...]) -> None:
         (self._subs, self._timers, self._services, self._clients, guards,
@@ -56,6 +75,8 @@ class LeanExecutor(Executor):
             n_events += e.num_events
         self._wait_set = _rclpy.WaitSet(n_subs, n_guards, n_timers, n_clients, n_services,
                                         n_events, self._context.handle)
+        self._fast_set = _rclpy.WaitSet(n_subs, n_guards, n_timers, n_clients - len(
+            self._clients), n_services - len(self._services), n_events, self._context.handle)
         self._with_info = {id(s): s._callback_type is Subscription.CallbackType.WithMessageInfo
                            for s in self._subs}
 
@@ -82,33 +103,44 @@ class LeanExecutor(Executor):
     def spin_once(self, timeout_sec: float | None = None) -> None:
         if self._run_tasks():
             timeout_sec = 0.0          # then look at what is ready, without waiting
-        entities = self._entities(self.get_nodes())
-        key = tuple(map(len, entities)) + tuple(id(e) for group in entities for e in group)
+        nodes = self.get_nodes()
+        lists = self._lists(nodes)
+        key = tuple(map(id, itertools.chain.from_iterable(lists))) + tuple(map(len, lists))
         if key != self._key:
-            self._rebuild(entities)
+            self._rebuild(self._entities(lists, len(nodes)))
             self._key = key
-        ws = self._wait_set
+        now = time.monotonic()
+        slow = now >= self._next_slow
+        if slow:
+            self._next_slow = now + self.SLOW_PERIOD_S
+            ws = self._wait_set
+        else:                          # wait no longer than the next look at the services
+            ws = self._fast_set
+            left = self._next_slow - now
+            if timeout_sec is None or timeout_sec < 0 or timeout_sec > left:
+                timeout_sec = left
         ws.clear_entities()
         for s in self._subs:
             ws.add_subscription(s.handle)
-        for c in self._clients:
-            ws.add_client(c.handle)
-        for s in self._services:
-            ws.add_service(s.handle)
         for t in self._timers:
             ws.add_timer(t.handle)
         for g in self._guards:
             ws.add_guard_condition(g.handle)
         for w in self._waitables:
             w.add_to_wait_set(ws)
+        if slow:
+            for c in self._clients:
+                ws.add_client(c.handle)
+            for s in self._services:
+                ws.add_service(s.handle)
         ws.wait(timeout_sec_to_nsec(timeout_sec))
         if self._is_shutdown:
             raise ShutdownException()
         if not self._context.ok():
             raise ExternalShutdownException()
-        self._dispatch(ws)
+        self._dispatch(ws, slow)
 
-    def _dispatch(self, ws) -> None:
+    def _dispatch(self, ws: Any, slow: bool = True) -> None:
         for w in self._waitables:
             if w.is_ready(ws):
                 _run(w.execute(w.take_data()))
@@ -132,6 +164,8 @@ class LeanExecutor(Executor):
             if g.handle.pointer in ready and g.callback is not None:
                 g._executor_triggered = False
                 g.callback()
+        if not slow:
+            return
         ready = ws.get_ready_entities('client')
         for c in self._clients:
             if c.handle.pointer in ready:

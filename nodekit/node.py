@@ -41,7 +41,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.time import Time as RclTime
 
 from . import qos
-from .lifeline import bind_to_launcher
+from .lifeline import bind_to_launcher, bound_shutdown
 from .operating_state import FAULT, OperatingState
 from .params import Param, ParameterError, ParamSpec, declare_params
 from .period_stats import PeriodStats, SampleWindow
@@ -730,6 +730,7 @@ def run_node(node_cls: Callable[..., Node], args: Sequence[str] | None = None) -
 
     def on_signal(signum: int, _frame: object) -> None:
         stop.append(signum)
+        bound_shutdown()
         if node is not None and getattr(node, 'exit_code', None) is None:
             node.exit_code = 0
 

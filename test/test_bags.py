@@ -228,3 +228,34 @@ def test_report_from_bag(recorded, tmp_path):
     err = rep.data['error_rad']
     assert 0.0 < err['mean_abs'] <= err['max'] < 0.5
     assert rep.data['samples'] > 100
+
+
+def test_the_in_process_recorders_cdr_is_exact_for_every_kind_of_field():
+    """nodekit.bags.types.CdrSerializer reads an rclpy message's values by a plan per type:
+    nested messages, sequences of them, arrays of numbers by their buffer, bytes, chars,
+    strings and empty messages each come out as the bytes the type store writes for the same
+    values, which rclpy reads back as the message it was."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from geometry_msgs.msg import Point
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import Image, JointState, Joy
+    from std_msgs.msg import ByteMultiArray, Char, ColorRGBA, Empty
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    from nodekit.bags.types import CdrSerializer, ros_type_of
+    ser = CdrSerializer()
+    marker = Marker(ns='m', points=[Point(x=1.0, y=-2.5), Point(z=3.0)],
+                    colors=[ColorRGBA(r=0.5, a=1.0)], text='tip')
+    msgs = [Empty(), Char(data=65), ByteMultiArray(data=[b'\x01', b'\xff']),
+            Joy(axes=[0.25, -1.0], buttons=[1, 0, 7]),
+            JointState(name=['a', 'b'], position=[1.0, 2.0], effort=[0.5, 0.5]),
+            Image(height=1, width=3, encoding='mono8', step=3, data=[1, 2, 250]),
+            DiagnosticArray(status=[DiagnosticStatus(level=b'\x02', name='s',
+                                                     values=[KeyValue(key='k', value='v')])]),
+            MarkerArray(markers=[marker, Marker(id=2)])]
+    for msg in msgs:
+        raw = ser(msg)
+        assert deserialize_message(raw, type(msg)) == msg, type(msg).__name__
+        name = ros_type_of(msg)
+        again = ser.store.serialize_cdr(ser.store.deserialize_cdr(raw, name), name)
+        assert bytes(again) == raw, type(msg).__name__

@@ -161,3 +161,26 @@ def test_a_killed_launcher_leaves_no_node_running():
         assert _gone(pids, 10.0), [p for p in pids if _alive(p)]
     finally:
         term.close()
+
+
+def test_a_node_whose_shutdown_hangs_still_ends():
+    """After a stop signal a clean-up that never returns ends the process within the grace,
+    its stacks on stderr (nodekit.lifeline.bound_shutdown): no node outlives the graph."""
+    code = ('import signal, time\n'
+            'from nodekit.lifeline import bound_shutdown\n'
+            'signal.signal(signal.SIGTERM, lambda *a: bound_shutdown(1.0))\n'
+            'print("ready", flush=True)\n'
+            'while True:\n'
+            '    time.sleep(0.05)            # the clean-up that hangs\n')
+    proc = subprocess.Popen([sys.executable, '-c', code], cwd=REPO, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == 'ready'
+        t0 = time.monotonic()
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(10) == 1
+        assert 0.9 < time.monotonic() - t0 < 4.0
+        assert 'line 6' in proc.stderr.read()             # where it hung
+    finally:
+        if proc.poll() is None:
+            proc.kill()

@@ -7,9 +7,12 @@ dependencies, so the bag's ``ros2msg`` schema and RIHS01 hash are those of the r
 from __future__ import annotations
 
 import importlib
+import operator
 import os
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
+
+import numpy as np
 
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
@@ -99,21 +102,76 @@ class CdrSerializer:
     """rclpy message -> its exact CDR bytes, as a DDS reader takes them (encapsulation header
     included). ``rclpy.serialization.serialize_message`` is not that: rmw_fastrtps returns its
     estimate of the size (8 bytes too many for a JointState) with the buffer's stale bytes in
-    the padding, which rosbags refuses and which differ run to run; the bytes here are the
-    type store's serialization of the same values (deterministic; ~30 us a JointState)."""
+    the padding, which rosbags refuses and which differ run to run. Here the type store
+    serializes the message's own values (deterministic), read through a plan per type made
+    once from the type's definition: arrays by their buffer, no message built twice (a
+    JointState ~10 us, a 5.8 kB MarkerArray ~0.3 ms: bench/bench_cdr.py)."""
 
     def __init__(self) -> None:
         self.store = get_typestore(Stores.ROS2_JAZZY)
-        self._defs: dict[type, tuple[Any, str]] = {}
+        self._plans: dict[str, Callable[[Any], Any]] = {}
+        self._names: dict[type, str] = {}
 
     def __call__(self, msg: Any) -> bytes:
-        from rclpy.serialization import serialize_message
-        entry = self._defs.get(type(msg))
-        if entry is None:
-            name = ros_type_of(msg)
+        name = self._names.get(type(msg))
+        if name is None:
+            name = self._names[type(msg)] = ros_type_of(msg)
             typestore_for([name], store=self.store)
-            entry = self._defs[type(msg)] = (self.store.get_msgdef(name), name)
-        msgdef, name = entry
-        raw = serialize_message(msg)
-        value, _ = msgdef.deserialize_cdr_le(raw[4:], 0, msgdef.cls, self.store)
-        return bytes(self.store.serialize_cdr(value, name))
+        return bytes(self.store.serialize_cdr(self._plan(name)(msg), name))
+
+    def _plan(self, name: str) -> Callable[[Any], Any]:
+        """A function: rclpy message of type ``name`` -> the type store's message."""
+        plan = self._plans.get(name)
+        if plan is not None:
+            return plan
+        msgdef = self.store.get_msgdef(name)
+        cls = msgdef.cls
+        fields = [(f, self._field(desc)) for f, desc in msgdef.fields]
+        if [f for f, _ in fields] == ['structure_needs_at_least_one_member']:
+            def plan(msg: Any) -> Any:              # an empty message (std_msgs/Empty)
+                return cls(0)
+        elif all(conv is _same for _, conv in fields):       # a Point, a Time: as they are
+            values = operator.attrgetter(*[f for f, _ in fields])
+            if len(fields) == 1:
+                def plan(msg: Any) -> Any:
+                    return cls(values(msg))
+            else:
+                def plan(msg: Any) -> Any:
+                    return cls(*values(msg))
+        else:
+            def plan(msg: Any) -> Any:
+                return cls(*[conv(getattr(msg, f)) for f, conv in fields])
+
+        self._plans[name] = plan
+        return plan
+
+    def _field(self, desc: Any) -> Callable[[Any], Any]:
+        kind, rest = desc
+        kind = kind.name
+        if kind == 'NAME':
+            return lambda v, n=rest: self._plan(n)(v)
+        if kind == 'BASE':
+            return _BASE.get(rest[0], _same)
+        sub, _ = rest
+        if sub[0].name == 'BASE' and sub[1][0] in _DTYPES:
+            dtype = _DTYPES[sub[1][0]]
+            if sub[1][0] in ('byte', 'char'):
+                return lambda v: np.frombuffer(b''.join(v) if isinstance(v, list) else
+                                               bytes(v), dtype)
+            return lambda v: np.asarray(v, dtype)
+        conv = self._field(sub)
+        return lambda v: [conv(x) for x in v]
+
+
+def _same(v: Any) -> Any:
+    return v
+
+
+_DTYPES = {t: np.dtype(t) for t in ('int8', 'int16', 'int32', 'int64', 'uint8', 'uint16',
+                                    'uint32', 'uint64', 'float32', 'float64')}
+_DTYPES.update(byte=np.dtype('uint8'), char=np.dtype('uint8'), bool=np.dtype('bool'))
+# rclpy gives a byte as bytes of length 1 and a char as a one-character str; rosbags an int
+_BASE: dict[str, Callable[[Any], Any]] = {
+    'byte': lambda v: v[0] if isinstance(v, (bytes, bytearray)) else v,
+    'char': lambda v: ord(v) if isinstance(v, str) else v,
+}

@@ -268,12 +268,16 @@ def run_container(members: list[dict]) -> None:
         names = ', '.join(n.get_fully_qualified_name() for n in nodes)
         nodes[0].get_logger().info(f'composed {names}; in-process topics: '
                                    + (', '.join(sorted(routed)) or 'none'))
-        # a process that holds a lockstep clock master runs the lean executor: rclpy
-        # 7.1.6's EventsExecutor fires ROS-time timers wrongly when /clock moves inside a
-        # callback (the nodes' 1 Hz diagnostics came ~35 times a simulated second, then
-        # stopped, and the teleop's heartbeat watchdogs with them)
-        master = any(n.lockstep and not n.sim_time for n in nodes)
-        executor = nodekit_node.make_executor('lean' if master else 'events')
+        # a process that holds a lockstep clock master runs the lean executor, whatever
+        # LAB_EXECUTOR (the benchmarks' choice) says: rclpy 7.1.6's EventsExecutor fires
+        # ROS-time timers wrongly when /clock moves inside a callback (the nodes' 1 Hz
+        # diagnostics came ~35 times a simulated second, then stopped, and the teleop's
+        # heartbeat watchdogs with them)
+        if any(n.lockstep and not n.sim_time for n in nodes):
+            from .lean_executor import LeanExecutor
+            executor = LeanExecutor()
+        else:
+            executor = nodekit_node.make_executor('events')
         for n in nodes:
             executor.add_node(n)
         comp.executor = executor

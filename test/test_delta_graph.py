@@ -21,6 +21,7 @@ from delta_robot.launch.delta import graph, parser
 from delta_robot.pose import pose_msg
 from delta_robot.trajectories import NOMINAL
 from nodekit import qos
+from nodekit.launcher import failure_lines
 from nodekit.testing import graph_running, saying, spawn, spin_until, stop
 
 NS = '/delta'
@@ -186,17 +187,22 @@ def test_teleop_from_the_esd_console_moves_the_platform(node):
     """--mode teleop: the ESD master console's scripted left hand drives the platform (its
     setpoints stay reachable, the measured pose moves), and a NaN hand sample is rejected."""
     from delta_robot.pose import pose_from_msg
-    setpoints, measured = [], []
-    node.create_subscription(PoseStamped, f'{NS}/setpoint_cp',
-                             lambda m: setpoints.append(pose_from_msg(m)), qos.STREAM)
+    setpoints, measured, stamps = [], [], []
+
+    def on_setpoint(m: PoseStamped) -> None:
+        setpoints.append(pose_from_msg(m))
+        stamps.append(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)
+    node.create_subscription(PoseStamped, f'{NS}/setpoint_cp', on_setpoint, qos.STREAM)
     node.create_subscription(PoseStamped, f'{NS}/measured_cp',
                              lambda m: measured.append(pose_from_msg(m)), qos.STREAM)
     diag = Diagnostics(node)
     hand = node.create_publisher(PoseStamped, f'{NS}/console/left/measured_cp', qos.STREAM)
     # real time: the test injects a NaN hand sample at its own pace (best effort)
-    with graph_running(nodes(['--mode', 'teleop', '--clock', 'realtime'])):
+    with graph_running(nodes(['--mode', 'teleop', '--clock', 'realtime'])) as (_, lines):
         moved = lambda: setpoints and np.abs(setpoints[-1][:3] - NOMINAL[:3]).max() > 3.0  # noqa
-        assert spin_until(node, moved, 60.0), 'the console never moved the platform'
+        assert spin_until(node, moved, 60.0), (
+            f'the console never moved the platform ({len(setpoints)} setpoints heard)\n'
+            + '\n'.join(failure_lines(lines)[:80]))
         bad = PoseStamped()
         bad.pose.position.x = float('nan')
         bad.pose.orientation.w = 1.0
@@ -223,8 +229,17 @@ def test_teleop_from_the_esd_console_moves_the_platform(node):
                          lambda: not holding())
         assert spin_until(node, resumed, 10.0)
         spin_until(node, lambda: False, 1.0)
-        steps = np.abs(np.diff(np.array(setpoints[n - 5:])[:, :3], axis=0)).max()
-        assert steps < 1.0, f'a setpoint step of {steps:.2f} mm on resume'
+        # no jump: the hand's circle moves the setpoint ~0.25 mm per period of the trajectory
+        # node's 100 Hz, so a resume that did not re-base would jump by the >= 1 s of hand
+        # motion while paused (~25 mm); under load the console's samples come in bursts
+        # (1.2-1.6 mm in one period beside two busy loops), and best effort drops some, so
+        # the bound is per period between the setpoints heard: 3 mm
+        steps = np.abs(np.diff(np.array(setpoints[n - 5:])[:, :3], axis=0)).max(axis=1)
+        periods = np.maximum(np.round(np.diff(stamps[n - 5:]) * 100.0), 1.0)
+        worst = int(np.argmax(steps / periods))
+        assert steps[worst] / periods[worst] < 3.0, (
+            f'a setpoint step of {steps[worst]:.2f} mm in {periods[worst]:.0f} period(s) on '
+            'resume')
     sp = np.array([s for s in setpoints if s is not None])
     pm = np.array([m for m in measured if m is not None])
     assert np.all(np.isfinite(sp)) and len(pm) > 100

@@ -109,10 +109,19 @@ def test_the_keyboard_console_is_driven_from_the_launchers_terminal(node):
                                  lambda m: teleop.append(m.string), qos.STATE)
         assert spin_until(node, lambda: len(setpoints) > 20 and teleop[-1:] == ['ENABLED'],
                           60.0), f'teleop {teleop}\n{term.text[-3000:]}'
-        x0 = setpoints[-1]
-        term.type('w' * 10)                  # 10 x 2 mm of the left hand, x 0.25: 5 mm
-        assert spin_until(node, lambda: setpoints[-1] - x0 > 0.004, 20.0), (
-            f'lifter setpoint x {x0:.4f} -> {setpoints[-1]:.4f} m\n{term.text[-3000:]}')
+        for attempt in range(3):
+            assert spin_until(node, lambda: teleop[-1:] == ['ENABLED'], 30.0), teleop
+            x0, seen = setpoints[-1], len(teleop)
+            term.type('w' * 10)              # 10 x 2 mm of the left hand, x 0.25: 5 mm
+            if spin_until(node, lambda: setpoints[-1] - x0 > 0.004, 10.0):
+                break
+            # only a re-engagement (the graph stalled on a loaded machine: the teleop went
+            # ALIGNING and re-centred on the moved hand) may absorb the keys; type again
+            assert set(teleop[seen:]) - {'ENABLED'}, (
+                f'lifter setpoint x {x0:.4f} -> {setpoints[-1]:.4f} m, teleop ENABLED '
+                f'throughout\n{term.text[-3000:]}')
+        else:
+            raise AssertionError(f'three re-engagements absorbed the keys: {teleop}')
         assert not re.search(r'(?m)^w{3,}', term.text), 'the keys were echoed'
         term.type('q')
         assert term.proc.wait(30) == 0, term.text[-3000:]

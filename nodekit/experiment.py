@@ -3,6 +3,7 @@ output (files and the Markdown table on stdout)."""
 from __future__ import annotations
 
 import argparse
+import difflib
 import os
 import shutil
 import sys
@@ -73,7 +74,34 @@ def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:
         if not (sep and dot and param) or node not in by_name:
             raise ValueError(f'--set {item!r}: expected NODE.PARAM=VALUE with NODE one of '
                              f'{", ".join(by_name)}')
-        by_name[node].params[param] = yaml.safe_load(value)
+        by_name[node].params[param] = _checked(item, by_name[node], param,
+                                               yaml.safe_load(value))
+
+
+def _checked(item: str, spec: NodeSpec, param: str, value: Any) -> Any:
+    """``value`` for ``param`` of the node ``spec`` runs, as its declaration wants it: a name
+    the node does not declare is refused here (a node ignores an undeclared override, and the
+    run would go ahead without it), an integer given for a double becomes a double (a node
+    refuses the integer). Unchecked when the node's class cannot be found."""
+    from .container import node_class
+    from .node import BASE_PARAMS
+    try:
+        declared = {**BASE_PARAMS, **node_class(spec.module).PARAMS}
+    except (ImportError, LookupError):
+        return value
+    if param not in declared and param != 'use_sim_time':         # rclpy's own
+        near = difflib.get_close_matches(param, declared, n=3)
+        raise ValueError(f'--set {item!r}: {spec.name} has no parameter {param!r}'
+                         + (f' (did you mean {", ".join(near)}?)' if near else ''))
+    if param not in declared:
+        return value
+    default = declared[param].default
+
+    def as_declared(d: Any, v: Any) -> Any:
+        return float(v) if isinstance(d, float) and type(v) is int else v
+    if isinstance(default, (list, tuple)) and default and isinstance(value, list):
+        return [as_declared(default[0], v) for v in value]
+    return as_declared(default, value)
 
 
 def _leaves_by_name(nodes: Sequence[NodeSpec]) -> dict[str, NodeSpec]:

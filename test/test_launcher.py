@@ -151,3 +151,15 @@ def test_respawn_names_the_signal_and_a_stopped_node_is_reported():
     assert not t.is_alive() and result['rc'] == 0
     assert dev.popen.returncode == 0, 'the stopped device was not resumed to end by itself'
     assert time.monotonic() - t0 < 10.0
+
+
+def test_experiment_overrides_are_checked_against_the_nodes_declarations():
+    """A name the node does not declare stops the experiment before it runs (a node ignores
+    an undeclared override), naming the near ones; an integer for a double is a double."""
+    from nodekit.experiment import set_params
+    nodes = [NodeSpec('servo_drive', 'delta_robot.nodes.servo_drive')]
+    set_params(nodes, ['servo_drive.ki_hold=100', 'servo_drive.use_sim_time=true'])
+    assert nodes[0].params == {'ki_hold': 100.0, 'use_sim_time': True}
+    assert type(nodes[0].params['ki_hold']) is float
+    with pytest.raises(ValueError, match="no parameter 'ki_hld' .*ki_hold"):
+        set_params(nodes, ['servo_drive.ki_hld=1'])

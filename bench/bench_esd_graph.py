@@ -35,10 +35,9 @@ from nodekit.testing import isolate_dds  # noqa: E402
 isolate_dds()
 
 from esd_robot.launch.esd import graph, parser  # noqa: E402
-from nodekit.launcher import compose_graph  # noqa: E402
 from graph_probe import (GraphProbe, cpu_ratios, hop_table, loop_stats,  # noqa: E402
                          summary_line)
-from nodekit.launcher import failure_lines  # noqa: E402
+from nodekit.launcher import compose_graph, failure_lines  # noqa: E402
 
 NS = '/esd'
 ARMS, HANDS = ('lifter', 'dissector'), ('left', 'right')

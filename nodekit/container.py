@@ -273,11 +273,9 @@ def run_container(members: list[dict]) -> None:
         # ROS-time timers wrongly when /clock moves inside a callback (the nodes' 1 Hz
         # diagnostics came ~35 times a simulated second, then stopped, and the teleop's
         # heartbeat watchdogs with them)
-        if any(n.lockstep and not n.sim_time for n in nodes):
-            from .lean_executor import LeanExecutor
-            executor = LeanExecutor()
-        else:
-            executor = nodekit_node.make_executor('events')
+        master = any(n.lockstep and not n.sim_time for n in nodes)
+        executor = nodekit_node.make_executor('lean' if master else 'events',
+                                              from_env=not master)
         for n in nodes:
             executor.add_node(n)
         comp.executor = executor

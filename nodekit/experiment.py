@@ -79,29 +79,30 @@ def set_params(nodes: Sequence[NodeSpec], overrides: Sequence[str]) -> None:
 
 
 def _checked(item: str, spec: NodeSpec, param: str, value: Any) -> Any:
-    """``value`` for ``param`` of the node ``spec`` runs, as its declaration wants it: a name
-    the node does not declare is refused here (a node ignores an undeclared override, and the
-    run would go ahead without it), an integer given for a double becomes a double (a node
-    refuses the integer). Unchecked when the node's class cannot be found."""
+    """``value`` for ``param`` of the node ``spec`` runs, checked by its declaration before
+    the run (nodekit.params.Param.check, as the node would at start): a name the node does
+    not declare is refused here (a node ignores an undeclared override, and the run would go
+    ahead without it), an integer given for a double becomes a double (a node refuses the
+    integer). Unchecked when the node's class cannot be found."""
     from .container import node_class
     from .node import BASE_PARAMS
     try:
         declared = {**BASE_PARAMS, **node_class(spec.module).PARAMS}
     except (ImportError, LookupError):
         return value
-    if param not in declared and param != 'use_sim_time':         # rclpy's own
+    decl = declared.get(param)
+    if decl is None:
+        if param == 'use_sim_time':                       # rclpy's own
+            return value
         near = difflib.get_close_matches(param, declared, n=3)
         raise ValueError(f'--set {item!r}: {spec.name} has no parameter {param!r}'
                          + (f' (did you mean {", ".join(near)}?)' if near else ''))
-    if param not in declared:
-        return value
-    default = declared[param].default
-
-    def as_declared(d: Any, v: Any) -> Any:
-        return float(v) if isinstance(d, float) and type(v) is int else v
-    if isinstance(default, (list, tuple)) and default and isinstance(value, list):
-        return [as_declared(default[0], v) for v in value]
-    return as_declared(default, value)
+    if decl.element_type is float:
+        def as_float(v: Any) -> Any:
+            return float(v) if type(v) is int else v
+        value = [as_float(v) for v in value] if decl.is_array and isinstance(value, list) \
+            else as_float(value)
+    return decl.check(f'{spec.name}.{param}', value)
 
 
 def _leaves_by_name(nodes: Sequence[NodeSpec]) -> dict[str, NodeSpec]:

@@ -659,12 +659,13 @@ def executor_kind(default: str = 'events') -> str:
     return os.environ.get('LAB_EXECUTOR', default)
 
 
-def make_executor(default: str = 'events') -> Any:
-    """The executor every node spins on, chosen by ``LAB_EXECUTOR`` (else ``default``):
-    ``events`` (rclpy's EventsExecutor, always spun with a finite timeout, since an infinite
-    wait busy-spins in these wheels), ``lean`` (nodekit.lean_executor) or ``single`` (rclpy's
+def make_executor(default: str = 'events', *, from_env: bool = True) -> Any:
+    """The executor every node spins on, chosen by ``LAB_EXECUTOR`` (else ``default``; only
+    ``default`` when not ``from_env``: a process that needs that one): ``events`` (rclpy's
+    EventsExecutor, always spun with a finite timeout, since an infinite wait busy-spins in
+    these wheels), ``lean`` (nodekit.lean_executor) or ``single`` (rclpy's
     SingleThreadedExecutor). bench/bench_node_cost.py measures them side by side."""
-    kind = executor_kind(default)
+    kind = executor_kind(default) if from_env else default
     if kind == 'single':
         return SingleThreadedExecutor()
     if kind == 'lean':

@@ -155,7 +155,8 @@ def test_respawn_names_the_signal_and_a_stopped_node_is_reported():
 
 def test_experiment_overrides_are_checked_against_the_nodes_declarations():
     """A name the node does not declare stops the experiment before it runs (a node ignores
-    an undeclared override), naming the near ones; an integer for a double is a double."""
+    an undeclared override), naming the near ones, and so does a value the node would
+    refuse; an integer for a double is a double."""
     from nodekit.experiment import set_params
     nodes = [NodeSpec('servo_drive', 'delta_robot.nodes.servo_drive')]
     set_params(nodes, ['servo_drive.ki_hold=100', 'servo_drive.use_sim_time=true'])
@@ -163,3 +164,5 @@ def test_experiment_overrides_are_checked_against_the_nodes_declarations():
     assert type(nodes[0].params['ki_hold']) is float
     with pytest.raises(ValueError, match="no parameter 'ki_hld' .*ki_hold"):
         set_params(nodes, ['servo_drive.ki_hld=1'])
+    with pytest.raises(ValueError, match="'servo_drive.kp': value -1.0 is not allowed"):
+        set_params(nodes, ['servo_drive.kp=-1'])             # the node's own check, before

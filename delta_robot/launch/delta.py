@@ -90,8 +90,8 @@ def parser():
     p.add_argument('--until-done', action='store_true', help='end with the trajectory program')
     p.add_argument('--compose', action=argparse.BooleanOptionalAction, default=True,
                    help='real time: encoder_driver, ik, servo_drive, force_driver and fk '
-                   'in one process; lockstep: the whole graph but the Foxglove bridge '
-                   '(default; --no-compose: each its own)')
+                   'in one process; lockstep, or recording (--record): the whole graph '
+                   'but the Foxglove bridge (default; --no-compose: each its own)')
     return p
 
 

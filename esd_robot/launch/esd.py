@@ -79,8 +79,9 @@ def parser():
                    help='end the graph when the scripted console (or the replay) ends')
     p.add_argument('--compose', action=argparse.BooleanOptionalAction, default=True,
                    help='real time: tracker_driver, teleop, ik, feedback_controller and '
-                   'servo_drive in one process; lockstep: the whole graph but the Foxglove '
-                   'bridge (default; --no-compose: each its own)')
+                   'servo_drive in one process; lockstep, or recording (--record): the '
+                   'whole graph but the Foxglove bridge (default; --no-compose: each its '
+                   'own)')
     return p
 
 

@@ -52,8 +52,8 @@ def parser():
     p.add_argument('--until-console-done', action='store_true')
     p.add_argument('--compose', action=argparse.BooleanOptionalAction, default=True,
                    help='real time: encoder_driver, controller, ik and gait in one '
-                   'process; lockstep: the whole graph but the Foxglove bridge (default; '
-                   '--no-compose: each its own)')
+                   'process; lockstep, or recording (--record): the whole graph but the '
+                   'Foxglove bridge (default; --no-compose: each its own)')
     return p
 
 

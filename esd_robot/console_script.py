@@ -4,6 +4,12 @@ The circle is chosen so that the bending vector theta_d traces a circle of ampli
 (rad) and period T (s): the master moves so that, through the teleop scaling, the arm tip
 follows P(theta_d(t)) at constant insertion. A radial ramp (raised cosine) leads from the
 straight posture onto the circle, so engaging at the centre never jumps.
+
+The wrist moves with the motion (seed 000, Fig. 6: the pitch drives the distal tool): on the
+circle and the figure-eight the pitch swings by +/- ``wrist_rad`` once per period (a sine),
+the roll by half of that, the yaw out to half of it and back (1 - cos); all are zero at
+every whole period, so the ramp and the end of the script hold the wrist level. The master
+console's right hand mirrors the left's wrist (esd_robot.nodes.master_console.MIRROR).
 """
 from __future__ import annotations
 
@@ -27,6 +33,7 @@ class ScriptConfig:
     scale: float = 0.25           # teleop scaling the script is computed for
     s_mm: float = 30.0
     gripper_rad: float = 0.2
+    wrist_rad: float = 0.3        # pitch amplitude of the wrist
 
 
 def theta_path(cfg: ScriptConfig, t: float) -> np.ndarray:
@@ -42,6 +49,17 @@ def theta_path(cfg: ScriptConfig, t: float) -> np.ndarray:
     if cfg.motion == 'circle':
         return A * np.array([np.cos(w * tc), np.sin(w * tc)])
     return A * np.array([np.sin(w * tc), 0.5 * np.sin(2.0 * w * tc)])     # figure-eight
+
+
+def wrist_path(cfg: ScriptConfig, t: float) -> np.ndarray:
+    """The left hand's wrist (roll, pitch, yaw) rad at script time t: level until the ramp
+    ends, then one swing per period (level again at every whole period)."""
+    tm = t - cfg.start_s - cfg.ramp_s
+    if cfg.motion == 'hold' or tm <= 0.0:
+        return np.zeros(3)
+    phase = 2.0 * np.pi / cfg.period_s * min(tm, cfg.cycles * cfg.period_s)
+    s = np.sin(phase)
+    return cfg.wrist_rad * np.array([0.5 * s, s, 0.25 * (1.0 - np.cos(phase))])
 
 
 def duration(cfg: ScriptConfig) -> float:

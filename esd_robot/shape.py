@@ -4,8 +4,8 @@ with their tools, from the kinematics the graph uses (esd_robot.kinematics).
 An arm's backbone: straight along the channel for the insertion d_ins, then the constant-
 curvature section of length s, whose point at arc length u is P(theta u / s, u) + d_ins z
 (A7-A8 with the bending angle growing linearly along the section). Tools at the tip frame
-R(theta) (A5): the lifter's two jaws opening about the tip x axis by their angles, the
-dissector's knife on its hinge. The arms leave the carrier's east and west channels
+R(theta) (A5): the lifter's two jaws at their angles about the tip x axis, the dissector's
+knife on its hinge. The arms leave the carrier's east and west channels
 (seed 000 section 2.2: lifter east, dissector west); the channel spacing is not in the
 seed: ``CHANNEL_OFFSET_MM`` is the project's choice. Lengths in mm here; the markers are in
 m (nodekit.shape).
@@ -16,6 +16,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from esd_robot import kinematics as kin
+from esd_robot.joints import TOOLS
 from nodekit.shape import Frame, Lines, Primitive, Spheres
 
 CHANNEL_OFFSET_MM = {'lifter': (6.0, 0.0, 0.0), 'dissector': (-6.0, 0.0, 0.0)}   # east, west
@@ -65,12 +66,11 @@ def _rx(a: float) -> np.ndarray:
 def tool_lines(arm: str, theta: np.ndarray, tip_mm: np.ndarray, angles: np.ndarray
                ) -> np.ndarray:
     """Segments (2k, 3), mm: each jaw / the knife from the tip along the tip z, rotated
-    about the tip x axis by its angle (jaws open to either side)."""
+    about the tip x axis by its angle (the jaws' angles in one sense: pitch +/- opening / 2,
+    esd_robot.teleop_core)."""
     R = kin.rotation(theta).as_matrix()
-    if arm == 'lifter':
-        dirs = [R @ _rx(sign * a)[:, 2] * JAW_MM for sign, a in zip((1.0, -1.0), angles[:2])]
-    else:
-        dirs = [R @ _rx(angles[0])[:, 2] * KNIFE_MM]
+    length = JAW_MM if arm == 'lifter' else KNIFE_MM
+    dirs = [R @ _rx(a)[:, 2] * length for a in angles[:len(TOOLS[arm])]]
     return np.array([pt for d in dirs for pt in (tip_mm, tip_mm + d)])
 
 

@@ -7,7 +7,13 @@
 - Tremor filter: a 2nd-order Butterworth low-pass on the master position.
 - Targets outside the reachable set (the 120 deg bending limit, the insertion range) are
   held at the boundary; the excess is rendered as a spring force on the master.
-- Gripper -> jaws, pitch -> knife holder, both rate-limited so engaging never snaps them.
+- The wrist (seed 000, Fig. 6): the hand's pitch points the distal tool, the gripper opens
+  it. The pitch is relative like the translation: tool pitch = pitch_at_engage +
+  pitch_scale * (hand pitch - hand pitch at engage), within +/- ``pitch_limit_rad``; the
+  opening is absolute, the gripper's share of ``opening_max_rad``. Both are rate-limited, so
+  engaging never snaps them. ``tool_setpoints`` turns them into each arm's joints: the
+  dissector's knife hinge (DoF 7) is the pitch; the lifter's jaws (DoFs 8, 9), angles about
+  the tip x axis in one sense, are pitch +/- opening / 2, each within +/- ``jaw_limit_rad``.
 - Non-finite master samples and out-of-range gripper values are rejected (last value held).
 """
 from __future__ import annotations
@@ -27,9 +33,11 @@ class TeleopConfig:
     scale: float = 0.25                  # arm mm per master mm
     tremor_cutoff_hz: float = 8.0
     rate_hz: float = 500.0
-    jaw_max_rad: float = np.deg2rad(60.0)
-    tool_rate_rad_s: float = 1.5         # jaw / knife rate limit
+    opening_max_rad: float = np.deg2rad(90.0)   # jaws' opening at the gripper's full opening
+    jaw_limit_rad: float = np.deg2rad(60.0)     # each jaw about the tip x axis
+    tool_rate_rad_s: float = 1.5         # opening / pitch rate limit
     pitch_limit_rad: float = np.deg2rad(60.0)
+    pitch_scale: float = 1.0             # tool pitch per hand pitch
     spring_n_per_mm: float = 0.5         # boundary force, per master mm beyond the boundary
     insertion_min_mm: float = kin.INSERTION_RANGE_MM[0]
     insertion_max_mm: float = kin.INSERTION_RANGE_MM[1]
@@ -40,8 +48,8 @@ class TeleopOutput:
     target_mm: np.ndarray      # arm tip target (arm base frame)
     theta: np.ndarray          # its bending vector (for the boundary check)
     insertion_mm: float
-    jaw_rad: float
-    pitch_rad: float
+    jaw_rad: float             # the jaws' opening (rad between them)
+    pitch_rad: float           # the tool's pointing (rad about the tip x axis)
     engaged: bool
     force_n: np.ndarray        # spring force to render on the master
     at_boundary: bool
@@ -57,6 +65,8 @@ class ArmTeleop:
         self.engaged = False
         self.master_at_engage = np.zeros(3)
         self.arm_at_engage = self.arm.copy()
+        self.pitch_master_at_engage = 0.0
+        self.pitch_at_engage = 0.0
         self.jaw = 0.0
         self.pitch = 0.0
         self.rejected = 0
@@ -69,6 +79,8 @@ class ArmTeleop:
         then applies from here: no jump)."""
         self.master_at_engage = self.filter.y.copy()
         self.arm_at_engage = self.arm.copy()
+        self.pitch_master_at_engage = self._last_pitch
+        self.pitch_at_engage = self.pitch
 
     def _reach(self, target: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, bool]:
         theta, d_ins, ok = kin.solve_tip_target(target, self.s)
@@ -94,6 +106,7 @@ class ArmTeleop:
             self.filter.reset(master_mm)
             self.master_at_engage = master_mm.copy()
             self.arm_at_engage = self.arm.copy()
+            self.pitch_master_at_engage, self.pitch_at_engage = pitch_rad, self.pitch
         self.engaged = want
         filtered = self.filter(master_mm)
         force = np.zeros(3)
@@ -105,10 +118,23 @@ class ArmTeleop:
                 at_boundary = True
                 force = -cfg.spring_n_per_mm * (target - reached) / cfg.scale
             self.arm, self.theta, self.insertion = reached, theta, d_ins
-            jaw_goal = gripper_rad / GRIPPER_MAX_RAD * cfg.jaw_max_rad
-            pitch_goal = float(np.clip(pitch_rad, -cfg.pitch_limit_rad, cfg.pitch_limit_rad))
+            jaw_goal = gripper_rad / GRIPPER_MAX_RAD * cfg.opening_max_rad
+            pitch_goal = float(np.clip(
+                self.pitch_at_engage + cfg.pitch_scale * (pitch_rad - self.pitch_master_at_engage),
+                -cfg.pitch_limit_rad, cfg.pitch_limit_rad))
             step = cfg.tool_rate_rad_s * dt
             self.jaw += float(np.clip(jaw_goal - self.jaw, -step, step))
             self.pitch += float(np.clip(pitch_goal - self.pitch, -step, step))
         return TeleopOutput(self.arm.copy(), self.theta.copy(), self.insertion, self.jaw,
                             self.pitch, self.engaged, force, at_boundary)
+
+
+def tool_setpoints(arm: str, out: TeleopOutput, cfg: TeleopConfig) -> list[float]:
+    """The arm's tool joints (esd_robot.joints.TOOLS) from the mapping's pitch and opening:
+    the dissector's knife hinge points the knife; the lifter's jaws turn with the pitch and
+    open about it (seed 000, Fig. 6), each held within the jaw limit."""
+    if arm == 'dissector':
+        return [out.pitch_rad]
+    half, lim = 0.5 * out.jaw_rad, cfg.jaw_limit_rad
+    return [float(np.clip(out.pitch_rad + half, -lim, lim)),
+            float(np.clip(out.pitch_rad - half, -lim, lim))]

@@ -40,6 +40,18 @@ def isolate_dds(seed: int | None = None) -> int:
     return domain
 
 
+def tool_module(name: str) -> Any:
+    """A script of the repository's ``tools/`` as a module (``tools/<name>.py``)."""
+    import importlib.util
+    path = Path(__file__).resolve().parents[1] / 'tools' / f'{name}.py'
+    spec = importlib.util.spec_from_file_location(name, path)
+    assert spec is not None and spec.loader is not None, path
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod                  # its dataclasses look their module up
+    spec.loader.exec_module(mod)
+    return mod
+
+
 def free_port() -> int:
     """A TCP port of localhost nobody listens on now (for a server a test starts)."""
     with socket.socket() as s:

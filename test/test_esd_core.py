@@ -9,12 +9,13 @@ from scipy.spatial.transform import Rotation
 from esd_robot import kinematics as kin
 from esd_robot import tracker as trk
 from esd_robot.actuation import WireGeometry
-from esd_robot.console_script import ScriptConfig, master_sample, theta_path
+from esd_robot.console_script import ScriptConfig, master_sample, theta_path, wrist_path
 from esd_robot.controller import CLOSED_LOOP, OPEN_LOOP, FeedbackConfig, KinematicFeedback
-from esd_robot.devices.omega7 import Omega7, Omega7Params
+from esd_robot.devices.omega7 import WRIST_RANGE_RAD, Omega7, Omega7Params
 from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
 from esd_robot.devices.tendon_sheath import TendonSheath, TendonSheathParams
-from esd_robot.teleop_core import ArmTeleop, TeleopConfig
+from esd_robot.teleop_core import ArmTeleop, TeleopConfig, tool_setpoints
+from nodekit.conversions import pitch
 
 D = 2.5
 
@@ -191,6 +192,68 @@ def test_jaw_is_rate_limited():
     t = _teleop()
     out = t.update(np.zeros(3), 0.0, 0.5, True)
     assert 0 < out.jaw_rad <= 1.5 / 500 + 1e-12
+
+
+def _settle(t, pitch_rad, gripper_rad=0.0, follow=True, n=400):
+    """Samples at one hand pitch until the rate-limited tools have arrived (0.8 s)."""
+    for _ in range(n):
+        out = t.update(np.zeros(3), pitch_rad, gripper_rad, follow)
+    return out
+
+
+def test_the_wrist_pitch_is_relative_to_the_engagement_and_re_based_by_the_clutch():
+    t = _teleop()
+    assert _settle(t, 0.4).pitch_rad == 0.0              # engaged at a pitched hand: no jump
+    assert _settle(t, 0.5).pitch_rad == pytest.approx(0.1)
+    _settle(t, -0.3, follow=False)                       # clutch: the hand turns back alone
+    assert t.pitch == pytest.approx(0.1)
+    assert _settle(t, -0.3).pitch_rad == pytest.approx(0.1)      # re-engaged: where it was
+    assert _settle(t, -0.2).pitch_rad == pytest.approx(0.2)
+    assert _settle(t, 5.0).pitch_rad == pytest.approx(np.deg2rad(60.0))     # its limit
+    t.cfg.pitch_scale = 0.5
+    t.recentre()                                         # a new scale: from here, no jump
+    assert _settle(t, 5.0).pitch_rad == pytest.approx(np.deg2rad(60.0))
+    assert _settle(t, 4.0).pitch_rad == pytest.approx(np.deg2rad(60.0) - 0.5)
+
+
+def test_the_lifters_jaws_turn_with_the_pitch_and_open_about_it():
+    """Seed 000, Fig. 6: pitch -> the pointing, gripper -> the opening (DoFs 8, 9)."""
+    t = _teleop()
+    _settle(t, 0.0)
+    out = _settle(t, 0.3, gripper_rad=np.deg2rad(15.0))       # half the gripper's opening
+    assert out.jaw_rad == pytest.approx(np.deg2rad(45.0)) and out.pitch_rad == pytest.approx(0.3)
+    upper, lower = tool_setpoints('lifter', out, t.cfg)
+    assert upper == pytest.approx(0.3 + np.deg2rad(22.5))
+    assert lower == pytest.approx(0.3 - np.deg2rad(22.5))
+    assert tool_setpoints('dissector', out, t.cfg) == [pytest.approx(0.3)]
+    out = _settle(t, 2.0, gripper_rad=np.deg2rad(30.0))       # each jaw held at its limit
+    assert tool_setpoints('lifter', out, t.cfg) == pytest.approx(      # pitch at its 60 deg
+        [np.deg2rad(60.0), np.deg2rad(60.0 - 45.0)])
+
+
+def test_the_scripted_wrist_is_level_at_the_start_and_every_whole_period_and_swings_between():
+    cfg = ScriptConfig(period_s=8.0, cycles=2.0, wrist_rad=0.3)
+    t0 = cfg.start_s + cfg.ramp_s
+    for t in (0.0, t0 - 1e-6, t0, t0 + 8.0, t0 + 16.0, t0 + 30.0):
+        np.testing.assert_allclose(wrist_path(cfg, t), 0.0, atol=1e-12)
+    pitches = [wrist_path(cfg, t0 + u)[1] for u in np.linspace(0.0, 8.0, 801)]
+    assert max(pitches) == pytest.approx(0.3) and min(pitches) == pytest.approx(-0.3)
+    assert np.abs(np.diff(pitches)).max() < 0.3 * 2 * np.pi / 800 + 1e-9     # no step
+    assert not wrist_path(ScriptConfig(motion='hold'), t0 + 2.0).any()
+
+
+def test_the_omega7_wrist_reports_its_pitch_within_its_range_and_resolution():
+    dev = Omega7(Omega7Params(wrist_noise_rad=0.0))
+    q = dev.sense_wrist(np.array([0.1, 0.4, -0.2]))
+    np.testing.assert_allclose(Rotation.from_quat(q).as_euler('xyz'), [0.1, 0.4, -0.2],
+                               atol=dev.p.wrist_resolution_rad)
+    assert abs(pitch(q) - 0.4) <= 0.5 * dev.p.wrist_resolution_rad + 1e-12
+    assert pitch(dev.sense_wrist(np.array([0.0, 3.0, 0.0]))) == pytest.approx(
+        WRIST_RANGE_RAD, abs=dev.p.wrist_resolution_rad)
+    # its noise its own stream: the position's draws are a wristless device's
+    a, b = Omega7(Omega7Params()), Omega7(Omega7Params())
+    a.sense_wrist(np.zeros(3))
+    np.testing.assert_array_equal(a.sense(np.ones(3)), b.sense(np.ones(3)))
 
 
 def test_console_circle_traces_theta_circle_through_the_mapping():

@@ -47,15 +47,8 @@ def test_out_of_limits():
 
 def fault_injection():
     """tools/fault_injection.py as a module."""
-    import importlib.util
-    import sys
-    from pathlib import Path
-    path = Path(__file__).resolve().parent.parent / 'tools' / 'fault_injection.py'
-    spec = importlib.util.spec_from_file_location('fault_injection', path)
-    fi = importlib.util.module_from_spec(spec)
-    sys.modules['fault_injection'] = fi          # its dataclasses look their module up
-    spec.loader.exec_module(fi)
-    return fi
+    from nodekit.testing import tool_module
+    return tool_module('fault_injection')
 
 
 def test_a_merged_report_replaces_the_trials_run_again_in_place():

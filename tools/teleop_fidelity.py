@@ -12,8 +12,11 @@ the hand's turn, in the base frame). At every measurement of the tool (ESD: the 
 ``lifter/measured_cp``; Delta: the FK's ``measured_cp``), position and orientation errors
 are taken between the ideal pose, the teleop's setpoint and the measured tool:
 hand -> setpoint (the teleop: filter, boundary), setpoint -> tool (the robot's tracking), and
-hand -> tool (both). ESD orientation is not mapped (the hand's pitch drives the knife, the
-tip's direction follows from the bending), so only its position is compared.
+hand -> tool (both). The ESD tip's orientation follows from the bending, so its position
+alone is compared there; the hand's wrist maps to the tools instead (seed 000, Fig. 6): per
+arm, the ideal tool pitch (pitch_0 + pitch_scale (hand pitch - hand pitch_0)) against the
+tool setpoint's pointing (dissector: the knife hinge; lifter: the mean of its jaws) and the
+tool motors' measured pointing, at every measurement of the tool motors.
 Writes ``<out>/teleop_fidelity.{json,md}``; the report prints the table.
 """
 from __future__ import annotations
@@ -29,10 +32,13 @@ from scipy.spatial.transform import Rotation
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # run as a script from anywhere
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
                                  run_health)
+from nodekit.conversions import pitch
 from nodekit.experiment import record_run, run_then_report
 from nodekit.stamps import stamp_to_s
 
 MASTER_TO_BASE = Rotation.from_euler('x', np.pi)      # delta_robot.teleop_core: device -> U0
+ESD_HANDS = {'lifter': 'left', 'dissector': 'right'}   # esd_robot.nodes.teleop.HAND_OF
+PARTS = ('hand -> setpoint', 'setpoint -> tool', 'hand -> tool')
 
 
 def _poses(msgs: list) -> tuple[np.ndarray, np.ndarray, Rotation]:
@@ -53,6 +59,71 @@ def _at(t: np.ndarray, p: np.ndarray, rot: Rotation, when: np.ndarray
     return pos, rot[idx]
 
 
+def _enabled(states_msgs: list) -> tuple[float, float]:
+    """(first ENABLED, the next leaving of it) of the teleop state machine, s."""
+    states = sorted((stamp_to_s(m.header.stamp), m.string) for _, m in states_msgs)
+    on = [t for t, st in states if st == 'ENABLED']
+    if not on:
+        raise RunRefused(f'the teleop never became ENABLED: {states}')
+    return on[0], next((t for t, st in states if t > on[0] and st != 'ENABLED'), np.inf)
+
+
+def _motion_end(t: np.ndarray, p: np.ndarray, tol_m: float = 5e-5) -> float:
+    """The stamp at which the scripted hand stops: its last sample farther than ``tol_m`` (ten
+    times the device's noise) from where it rests. The window ends there, not with the last
+    message recorded (which moves with the shutdown: the table would not repeat)."""
+    moved = np.flatnonzero(np.linalg.norm(p - p[-1], axis=1) > tol_m)
+    return float(t[moved[-1]]) if len(moved) else float(t[-1])
+
+
+def _latest(t: np.ndarray, v: np.ndarray, when: np.ndarray) -> np.ndarray:
+    """The values of the latest sample at or before each of ``when``."""
+    return v[np.clip(np.searchsorted(t, when, side='right') - 1, 0, len(t) - 1)]
+
+
+def wrist(bag: Path) -> dict[str, Any]:
+    """ESD: each hand's pitch -> its arm's tool pointing, the three parts' RMS and max."""
+    from esd_robot.joints import TOOLS
+    from esd_robot.nodes.teleop import Teleop
+    pitch_scale = Teleop.PARAMS['pitch_scale'].default
+    topics = {a: (f'/esd/console/{h}/measured_cp', f'/esd/{a}/tool/setpoint_js',
+                  f'/esd/{a}/actuators/measured_js') for a, h in ESD_HANDS.items()}
+    s = decoded(bag, [t for ts in topics.values() for t in ts] + ['/esd/teleop/current_state'])
+    t_on, t_off = _enabled(s['/esd/teleop/current_state'])
+    t_end = min(t_off, _motion_end(*_poses(s[topics['lifter'][0]])[:2]))
+    out: dict[str, Any] = {'pitch_scale': pitch_scale}
+    for arm, (hand_t, sp_t, motor_t) in topics.items():
+        for topic in (hand_t, sp_t, motor_t):
+            if not s[topic]:
+                raise RunRefused(f'{bag}: no {topic} messages')
+        hand = sorted((stamp_to_s(m.header.stamp), pitch(
+            (m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z,
+             m.pose.orientation.w))) for _, m in s[hand_t])
+        h_t, h_p = (np.array(c) for c in zip(*hand))
+        sp = sorted((stamp_to_s(m.header.stamp), float(np.mean(m.position))) for _, m in s[sp_t])
+        sp_time, sp_p = (np.array(c) for c in zip(*sp))
+        names = [f'{arm}_{t}' for t in TOOLS[arm]]
+        motors = sorted((stamp_to_s(m.header.stamp),
+                         float(np.mean([m.position[m.name.index(n)] for n in names])))
+                        for _, m in s[motor_t])
+        m_t, m_p = (np.array(c) for c in zip(*motors))
+        when_ok = (m_t > t_on + 0.5) & (m_t < t_end)
+        if when_ok.sum() < 50:
+            raise RunRefused(f'{bag}: {int(when_ok.sum())} {arm} tool measurements while ENABLED')
+        when = m_t[when_ok]
+        t0 = np.array([t_on])
+        ideal = _latest(sp_time, sp_p, t0) + pitch_scale * (_latest(h_t, h_p, when)
+                                                            - _latest(h_t, h_p, t0))
+        spw, tool = _latest(sp_time, sp_p, when), m_p[when_ok]
+        row: dict[str, Any] = {'samples': int(len(when)), 'hand_pitch_range_rad':
+                               float(np.ptp(_latest(h_t, h_p, when)))}
+        for name, (a, b) in zip(PARTS, ((ideal, spw), (spw, tool), (ideal, tool))):
+            e = np.abs(b - a)
+            row[name] = {'rms_rad': float(np.sqrt(np.mean(e ** 2))), 'max_rad': float(e.max())}
+        out[arm] = row
+    return out
+
+
 def session(robot: str, bag: Path) -> dict[str, Any]:
     ns = '/esd' if robot == 'esd' else '/delta'
     hand_t = f'{ns}/console/left/measured_cp'
@@ -63,16 +134,11 @@ def session(robot: str, bag: Path) -> dict[str, Any]:
     for topic in (hand_t, sp_t, tool_t, state_t):
         if not s[topic]:
             raise RunRefused(f'{bag}: no {topic} messages')
-    states = sorted((stamp_to_s(m.header.stamp), m.string) for _, m in s[state_t])
-    on = [t for t, st in states if st == 'ENABLED']
-    if not on:
-        raise RunRefused(f'{bag}: the teleop never became ENABLED: {states}')
-    t_on = on[0]
-    t_off = next((t for t, st in states if t > t_on and st != 'ENABLED'), np.inf)
+    t_on, t_off = _enabled(s[state_t])
     h = _poses(s[hand_t])
     sp = _poses(s[sp_t])
     tool = _poses(s[tool_t])
-    when = tool[0][(tool[0] > t_on + 0.5) & (tool[0] < min(t_off, h[0][-1], sp[0][-1]))]
+    when = tool[0][(tool[0] > t_on + 0.5) & (tool[0] < min(t_off, _motion_end(*h[:2])))]
     if len(when) < 50:
         raise RunRefused(f'{bag}: {len(when)} tool measurements while ENABLED')
     h0_p, h0_r = _at(*h, np.array([t_on]))
@@ -114,6 +180,8 @@ def session(robot: str, bag: Path) -> dict[str, Any]:
         whole = np.linalg.norm(tool[2].as_euler('XYZ')[:, :2], axis=1)   # engaging included
         out['tilt_max_rad'] = {'measured': float(tilt.max()), 'setpoint': float(sp_tilt.max()),
                                'measured_whole_session': float(whole.max())}
+    if robot == 'esd':
+        out['wrist'] = wrist(bag)
     out['health'] = run_health(bag)
     if robot == 'esd':
         from esd_robot.experiment import DRIVE_LOOPS
@@ -126,7 +194,7 @@ def session(robot: str, bag: Path) -> dict[str, Any]:
 def report(results: dict[str, dict[str, Any]]) -> Report:
     rows = []
     for robot, r in results.items():
-        for part in ('hand -> setpoint', 'setpoint -> tool', 'hand -> tool'):
+        for part in PARTS:
             e = r[part]
             rows.append([robot, part, f'{1e3 * e["position_rms_m"]:.2f}',
                          f'{1e3 * e["position_max_m"]:.2f}',
@@ -136,6 +204,15 @@ def report(results: dict[str, dict[str, Any]]) -> Report:
           'while ENABLED, after scale)\n\n' + markdown_table(
               ['teleop', 'part', 'position RMS (mm)', 'position max (mm)',
                'orientation RMS (rad)', 'orientation max (rad)'], rows))
+    if 'esd' in results:
+        w = results['esd']['wrist']
+        md += ('\nESD wrist: the hand\'s pitch -> the tool\'s pointing (dissector: knife hinge; '
+               'lifter: its jaws\' mean), at the tool motors\' measurements while ENABLED\n\n'
+               + markdown_table(['arm', 'hand pitch range (rad)', *(f'{p} RMS / max (rad)'
+                                                                   for p in PARTS)],
+                                [[arm, f'{w[arm]["hand_pitch_range_rad"]:.3f}',
+                                  *(f'{w[arm][p]["rms_rad"]:.4f} / {w[arm][p]["max_rad"]:.4f}'
+                                    for p in PARTS)] for arm in ESD_HANDS]))
     if 'delta' in results:
         t = results['delta']['tilt_max_rad']
         md += (f'\nDelta platform tilt (|roll, pitch|) max while ENABLED: measured '
@@ -151,8 +228,9 @@ def run(robot: str, bag: Path, cycles: float, clock: str = 'lockstep',
         from esd_robot.launch.esd import NS, graph, parser
         nodes = graph(parser().parse_args(['--until-console-done', '--cycles', str(cycles),
                                            '--clock', clock]))
-        regex = rf'^{NS}/(console/left/measured_cp|lifter/setpoint_cp|lifter/measured_cp|' \
-                r'teleop/current_state)$'
+        regex = (rf'^{NS}/(console/(left|right)/measured_cp|lifter/(setpoint|measured)_cp|'
+                 r'(lifter|dissector)/(tool/setpoint_js|actuators/measured_js)|'
+                 r'teleop/current_state)$')
         timeout = 90.0 + 20.0 * cycles
     else:
         from delta_robot.launch.delta import NS, graph, parser

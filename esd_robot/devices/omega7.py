@@ -1,9 +1,12 @@
 """The Force Dimension Omega.7 haptic device as a device model.
 
-7 DoF: position (a workspace of about 160 mm diameter x 110 mm), orientation (three
-rotations, +/- 60 deg wrist range here), gripper opening (0-30 deg); a clutch pedal and an
-operator-presence button. Non-idealities: position noise and resolution (quantisation),
-and force rendering saturated at the device's 12 N continuous force.
+7 DoF: position (a workspace of about 160 mm diameter x 110 mm), orientation (the wrist's
+three rotations, +/- 60 deg each here), gripper opening (0-30 deg); a clutch pedal and an
+operator-presence button. Non-idealities: position and wrist noise and resolution
+(quantisation: Force Dimension gives 0.01 mm and 0.09 deg), and force rendering saturated
+at the device's 12 N continuous force. The wrist's angles are (roll, pitch, yaw), the
+extrinsic x-y-z Euler angles of the handle in the device frame (scipy's ``'xyz'``), so
+``nodekit.conversions.pitch`` of the reported quaternion is the pitch.
 """
 from __future__ import annotations
 
@@ -12,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 GRIPPER_MAX_RAD = np.deg2rad(30.0)
+WRIST_RANGE_RAD = np.deg2rad(60.0)
 
 
 @dataclass
@@ -21,12 +25,17 @@ class Omega7Params:
     noise_mm: float = 0.005
     resolution_mm: float = 0.01
     max_force_n: float = 12.0
+    wrist_noise_rad: float = 0.0005
+    wrist_resolution_rad: float = float(np.deg2rad(0.09))
 
 
 class Omega7:
     def __init__(self, p: Omega7Params, seed: int = 0) -> None:
         self.p = p
         self.rng = np.random.default_rng(seed)
+        # the wrist's noise from a stream of its own: the position's draws stay those of
+        # a device without a wrist (the experiments' tables do not move with it)
+        self.wrist_rng = np.random.default_rng((seed, 7))
 
     def sense(self, pos_mm: np.ndarray) -> np.ndarray:
         """What the encoders report for a hand at pos_mm (clipped to the workspace)."""
@@ -40,6 +49,16 @@ class Omega7:
         q = self.p.resolution_mm
         return np.round(pos / q) * q if q > 0 else pos
 
+    def sense_wrist(self, rpy_rad: np.ndarray) -> tuple[float, float, float, float]:
+        """The handle's orientation (x, y, z, w) the device reports for a wrist at
+        (roll, pitch, yaw) rad: each angle clipped to its range, with noise and resolution."""
+        p = self.p
+        a = np.clip(np.asarray(rpy_rad, dtype=float), -WRIST_RANGE_RAD, WRIST_RANGE_RAD)
+        a = a + self.wrist_rng.normal(0.0, p.wrist_noise_rad, 3)
+        q = p.wrist_resolution_rad
+        a = np.round(a / q) * q if q > 0 else a
+        return quat_from_xyz(a)
+
     def render_force(self, f: np.ndarray) -> np.ndarray:
         """The force the device would render for a command f (N): saturated, NaN -> 0."""
         f = np.asarray(f, dtype=float)
@@ -47,3 +66,12 @@ class Omega7:
             return np.zeros(3)
         n = float(np.linalg.norm(f))
         return f if n <= self.p.max_force_n else f * (self.p.max_force_n / n)
+
+
+def quat_from_xyz(a: np.ndarray) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of the extrinsic x-y-z Euler angles ``a`` (scipy's
+    ``Rotation.from_euler('xyz', a).as_quat()``, without building a Rotation per sample)."""
+    cr, cp, cy = np.cos(0.5 * a)
+    sr, sp, sy = np.sin(0.5 * a)
+    return (float(sr * cp * cy - cr * sp * sy), float(cr * sp * cy + sr * cp * sy),
+            float(cr * cp * sy - sr * sp * cy), float(cr * cp * cy + sr * sp * sy))

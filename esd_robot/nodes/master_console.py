@@ -3,17 +3,19 @@
 Samples its devices at ``rate_hz`` on the node's clock (simulated under lockstep: the samples
 land on the grid k / rate_hz) and publishes, per hand (``left`` drives the lifter, ``right``
 the dissector): ``console/<hand>/measured_cp`` (PoseStamped, m in the device frame) every
-sample, ``console/<hand>/gripper/measured_js`` (JointState ``gripper``, rad) every
-``gripper_every``-th, and for the console ``console/clutch`` and ``console/operator_present``
-(sensor_msgs/Joy, buttons[0]) on change, before the sample they change, plus a 1 Hz
-heartbeat. Accepts ``console/<hand>/servo_cf`` (WrenchStamped, N) and reports, on
-/diagnostics, the force the device would render (saturated at its 12 N).
+sample, its orientation the wrist's, ``console/<hand>/gripper/measured_js`` (JointState
+``gripper``, rad) every ``gripper_every``-th, and for the console ``console/clutch`` and
+``console/operator_present`` (sensor_msgs/Joy, buttons[0]) on change, before the sample they
+change, plus a 1 Hz heartbeat. Accepts ``console/<hand>/servo_cf`` (WrenchStamped, N) and
+reports, on /diagnostics, the force the device would render (saturated at its 12 N).
 
-``source: scripted`` plays ``motion`` (circle | figure8 | hold) on the left hand (the right
-hand holds); ``exit_when_done`` ends the node when the script ends. ``source: keyboard``
-reads the terminal the launch script was started from (nodekit.keyboard): w/s a/d r/f move
-the selected hand in x/y/z, 1/2 select the hand, g/h close/open its gripper, c toggles the
-clutch, p toggles operator presence, q ends the session (and the graph).
+``source: scripted`` plays ``motion`` (circle | figure8 | hold) on the left hand, the wrists
+of both hands swinging with it by ``wrist_amplitude_rad`` (esd_robot.console_script; the right
+hand's position holds); ``exit_when_done`` ends the node when the script ends. ``source:
+keyboard`` reads the terminal the launch script was started from (nodekit.keyboard): w/s a/d
+r/f move the selected hand in x/y/z, i/k j/l u/o turn its wrist in pitch/roll/yaw, 1/2 select
+the hand, g/h close/open its gripper, c toggles the clutch, p toggles operator presence, q
+ends the session (and the graph).
 """
 from __future__ import annotations
 
@@ -21,8 +23,8 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState, Joy
 
-from esd_robot.console_script import MOTIONS, ScriptConfig, duration, master_sample
-from esd_robot.devices.omega7 import GRIPPER_MAX_RAD, Omega7, Omega7Params
+from esd_robot.console_script import MOTIONS, ScriptConfig, duration, master_sample, wrist_path
+from esd_robot.devices.omega7 import GRIPPER_MAX_RAD, WRIST_RANGE_RAD, Omega7, Omega7Params
 from esd_robot.parameters import ARM_LENGTH
 from nodekit import qos
 from nodekit.conversions import fill_pose, joint_state
@@ -33,8 +35,13 @@ from nodekit.params import Param
 
 HANDS = ('left', 'right')
 MM = 1e-3
-KEY_HELP = ('w/s a/d r/f move the hand (x/y/z), 1/2 select the hand, g/h close/open the '
-            'gripper, c clutch, p operator present, q quit')
+KEY_HELP = ('w/s a/d r/f move the hand (x/y/z), i/k j/l u/o turn its wrist (pitch/roll/yaw), '
+            '1/2 select the hand, g/h close/open the gripper, c clutch, p operator present, '
+            'q quit')
+MIRROR = np.array([-1.0, 1.0, -1.0])    # the right hand's scripted wrist: the left's mirrored
+#                                         in the sagittal plane (roll and yaw turn over)
+WRIST_KEYS = {'i': (1, 1.0), 'k': (1, -1.0), 'j': (0, -1.0), 'l': (0, 1.0), 'u': (2, 1.0),
+              'o': (2, -1.0)}           # key -> (wrist axis: roll, pitch, yaw; direction)
 
 
 # where the console's device frames sit in the robot's root frame (m): the operator's
@@ -53,6 +60,8 @@ class MasterConsole(LabNode):
         'cycles': Param(2.0, 'scripted cycles', range=(0.0, 1000.0)),
         'ramp_s': Param(2.0, 'ramp onto the scripted motion', range=(0.1, 60.0)),
         'start_s': Param(1.0, 'scripted motion starts after this', range=(0.5, 60.0)),
+        'wrist_amplitude_rad': Param(0.3, 'pitch amplitude of the scripted wrists',
+                                     range=(0.0, float(WRIST_RANGE_RAD))),
         'teleop_scale': Param(0.25, 'teleop scaling the script is computed for',
                               range=(0.01, 10.0)),
         'arm_length_mm': ARM_LENGTH,
@@ -66,16 +75,22 @@ class MasterConsole(LabNode):
                                range=(1, 1000), live=True),
         'keyboard_step_mm': Param(2.0, 'keyboard: position step per key press',
                                   range=(0.01, 50.0)),
+        'keyboard_step_rad': Param(0.05, 'keyboard: wrist step per key press',
+                                   range=(0.001, 0.5)),
+        'wrist_noise_rad': Param(0.0005, 'device wrist noise (1 sigma)', range=(0.0, 0.1)),
+        'wrist_resolution_rad': Param(float(np.deg2rad(0.09)), 'device wrist resolution',
+                                      range=(0.0, 0.1)),
     }
 
     def __init__(self) -> None:
         super().__init__('master_console')
         p = self.p
         self.script = ScriptConfig(p.motion, p.amplitude_rad, p.period_s, p.cycles, p.ramp_s,
-                                   p.start_s, p.teleop_scale, p.arm_length_mm)
-        self.devices = {h: Omega7(Omega7Params(noise_mm=p.noise_mm,
-                                               resolution_mm=p.resolution_mm), seed=i)
-                        for i, h in enumerate(HANDS)}
+                                   p.start_s, p.teleop_scale, p.arm_length_mm,
+                                   wrist_rad=p.wrist_amplitude_rad)
+        self.devices = {h: Omega7(Omega7Params(
+            noise_mm=p.noise_mm, resolution_mm=p.resolution_mm, wrist_noise_rad=p.wrist_noise_rad,
+            wrist_resolution_rad=p.wrist_resolution_rad), seed=i) for i, h in enumerate(HANDS)}
         qs = self.qos_stream
         self.pose_pub = {h: self.create_publisher(PoseStamped, f'console/{h}/measured_cp', qs)
                          for h in HANDS}
@@ -97,6 +112,7 @@ class MasterConsole(LabNode):
         # keyboard state
         self.kb_pos = {h: np.zeros(3) for h in HANDS}
         self.kb_grip = {h: 0.0 for h in HANDS}
+        self.kb_wrist = {h: np.zeros(3) for h in HANDS}
         self.kb_hand = 'left'
         self.kb_clutch, self.kb_present = False, True
         self.keyboard: KeyReader | None = None
@@ -119,10 +135,12 @@ class MasterConsole(LabNode):
     def sample(self, t: float) -> dict:
         if self.p.source == 'scripted':
             pos, grip, present, clutch = master_sample(self.script, t)
-            return {'left': (pos, grip), 'right': (np.zeros(3), self.script.gripper_rad),
+            wrist = wrist_path(self.script, t)
+            return {'left': (pos, grip, wrist),
+                    'right': (np.zeros(3), self.script.gripper_rad, MIRROR * wrist),
                     'present': present, 'clutch': clutch}
         self._read_keys()
-        return {h: (self.kb_pos[h], self.kb_grip[h]) for h in HANDS} | {
+        return {h: (self.kb_pos[h], self.kb_grip[h], self.kb_wrist[h]) for h in HANDS} | {
             'present': self.kb_present, 'clutch': self.kb_clutch}
 
     def _setup_keyboard(self) -> None:
@@ -143,6 +161,11 @@ class MasterConsole(LabNode):
             if ch in moves:
                 axis, d = moves[ch]
                 self.kb_pos[self.kb_hand][axis] += d
+            elif ch in WRIST_KEYS:
+                axis, sign = WRIST_KEYS[ch]
+                w = self.kb_wrist[self.kb_hand]
+                w[axis] = float(np.clip(w[axis] + sign * self.p.keyboard_step_rad,
+                                        -WRIST_RANGE_RAD, WRIST_RANGE_RAD))
             elif ch in ('1', '2'):
                 self.kb_hand = HANDS[int(ch) - 1]
             elif ch in ('g', 'h'):
@@ -175,9 +198,10 @@ class MasterConsole(LabNode):
         if changed:                       # before the sample it applies to
             self.publish_buttons(stamp)
         for h in HANDS:
-            pos, grip = s[h]
-            sensed = self.devices[h].sense(pos)
-            self.pose_pub[h].publish(fill_pose(self.pose_msg[h], sensed * MM, stamp=stamp))
+            pos, grip, wrist = s[h]
+            dev = self.devices[h]
+            self.pose_pub[h].publish(fill_pose(self.pose_msg[h], dev.sense(pos) * MM,
+                                               dev.sense_wrist(wrist), stamp))
             self.count(f'{h}/measured_cp')
             if self._ticks % self.p.gripper_every == 0:
                 self.grip_pub[h].publish(joint_state(['gripper'], [grip], stamp))

@@ -4,9 +4,11 @@ In: ``console/<hand>/measured_cp``, ``console/<hand>/gripper/measured_js``,
 ``console/clutch``, ``console/operator_present``. Out, per arm, on receipt of each console
 sample: ``<arm>/setpoint_cp`` (PoseStamped: tip target in the arm base frame, m, stamped
 with the console sample it came from; every ``publish_every``-th filtered sample: the 8 Hz
-tremor filter is the anti-aliasing filter), ``<arm>/tool/setpoint_js`` (lifter:
-jaw_upper/jaw_lower; dissector: knife_hinge; every ``tool_publish_every``-th), and the
-boundary spring force ``console/<hand>/servo_cf`` (N). The mapping itself (scaling,
+tremor filter is the anti-aliasing filter), ``<arm>/tool/setpoint_js`` (every
+``tool_publish_every``-th: the hand's pitch points the tool, its gripper opens the lifter's
+jaws: dissector knife_hinge = pitch, lifter jaw_upper / jaw_lower = pitch +/- opening / 2,
+rad about the tip x axis; seed 000, Fig. 6), and the boundary spring force
+``console/<hand>/servo_cf`` (N). The mapping itself (scaling of the position and the pitch,
 tremor filter, boundary, tool rate limits) is esd_robot.teleop_core; when it follows is the
 teleop state machine (nodekit.teleop_state: DISABLED -> ALIGNING -> ENABLED, on
 ``teleop/current_state``), which watches the ``operating_state`` of the nodes in ``devices``
@@ -22,7 +24,7 @@ from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState
 
 from esd_robot.joints import TOOLS
-from esd_robot.teleop_core import ArmTeleop, TeleopConfig
+from esd_robot.teleop_core import ArmTeleop, TeleopConfig, tool_setpoints
 from esd_robot.parameters import ARM_LENGTH, HOME_INSERTION, INSERTION_MAX, INSERTION_MIN
 from nodekit.conversions import fill_pose, joint_state, pitch, pose_parts
 from nodekit.node import LabNode, run_node
@@ -44,7 +46,9 @@ class Teleop(LabNode):
         'home_insertion_mm': HOME_INSERTION,
         'insertion_min_mm': INSERTION_MIN,
         'insertion_max_mm': INSERTION_MAX,
-        'tool_rate_rad_s': Param(_TC.tool_rate_rad_s, 'jaw/knife rate limit',
+        'pitch_scale': Param(_TC.pitch_scale, 'tool pitch per hand pitch (relative to the '
+                             'engagement, as the position)', range=(0.0, 5.0), live=True),
+        'tool_rate_rad_s': Param(_TC.tool_rate_rad_s, 'jaw opening / tool pitch rate limit',
                                  range=(0.01, 20.0), live=True),
         'spring_n_per_mm': Param(_TC.spring_n_per_mm, 'boundary force stiffness',
                                  range=(0.0, 10.0), live=True),
@@ -63,6 +67,7 @@ class Teleop(LabNode):
         p = self.p
         cfg = TeleopConfig(scale=p.scale, tremor_cutoff_hz=p.tremor_cutoff_hz,
                            rate_hz=p.rate_hz, tool_rate_rad_s=p.tool_rate_rad_s,
+                           pitch_scale=p.pitch_scale,
                            spring_n_per_mm=p.spring_n_per_mm,
                            insertion_min_mm=p.insertion_min_mm,
                            insertion_max_mm=p.insertion_max_mm)
@@ -99,10 +104,10 @@ class Teleop(LabNode):
         """The live mapping settings into the running mapping (both hands share it); a new
         scale applies from the engagement point on, so the arm does not jump."""
         p, cfg = self.p, self.cfg
-        cfg.scale, cfg.tool_rate_rad_s = p.scale, p.tool_rate_rad_s
+        cfg.scale, cfg.tool_rate_rad_s, cfg.pitch_scale = p.scale, p.tool_rate_rad_s, p.pitch_scale
         cfg.spring_n_per_mm = p.spring_n_per_mm
         cfg.insertion_min_mm, cfg.insertion_max_mm = p.insertion_min_mm, p.insertion_max_mm
-        if 'scale' in names:
+        if names & {'scale', 'pitch_scale'}:
             for m in self.maps.values():
                 m.recentre()
 
@@ -140,9 +145,8 @@ class Teleop(LabNode):
                                                stamp=stamp))
             self.count(f'{arm}/setpoint_cp')
         if n % self.p.tool_publish_every == 0:
-            tools = TOOLS[arm]
-            vals = [out.jaw_rad, out.jaw_rad] if arm == 'lifter' else [out.pitch_rad]
-            self.tool_pub[arm].publish(joint_state(tools, vals, stamp))
+            self.tool_pub[arm].publish(joint_state(TOOLS[arm], tool_setpoints(arm, out, self.cfg),
+                                                   stamp))
             w = WrenchStamped()
             w.header.stamp = stamp
             w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(f) for f in

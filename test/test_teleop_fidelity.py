@@ -1,0 +1,29 @@
+"""tools/teleop_fidelity.py on a scripted ESD session in lockstep: the console's wrist
+reaches the tools (seed 000, Fig. 6) through console -> teleop -> servo drive -> mock arm.
+
+The scripted hands swing their wrists with the circle; the dissector's knife hinge follows
+the right hand's pitch, the lifter's jaws the left's (pitch +/- opening / 2), and the tool
+motors follow their setpoints.
+"""
+import numpy as np
+
+from nodekit.bags.report import decoded
+from nodekit.testing import tool_module
+
+
+def test_the_wrist_moves_the_tools_of_both_arms(tmp_path):
+    tf = tool_module('teleop_fidelity')
+    bag = tmp_path / 'esd_teleop'
+    assert tf.run('esd', bag, cycles=1.0) == 0
+    w = tf.wrist(bag)
+    for arm in ('lifter', 'dissector'):
+        assert w[arm]['hand_pitch_range_rad'] > 0.1, w
+        # the tool's pointing follows the hand: a few ms of rate limit, filter and motor lag
+        # against a 0.24 rad/s swing (a tool that held still would be 0.2 rad RMS off)
+        assert w[arm]['hand -> tool']['rms_rad'] < 0.02, w
+    sp = decoded(bag, ['/esd/lifter/tool/setpoint_js', '/esd/dissector/tool/setpoint_js'])
+    lifter = np.array([m.position for _, m in sp['/esd/lifter/tool/setpoint_js']])
+    knife = np.array([m.position for _, m in sp['/esd/dissector/tool/setpoint_js']])
+    assert np.ptp(knife[:, 0]) > 0.1
+    assert np.abs(lifter[:, 0] - lifter[:, 1]).max() > 0.05       # the jaws open about it
+    assert np.ptp(lifter.mean(axis=1)) > 0.1                      # and turn together

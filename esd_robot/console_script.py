@@ -9,7 +9,9 @@ The wrist moves with the motion (seed 000, Fig. 6: the pitch drives the distal t
 circle and the figure-eight the pitch swings by +/- ``wrist_rad`` once per period (a sine),
 the roll by half of that, the yaw out to half of it and back (1 - cos); all are zero at
 every whole period, so the ramp and the end of the script hold the wrist level. The master
-console's right hand mirrors the left's wrist (esd_robot.nodes.master_console.MIRROR).
+console's right hand mirrors the left's wrist (esd_robot.nodes.master_console.MIRROR), and
+presses forward once per period (``press_mm`` at the tip, through the teleop scaling: the
+dissector's knife pushed into the tissue ahead of it and back).
 """
 from __future__ import annotations
 
@@ -34,6 +36,7 @@ class ScriptConfig:
     s_mm: float = 30.0
     gripper_rad: float = 0.2
     wrist_rad: float = 0.3        # pitch amplitude of the wrist
+    press_mm: float = 3.0         # the right hand's forward press, at the tip
 
 
 def theta_path(cfg: ScriptConfig, t: float) -> np.ndarray:
@@ -60,6 +63,16 @@ def wrist_path(cfg: ScriptConfig, t: float) -> np.ndarray:
     phase = 2.0 * np.pi / cfg.period_s * min(tm, cfg.cycles * cfg.period_s)
     s = np.sin(phase)
     return cfg.wrist_rad * np.array([0.5 * s, s, 0.25 * (1.0 - np.cos(phase))])
+
+
+def press_path(cfg: ScriptConfig, t: float) -> np.ndarray:
+    """The right hand's position (mm) at script time t: forward (+z) and back, raised cosine,
+    once per period after the ramp; at rest otherwise."""
+    tm = t - cfg.start_s - cfg.ramp_s
+    if cfg.motion == 'hold' or tm <= 0.0:
+        return np.zeros(3)
+    phase = 2.0 * np.pi / cfg.period_s * min(tm, cfg.cycles * cfg.period_s)
+    return np.array([0.0, 0.0, 0.5 * (1.0 - np.cos(phase)) * cfg.press_mm / cfg.scale])
 
 
 def duration(cfg: ScriptConfig) -> float:

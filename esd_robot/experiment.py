@@ -57,7 +57,7 @@ def run_mode(mode: str, bag: Path, cycles: float, clock: str = 'lockstep',
              real_time_factor: float = 0.0, overrides: list[str] = (),
              separate_processes: bool = False, seed: int = 0, mismatch: float = 0.0,
              label: str | None = None) -> int:
-    args = launch_parser().parse_args(['--mode', mode, '--until-console-done',
+    args = launch_parser().parse_args(['--mode', mode, '--until-console-done', '--no-tissue',
                                        '--cycles', str(cycles), '--clock', clock,
                                        '--real-time-factor', str(real_time_factor)])
     nodes = graph(args)

@@ -1,4 +1,5 @@
-"""One ESD arm as the mock hardware simulates it: motors -> tendon-sheath -> continuum.
+"""One ESD arm as the mock hardware simulates it: motors -> tendon-sheath -> continuum, its
+tip against a tissue surface (devices.tissue: the contact force loads the motors, statics).
 
 Motors in the order of esd_robot.joints (insertion, bend_x pair, bend_y pair, tools).
 """
@@ -15,7 +16,9 @@ from .actuation import Transmission, WireGeometry
 from .devices.continuum import ContinuumParams, bending
 from .devices.motor import MotorBank, MotorParams
 from .devices.tendon_sheath import TendonSheath, TendonSheathParams
+from .devices.tissue import TissueParams, contact_force
 from .joints import motor_names
+from .statics import motor_loads
 from nodekit.tolerance import drawn
 
 
@@ -28,6 +31,7 @@ class ArmParams:
     tendon: tuple[TendonSheathParams, TendonSheathParams] = field(
         default_factory=lambda: (TendonSheathParams(), TendonSheathParams()))
     continuum: ContinuumParams = field(default_factory=ContinuumParams)
+    tissue: TissueParams = field(default_factory=TissueParams)
 
 
 # the unit-to-unit spread (1 sigma, relative) of each arm's parts, drawn per run from ``seed``:
@@ -56,15 +60,27 @@ class ArmModel:
         self.tendon = TendonSheath(list(p.tendon), p.geometry.d_mm, rng)
         self.theta = bending(np.zeros(2), p.geometry.d_mm, p.continuum)
         self.insertion = 0.0
+        self.contact = np.zeros(3)          # the tissue's force on the tip, N (base frame)
+        self._free = [0.0] * len(self.names)
 
     def step(self, dt: float, phi_cmd: np.ndarray, omega_cmd: np.ndarray,
              enabled: bool) -> None:
-        self.motors.step(dt, phi_cmd, omega_cmd, enabled)
+        load = None
+        if self.p.tissue.stiffness_n_per_mm > 0.0:       # the tip as the last step left it
+            g = self.p.geometry
+            self.contact = contact_force(self.tip_mm(), self.p.tissue)
+            if self.contact.any():
+                load = self._free.copy()
+                load[:3] = motor_loads(self.theta, g.s_mm, g.d_mm, self.p.transmission,
+                                       self.contact).tolist()
+        self.motors.step(dt, phi_cmd, omega_cmd, enabled, load)
         tr = self.p.transmission
         x_d = self.tendon.step(dt, tr.pair_from_motor(self.motors.phi[1:3]))
         self.theta = bending(x_d, self.p.geometry.d_mm, self.p.continuum)
         self.insertion = tr.insertion_from_motor(self.motors.phi[0])
 
     def tip_pose(self) -> tuple[Rotation, np.ndarray]:
-        return (kin.rotation(self.theta),
-                kin.tip_position(self.theta, self.p.geometry.s_mm, self.insertion))
+        return (kin.rotation(self.theta), self.tip_mm())
+
+    def tip_mm(self) -> np.ndarray:
+        return kin.tip_position(self.theta, self.p.geometry.s_mm, self.insertion)

@@ -15,6 +15,10 @@
   dissector's knife hinge (DoF 7) is the pitch; the lifter's jaws (DoFs 8, 9), angles about
   the tip x axis in one sense, are pitch +/- opening / 2, each within +/- ``jaw_limit_rad``.
 - Non-finite master samples and out-of-range gripper values are rejected (last value held).
+- Force feedback (``ForceFeedback``): the tip force the teleop estimated from the drives
+  (esd_robot.statics, on its nominal model) and the boundary spring, rendered on the hand:
+  scaled by ``force_scale``, low-passed, saturated at ``max_force_n``, and zero (the filter
+  reset) whenever the arm is not engaged, so a disengaged hand never feels a force.
 """
 from __future__ import annotations
 
@@ -39,6 +43,9 @@ class TeleopConfig:
     pitch_limit_rad: float = np.deg2rad(60.0)
     pitch_scale: float = 1.0             # tool pitch per hand pitch
     spring_n_per_mm: float = 0.5         # boundary force, per master mm beyond the boundary
+    force_scale: float = 1.0             # hand N per tip N
+    force_cutoff_hz: float = 5.0         # low-pass of the rendered force
+    max_force_n: float = 4.0             # saturation of the rendered force (the device: 12 N)
     insertion_min_mm: float = kin.INSERTION_RANGE_MM[0]
     insertion_max_mm: float = kin.INSERTION_RANGE_MM[1]
 
@@ -127,6 +134,29 @@ class ArmTeleop:
             self.pitch += float(np.clip(pitch_goal - self.pitch, -step, step))
         return TeleopOutput(self.arm.copy(), self.theta.copy(), self.insertion, self.jaw,
                             self.pitch, self.engaged, force, at_boundary)
+
+
+class ForceFeedback:
+    """What the hand feels from one arm, updated at ``rate_hz`` (the force topic's rate)."""
+
+    def __init__(self, cfg: TeleopConfig, rate_hz: float) -> None:
+        self.cfg = cfg
+        self.filter = LowPass3(cfg.force_cutoff_hz, rate_hz)
+        self.was_engaged = False
+
+    def update(self, tip_n: np.ndarray, spring_n: np.ndarray, engaged: bool) -> np.ndarray:
+        cfg = self.cfg
+        tip_n = np.asarray(tip_n, dtype=float)
+        if not engaged or not np.all(np.isfinite(tip_n)):
+            self.filter.reset(np.zeros(3))
+            self.was_engaged = False
+            return np.zeros(3)
+        if not self.was_engaged:                 # engaging: from zero, never a step
+            self.filter.reset(np.zeros(3))
+            self.was_engaged = True
+        f = self.filter(cfg.force_scale * tip_n) + np.asarray(spring_n, dtype=float)
+        n = float(np.linalg.norm(f))
+        return f if n <= cfg.max_force_n else f * (cfg.max_force_n / n)
 
 
 def tool_setpoints(arm: str, out: TeleopOutput, cfg: TeleopConfig) -> list[float]:

@@ -29,8 +29,10 @@ TABLE = Table('/esd', [
           '200 Hz', 'feedback_controller'),
     Topic('<arm>/actuators/servo_jp', J, 'motor angles: rad; rad/s', '200 Hz',
           'servo_drive'),
-    Topic('<arm>/actuators/measured_js', J, 'motor angles: rad; rad/s', '200 Hz (the bus)',
-          'mock_arm'),
+    Topic('<arm>/actuators/measured_js', J, 'motor angles: rad; rad/s; efforts: N m',
+          '200 Hz (the bus)', 'mock_arm'),
+    Topic('<arm>/tissue/wrench', 'geometry_msgs/msg/WrenchStamped', 'N (arm base frame): '
+          'the simulated contact, ground truth', '40 Hz while read', 'mock_arm'),
     Topic('<arm>/tracker/markers', 'geometry_msgs/msg/PoseArray', 'm (arm base frame)',
           '60 Hz', 'mock_arm'),
     Topic('<arm>/measured_cp', P, 'm, quaternion (arm base frame)', '60 Hz',

@@ -41,7 +41,9 @@ from .node import LabNode, run_node
 from .params import Param
 
 PARAM_TTL_S = 5.0             # parameters fetched again after this long, when asked
-PARAM_WAIT_S = 3.0            # a client's request waits this long for the graph's answers
+PARAM_WAIT_S = 8.0            # a client's request waits at most this long for the graph's
+#                               answers (a loaded machine: 3 s was seen to end with none)
+PARAM_STRAGGLER_S = 2.0       # and, once some have answered, this long for the others
 
 
 class _Listener:
@@ -138,6 +140,7 @@ class FoxgloveBridge(LabNode):
         self._params_at = -PARAM_TTL_S
         self._fetch_cv = threading.Condition()              # an answer came
         self._param_clients: dict[str, Any] = {}
+        self._asked: dict[str, float] = {}                  # node asked, not answered: when
         self.param_subs: set[str] = set()
         self._published_params: dict[str, Any] = {}
         self._pending = False
@@ -344,19 +347,22 @@ class FoxgloveBridge(LabNode):
         while none is known. ``wait``: until the nodes have answered (at most PARAM_WAIT_S;
         asked again every 0.5 s while none has: a node's parameter services are discovered
         after its topics, and a request sent before a service matched is lost), so a
-        client's first request is answered in full."""
+        client's first request is answered in full: by every node asked, not only the
+        first to answer (the others are waited for PARAM_STRAGGLER_S more: a node that
+        never answers delays the answer by that much, no longer)."""
         t_end = time.monotonic() + PARAM_WAIT_S
         while self.executor is not None:
             with self.lock:
+                now = time.monotonic()
                 empty = not self._params
+                pending = any(now - t < PARAM_STRAGGLER_S for t in self._asked.values())
             if empty or time.monotonic() - self._params_at > PARAM_TTL_S:
                 self._params_at = time.monotonic()
                 self.executor.create_task(self._fetch_parameters)
-            if not (wait and empty) or time.monotonic() >= t_end:
+            if not (wait and (empty or pending)) or time.monotonic() >= t_end:
                 break
             with self._fetch_cv:
-                self._fetch_cv.wait_for(lambda: bool(self._params),
-                                        timeout=min(0.5, max(t_end - time.monotonic(), 0.0)))
+                self._fetch_cv.wait(timeout=min(0.5, max(t_end - time.monotonic(), 0.0)))
         with self.lock:
             got = dict(self._params)
         return [v for k, v in got.items() if not names or k in names]
@@ -374,6 +380,8 @@ class FoxgloveBridge(LabNode):
             if client is None:
                 client = self._param_clients[fqn] = AsyncParameterClient(self, fqn)
             if client.wait_for_services(timeout_sec=0.0):
+                with self.lock:
+                    self._asked.setdefault(fqn, time.monotonic())
                 client.list_parameters().add_done_callback(
                     lambda f, fqn=fqn, c=client: self._guarded(
                         f'listing the parameters of {fqn}', self._got_names, fqn, c, f))
@@ -392,6 +400,7 @@ class FoxgloveBridge(LabNode):
                 out[f'{fqn}.{n}'] = self._fg.Parameter(f'{fqn}.{n}', value=native)
         with self.lock:
             self._params.update(out)
+            self._asked.pop(fqn, None)
             changed = [v for k, v in self._params.items() if k in self.param_subs
                        and self._published_params.get(k) != v.get_value()]
             self._published_params.update({v.name: v.get_value() for v in changed})

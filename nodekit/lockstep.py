@@ -185,7 +185,11 @@ class ClockMaster:
             self._running = True
             self._thread = threading.Thread(target=self._hardware_thread, daemon=True,
                                             name='hardware')
-            self._thread.start()
+            # started from the executor, once the node's constructor has returned: a tick
+            # that ran before it finished would find the node half-built (a mock_delta under
+            # load died of "no attribute 'clock'" on its first frame)
+            self._starter = node.create_timer(
+                0.001, self._start_thread, clock=RclClock(clock_type=ClockType.STEADY_TIME))
             node.close_with(self._join)
             return
         self.loop = SampleLoop(node, 'hardware', rate_hz)
@@ -214,6 +218,11 @@ class ClockMaster:
         node.create_subscription(StringStamped, READY_TOPIC, self._on_ready, qos.READY_READER)
         self._startup = node.create_timer(0.1, self._start_when_ready, clock=steady)
         node.add_status('lockstep', self._status)
+
+    def _start_thread(self) -> None:
+        self.node.destroy_timer(self._starter)
+        if self._running and self._thread.ident is None:
+            self._thread.start()
 
     # ---------------------------------------------------------------- lockstep
     def _on_ready(self, msg: StringStamped) -> None:
@@ -408,8 +417,8 @@ class ClockMaster:
         """The node is destroyed: the hardware thread ends first (no tick on a destroyed
         publisher)."""
         self.stop()
-        if self._thread is not threading.current_thread():
-            self._thread.join(timeout=2.0)
+        if self._thread.ident is not None and self._thread is not threading.current_thread():
+            self._thread.join(timeout=2.0)           # (a thread never started: nothing to end)
 
     # ---------------------------------------------------------------- both
     def _run(self, t_ns: int) -> None:

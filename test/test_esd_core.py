@@ -14,7 +14,7 @@ from esd_robot.controller import CLOSED_LOOP, OPEN_LOOP, FeedbackConfig, Kinemat
 from esd_robot.devices.omega7 import WRIST_RANGE_RAD, Omega7, Omega7Params
 from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
 from esd_robot.devices.tendon_sheath import TendonSheath, TendonSheathParams
-from esd_robot.teleop_core import ArmTeleop, TeleopConfig, tool_setpoints
+from esd_robot.teleop_core import ArmTeleop, ForceFeedback, TeleopConfig, tool_setpoints
 from nodekit.conversions import pitch
 
 D = 2.5
@@ -254,6 +254,76 @@ def test_the_omega7_wrist_reports_its_pitch_within_its_range_and_resolution():
     a, b = Omega7(Omega7Params()), Omega7(Omega7Params())
     a.sense_wrist(np.zeros(3))
     np.testing.assert_array_equal(a.sense(np.ones(3)), b.sense(np.ones(3)))
+
+
+def test_the_statics_estimate_inverts_the_load_a_tip_force_puts_on_the_motors():
+    from esd_robot.actuation import Transmission
+    from esd_robot.statics import friction_compensated, motor_loads, tip_force_from_efforts
+    tr = Transmission()
+    for theta in (np.zeros(2), np.array([0.6, -0.2]), np.array([-1.2, 0.9])):
+        f = np.array([0.3, -0.5, 0.8])
+        held = -motor_loads(theta, 30.0, 2.5, tr, f)          # the drives hold the load
+        np.testing.assert_allclose(tip_force_from_efforts(theta, 30.0, 2.5, tr, held), f,
+                                   atol=1e-9)
+    c = np.full(3, 2e-4)
+    # still: stiction holds anything within +/- c (no load); beyond it, the excess is load
+    np.testing.assert_allclose(friction_compensated([1e-4, -3e-4, 5e-4], np.zeros(3), c),
+                               [0.0, -1e-4, 3e-4], atol=1e-15)
+    # moving: the drive also pushes its friction, against the motion
+    np.testing.assert_allclose(friction_compensated([3e-4, -3e-4, 0.0], [1.0, -1.0, 1.0], c),
+                               [1e-4, -1e-4, -2e-4], atol=1e-15)
+
+
+def test_a_tip_pressed_into_the_tissue_loads_the_drives_and_its_force_is_estimated():
+    """The mock's contact (devices.tissue) against the teleop's estimate from the efforts:
+    close while the drive moves into it, never more than it once the drive stands still."""
+    from esd_robot.devices.tissue import TissueParams
+    from esd_robot.plant import ArmModel, ArmParams
+    from esd_robot.statics import friction_compensated, tip_force_from_efforts
+    p = ArmParams(tissue=TissueParams(0.5, (0.0, 0.0, 51.0), (0.0, 0.0, -1.0)))
+    arm = ArmModel('dissector', p)
+    tr = p.transmission
+    c = np.full(3, p.motor.coulomb)
+
+    def estimate():
+        m = arm.motors
+        return tip_force_from_efforts(arm.theta, 30.0, 2.5, tr,
+                                      friction_compensated(m.tau[:3], m.omega[:3], c))
+    phi, omega = arm.motors.phi.copy(), np.zeros(len(arm.names))
+    phi[0] = tr.motor_from_insertion(20.0)             # the tip at z = 50: 1 mm short
+    for _ in range(500):
+        arm.step(1e-3, phi, omega, True)
+    assert not arm.contact.any() and np.abs(estimate()).max() < 1e-9
+    omega[0] = tr.motor_from_insertion(4.0 / 3.0)      # in at 1.33 mm/s, 3 mm past the plane
+    for k in range(3000):
+        phi[0] = tr.motor_from_insertion(20.0 + 4.0 * (k + 1) / 3000)
+        arm.step(1e-3, phi, omega, True)
+        if k >= 1000:
+            np.testing.assert_allclose(estimate(), arm.contact, atol=0.05)
+    assert arm.contact[2] == pytest.approx(-1.5, rel=0.02)           # k * 3 mm
+    omega[0] = 0.0
+    for k in range(1000):            # held still, pressed (after the drive's braking transient)
+        arm.step(1e-3, phi, omega, True)
+        if k >= 200:
+            assert -0.02 <= -estimate()[2] <= -arm.contact[2] + 0.02
+
+
+def test_the_rendered_force_is_zero_when_not_engaged_never_steps_and_saturates():
+    cfg = TeleopConfig(max_force_n=4.0)
+    ff = ForceFeedback(cfg, 40.0)
+    tip = np.array([0.0, 0.0, -2.0])
+    assert not ff.update(tip, np.zeros(3), engaged=False).any()
+    first = ff.update(tip, np.zeros(3), engaged=True)
+    assert 0.0 < np.linalg.norm(first) < 1.0                       # filtered in, no step
+    for _ in range(40):
+        f = ff.update(tip, np.zeros(3), engaged=True)
+    np.testing.assert_allclose(f, tip, atol=1e-3)
+    assert not ff.update(tip, np.zeros(3), engaged=False).any()    # disengaged: at once
+    big = np.array([30.0, 0.0, 0.0])
+    for _ in range(40):
+        f = ff.update(big, np.array([0.0, 3.0, 0.0]), engaged=True)
+    assert np.linalg.norm(f) == pytest.approx(4.0)
+    assert not ff.update(np.array([np.nan, 0.0, 0.0]), np.zeros(3), engaged=True).any()
 
 
 def test_console_circle_traces_theta_circle_through_the_mapping():

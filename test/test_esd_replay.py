@@ -20,7 +20,7 @@ BAG = REPO / 'bags' / 'esd_circle_closed_loop'
 
 def test_replayed_console_session_reproduces_the_circle(tmp_path):
     rec = tmp_path / 'replayed'
-    nodes = graph(parser().parse_args(['--mode', 'closed_loop', '--replay', str(BAG),
+    nodes = graph(parser().parse_args(['--mode', 'closed_loop', '--replay', str(BAG), '--no-tissue',
                                        '--until-console-done', '--clock', 'lockstep',
                                        '--real-time-factor', '0']))
     r = recorder('/esd', str(rec), '^/esd/lifter/(configuration/setpoint_js|measured_cp)$')

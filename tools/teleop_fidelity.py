@@ -16,7 +16,11 @@ hand -> tool (both). The ESD tip's orientation follows from the bending, so its 
 alone is compared there; the hand's wrist maps to the tools instead (seed 000, Fig. 6): per
 arm, the ideal tool pitch (pitch_0 + pitch_scale (hand pitch - hand pitch_0)) against the
 tool setpoint's pointing (dissector: the knife hinge; lifter: the mean of its jaws) and the
-tool motors' measured pointing, at every measurement of the tool motors.
+tool motors' measured pointing, at every measurement of the tool motors. And the force
+feedback: per arm, the force rendered on the hand (``servo_cf`` / ``force_scale``) against
+the tissue's force on the tip (the mock's ground truth, ``<arm>/tissue/wrench``) while
+ENABLED: RMS and max of their difference, the lag that fits best, and what is rendered while
+the tip touches nothing.
 Writes ``<out>/teleop_fidelity.{json,md}``; the report prints the table.
 """
 from __future__ import annotations
@@ -124,6 +128,52 @@ def wrist(bag: Path) -> dict[str, Any]:
     return out
 
 
+def _wrenches(msgs: list) -> tuple[np.ndarray, np.ndarray]:
+    rows = sorted((stamp_to_s(m.header.stamp), (m.wrench.force.x, m.wrench.force.y,
+                                                 m.wrench.force.z)) for _, m in msgs)
+    return np.array([r[0] for r in rows]), np.array([r[1] for r in rows]).reshape(-1, 3)
+
+
+def force(bag: Path) -> dict[str, Any]:
+    """ESD: per arm, the rendered force against the tissue's force on the tip."""
+    from esd_robot.nodes.teleop import Teleop
+    scale = Teleop.PARAMS['force_scale'].default
+    topics = {a: (f'/esd/{a}/tissue/wrench', f'/esd/console/{h}/servo_cf')
+              for a, h in ESD_HANDS.items()}
+    s = decoded(bag, [t for ts in topics.values() for t in ts] + ['/esd/teleop/current_state',
+                                                                  '/esd/console/left/measured_cp'])
+    t_on, t_off = _enabled(s['/esd/teleop/current_state'])
+    t_end = min(t_off, _motion_end(*_poses(s['/esd/console/left/measured_cp'])[:2]))
+    out: dict[str, Any] = {'force_scale': scale}
+    for arm, (true_t, cf_t) in topics.items():
+        for topic in (true_t, cf_t):
+            if not s[topic]:
+                raise RunRefused(f'{bag}: no {topic} messages')
+        tt, ft = _wrenches(s[true_t])
+        tr, fr = _wrenches(s[cf_t])
+        ok = (tr > t_on + 0.5) & (tr < t_end)
+        tr, fr = tr[ok], fr[ok] / scale
+
+        def truth(lag: float) -> np.ndarray:
+            return np.column_stack([np.interp(tr - lag, tt, ft[:, k]) for k in range(3)])
+
+        def rms(e: np.ndarray) -> float:
+            return float(np.sqrt(np.mean(np.sum(e ** 2, axis=1)))) if len(e) else 0.0
+
+        lags = np.arange(0.0, 0.3001, 0.005)
+        fit = [rms(fr - truth(lag)) for lag in lags]
+        f0 = truth(0.0)
+        free = np.linalg.norm(f0, axis=1) == 0.0
+        err = np.linalg.norm(fr - f0, axis=1)
+        out[arm] = {'samples': int(len(tr)), 'contact_samples': int((~free).sum()),
+                    'contact_max_n': float(np.linalg.norm(ft, axis=1).max()),
+                    'rendered_range_n': float(np.ptp(np.linalg.norm(fr, axis=1))),
+                    'rms_n': rms(fr - f0), 'max_n': float(err.max()),
+                    'lag_s': float(lags[int(np.argmin(fit))]), 'rms_at_lag_n': float(min(fit)),
+                    'free_rms_n': rms(fr[free])}
+    return out
+
+
 def session(robot: str, bag: Path) -> dict[str, Any]:
     ns = '/esd' if robot == 'esd' else '/delta'
     hand_t = f'{ns}/console/left/measured_cp'
@@ -182,6 +232,7 @@ def session(robot: str, bag: Path) -> dict[str, Any]:
                                'measured_whole_session': float(whole.max())}
     if robot == 'esd':
         out['wrist'] = wrist(bag)
+        out['force'] = force(bag)
     out['health'] = run_health(bag)
     if robot == 'esd':
         from esd_robot.experiment import DRIVE_LOOPS
@@ -213,6 +264,15 @@ def report(results: dict[str, dict[str, Any]]) -> Report:
                                 [[arm, f'{w[arm]["hand_pitch_range_rad"]:.3f}',
                                   *(f'{w[arm][p]["rms_rad"]:.4f} / {w[arm][p]["max_rad"]:.4f}'
                                     for p in PARTS)] for arm in ESD_HANDS]))
+        f = results['esd']['force']
+        md += ('\nESD force feedback: the force rendered on the hand (per tip N) against the '
+               'tissue\'s force on the tip, while ENABLED\n\n' + markdown_table(
+                   ['arm', 'contact max (N)', 'rendered - contact RMS / max (N)',
+                    'best lag (s)', 'RMS at it (N)', 'rendered in free space RMS (N)'],
+                   [[arm, f'{f[arm]["contact_max_n"]:.2f}',
+                     f'{f[arm]["rms_n"]:.3f} / {f[arm]["max_n"]:.3f}', f'{f[arm]["lag_s"]:.3f}',
+                     f'{f[arm]["rms_at_lag_n"]:.3f}', f'{f[arm]["free_rms_n"]:.3f}']
+                    for arm in ESD_HANDS]))
     if 'delta' in results:
         t = results['delta']['tilt_max_rad']
         md += (f'\nDelta platform tilt (|roll, pitch|) max while ENABLED: measured '
@@ -229,8 +289,8 @@ def run(robot: str, bag: Path, cycles: float, clock: str = 'lockstep',
         nodes = graph(parser().parse_args(['--until-console-done', '--cycles', str(cycles),
                                            '--clock', clock]))
         regex = (rf'^{NS}/(console/(left|right)/measured_cp|lifter/(setpoint|measured)_cp|'
-                 r'(lifter|dissector)/(tool/setpoint_js|actuators/measured_js)|'
-                 r'teleop/current_state)$')
+                 r'(lifter|dissector)/(tool/setpoint_js|actuators/measured_js|tissue/wrench)|'
+                 r'console/(left|right)/servo_cf|teleop/current_state)$')
         timeout = 90.0 + 20.0 * cycles
     else:
         from delta_robot.launch.delta import NS, graph, parser

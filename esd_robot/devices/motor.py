@@ -1,9 +1,10 @@
 """DC motor with its position drive (the mock of a servo amplifier in position mode).
 
-J phi_ddot = tau - b phi_dot - tau_c sign(phi_dot), tau = sat(kp (phi_cmd - phi) +
-kd (omega_cmd - phi_dot)); Coulomb friction with stiction (the motor stays put while the
-drive torque is below tau_c). Semi-implicit Euler at the simulation step. The encoder
-quantises the angle to counts_per_rev.
+J phi_ddot = tau + tau_ext - b phi_dot - tau_c sign(phi_dot), tau = sat(kp (phi_cmd - phi) +
+kd (omega_cmd - phi_dot)), tau_ext the load from outside (a tip pressed into tissue);
+``tau`` is the drive's torque (its current: the effort it reports); Coulomb friction with
+stiction (the motor stays put while the drive torque is below tau_c). Semi-implicit Euler at
+the simulation step. The encoder quantises the angle to counts_per_rev.
 """
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ class MotorBank:
         self.tau = np.zeros(n)
 
     def step(self, dt: float, phi_cmd: np.ndarray, omega_cmd: np.ndarray,
-             enabled: bool = True) -> None:
+             enabled: bool = True, load: list[float] | None = None) -> None:
         # a handful of motors: plain floats, ten times cheaper than numpy on 5-vectors
         p = self.p
         k = dt / p.inertia
@@ -42,6 +43,7 @@ class MotorBank:
         phi, om = self.phi.tolist(), self.omega.tolist()
         cmd, ocmd = list(phi_cmd), list(omega_cmd)
         taus = [0.0] * len(phi)
+        ext = load if load is not None else [0.0] * len(phi)
         for i in range(len(phi)):
             o = om[i]
             if enabled:
@@ -50,7 +52,7 @@ class MotorBank:
             else:
                 tau = -kd * o                              # drive off: dynamic braking
             taus[i] = tau
-            net = tau - visc * o
+            net = tau + ext[i] - visc * o
             if abs(o) > 1e-6:                              # Coulomb against the motion,
                 new = o + k * (net - (coul if o > 0.0 else -coul))
                 if new * o < 0.0:                          # which it cannot reverse

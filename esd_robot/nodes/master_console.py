@@ -10,12 +10,12 @@ change, plus a 1 Hz heartbeat. Accepts ``console/<hand>/servo_cf`` (WrenchStampe
 reports, on /diagnostics, the force the device would render (saturated at its 12 N).
 
 ``source: scripted`` plays ``motion`` (circle | figure8 | hold) on the left hand, the wrists
-of both hands swinging with it by ``wrist_amplitude_rad`` (esd_robot.console_script; the right
-hand's position holds); ``exit_when_done`` ends the node when the script ends. ``source:
-keyboard`` reads the terminal the launch script was started from (nodekit.keyboard): w/s a/d
-r/f move the selected hand in x/y/z, i/k j/l u/o turn its wrist in pitch/roll/yaw, 1/2 select
-the hand, g/h close/open its gripper, c toggles the clutch, p toggles operator presence, q
-ends the session (and the graph).
+of both hands swinging with it by ``wrist_amplitude_rad``, the right hand pressing forward by
+``press_mm`` at the tip once per period (esd_robot.console_script); ``exit_when_done`` ends
+the node when the script ends. ``source: keyboard`` reads the terminal the launch script was
+started from (nodekit.keyboard): w/s a/d r/f move the selected hand in x/y/z, i/k j/l u/o
+turn its wrist in pitch/roll/yaw, 1/2 select the hand, g/h close/open its gripper, c toggles
+the clutch, p toggles operator presence, q ends the session (and the graph).
 """
 from __future__ import annotations
 
@@ -23,7 +23,8 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState, Joy
 
-from esd_robot.console_script import MOTIONS, ScriptConfig, duration, master_sample, wrist_path
+from esd_robot.console_script import (MOTIONS, ScriptConfig, duration, master_sample, press_path,
+                                      wrist_path)
 from esd_robot.devices.omega7 import GRIPPER_MAX_RAD, WRIST_RANGE_RAD, Omega7, Omega7Params
 from esd_robot.parameters import ARM_LENGTH
 from nodekit import qos
@@ -62,6 +63,8 @@ class MasterConsole(LabNode):
         'start_s': Param(1.0, 'scripted motion starts after this', range=(0.5, 60.0)),
         'wrist_amplitude_rad': Param(0.3, 'pitch amplitude of the scripted wrists',
                                      range=(0.0, float(WRIST_RANGE_RAD))),
+        'press_mm': Param(3.0, 'the right hand\'s scripted forward press, at the tip',
+                          range=(0.0, 20.0)),
         'teleop_scale': Param(0.25, 'teleop scaling the script is computed for',
                               range=(0.01, 10.0)),
         'arm_length_mm': ARM_LENGTH,
@@ -87,7 +90,7 @@ class MasterConsole(LabNode):
         p = self.p
         self.script = ScriptConfig(p.motion, p.amplitude_rad, p.period_s, p.cycles, p.ramp_s,
                                    p.start_s, p.teleop_scale, p.arm_length_mm,
-                                   wrist_rad=p.wrist_amplitude_rad)
+                                   wrist_rad=p.wrist_amplitude_rad, press_mm=p.press_mm)
         self.devices = {h: Omega7(Omega7Params(
             noise_mm=p.noise_mm, resolution_mm=p.resolution_mm, wrist_noise_rad=p.wrist_noise_rad,
             wrist_resolution_rad=p.wrist_resolution_rad), seed=i) for i, h in enumerate(HANDS)}
@@ -137,7 +140,8 @@ class MasterConsole(LabNode):
             pos, grip, present, clutch = master_sample(self.script, t)
             wrist = wrist_path(self.script, t)
             return {'left': (pos, grip, wrist),
-                    'right': (np.zeros(3), self.script.gripper_rad, MIRROR * wrist),
+                    'right': (press_path(self.script, t), self.script.gripper_rad,
+                              MIRROR * wrist),
                     'present': present, 'clutch': clutch}
         self._read_keys()
         return {h: (self.kb_pos[h], self.kb_grip[h], self.kb_wrist[h]) for h in HANDS} | {

@@ -9,6 +9,14 @@ with ``<arm>/actuators/servo_jp`` stamped with the same time. The optical tracke
 frame, m, stamped with the capture time) at ``tracker_rate_hz`` and delivers each frame
 after its latency; an occluded marker is NaN.
 
+Each arm's tip can press into a tissue surface (esd_robot.devices.tissue: a plane through
+``<arm>_tissue_point_mm`` with the outward normal ``<arm>_tissue_normal``, stiffness
+``tissue_stiffness_n_per_mm``, 0: free space): the contact loads the motors, which report
+their drive torques as the encoders' ``effort`` (N m, the mean over the bus cycle, as a
+drive averages its current), and the force the tissue exerts
+goes out as a simulator's ground truth on ``<arm>/tissue/wrench`` (WrenchStamped, N, arm
+base frame) every ``wrench_every``-th bus cycle while something reads it.
+
 ``clock: realtime`` runs the bus on the wall clock. ``clock: lockstep`` makes this node the
 clock master (nodekit.lockstep): it publishes /clock and runs the next bus cycle only when
 both arms' commands answering this one have arrived and feedback_controller has
@@ -26,8 +34,10 @@ parameter (config/esd.yaml).
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
-from geometry_msgs.msg import Pose, PoseArray
+from geometry_msgs.msg import Pose, PoseArray, WrenchStamped
 from sensor_msgs.msg import JointState
 
 from esd_robot import tracker as trk
@@ -38,6 +48,7 @@ from esd_robot.devices.continuum import ContinuumParams
 from esd_robot.devices.motor import MotorParams
 from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
 from esd_robot.devices.tendon_sheath import TendonSheathParams
+from esd_robot.devices.tissue import TissueParams
 from esd_robot.parameters import ARM_LENGTH, DRUM_RADIUS, HOME_INSERTION, LEAD, WIRE_OFFSET
 from nodekit.conversions import finite_joint_values
 from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
@@ -92,6 +103,16 @@ class MockArm(LabNode):
         'sag_rad': Param(_CON.sag_rad, 'static droop of the section', range=(-0.5, 0.5)),
         'coupling': Param(_CON.coupling, 'cross-coupling of the bending planes',
                           range=(-0.5, 0.5)),
+        'tissue_stiffness_n_per_mm': Param(0.0, 'tissue surface stiffness (penalty contact; '
+                                           '0: free space)', range=(0.0, 2.0)),
+        'lifter_tissue_point_mm': Param([7.0, 0.0, 0.0], 'a point of the lifter\'s tissue '
+                                        'plane, lifter_base (mm)'),
+        'lifter_tissue_normal': Param([-1.0, 0.0, 0.0], 'its outward normal (towards the arm)'),
+        'dissector_tissue_point_mm': Param([0.0, 0.0, 51.0], 'a point of the dissector\'s '
+                                           'tissue plane, dissector_base (mm)'),
+        'dissector_tissue_normal': Param([0.0, 0.0, -1.0], 'its outward normal'),
+        'wrench_every': Param(5, 'publish <arm>/tissue/wrench every N bus cycles',
+                              range=(1, 1000)),
         'tracker_rate_hz': Param(_TRK.rate_hz, 'tracker frame rate', range=(1.0, 60.0)),
         'tracker_latency_s': Param(_TRK.latency_s, 'tracker latency', range=(0.0, 1.0)),
         'tracker_noise_mm': Param(_TRK.noise_mm, 'marker noise (1 sigma)', range=(0.0, 10.0)),
@@ -124,7 +145,8 @@ class MockArm(LabNode):
                             Transmission(p.drum_radius_mm, p.lead_mm_per_rev), motor,
                             (tendon, tendon), continuum)
         units = np.random.default_rng([p.seed, 1])         # the units this run simulates
-        params = {a: arm_unit(nominal, units, p.tolerance_scale) for a in ARMS}
+        params = {a: dataclasses.replace(arm_unit(nominal, units, p.tolerance_scale),
+                                         tissue=self._tissue(a)) for a in ARMS}
         self.units = params
         tp = TrackerParams(p.tracker_rate_hz, p.tracker_latency_s, p.tracker_noise_mm,
                            p.tracker_dropout_prob, p.tracker_dropout_s)
@@ -147,6 +169,12 @@ class MockArm(LabNode):
                                                  self.qos_stream) for a in ARMS}
         self.marker_pub = {a: self.create_publisher(PoseArray, f'{a}/tracker/markers',
                                                     self.qos_stream) for a in ARMS}
+        self.wrench_pub = {a: self.create_publisher(WrenchStamped, f'{a}/tissue/wrench',
+                                                    self.qos_stream) for a in ARMS}
+        self.wrench_msg = {a: WrenchStamped() for a in ARMS}
+        for a, m in self.wrench_msg.items():
+            m.header.frame_id = f'{a}_base'
+        self._cycles = 0
         self.marker_msg = {a: PoseArray(poses=[Pose() for _ in self.layout]) for a in ARMS}
         for a, m in self.marker_msg.items():
             m.header.frame_id = f'{a}_base'
@@ -164,6 +192,16 @@ class MockArm(LabNode):
             'refused_commands': sum(w.refused for w in self.watchdog.values()),
             **{f'{a}_theta_rad': np.array2string(m.theta, precision=4)
                for a, m in self.arms.items()}}))
+
+    def _tissue(self, arm: str) -> TissueParams:
+        """The arm's tissue plane from its parameters (a bad one stops the node naming it)."""
+        point, normal = (np.asarray(getattr(self.p, f'{arm}_tissue_{k}'), dtype=float)
+                         for k in ('point_mm', 'normal'))
+        n = float(np.linalg.norm(normal)) if normal.shape == (3,) else 0.0
+        if point.shape != (3,) or not np.all(np.isfinite(point)) or not np.isfinite(n) or n == 0:
+            raise ValueError(f'{arm}_tissue_point_mm / {arm}_tissue_normal: three finite '
+                             f'numbers each, a nonzero normal (got {point}, {normal})')
+        return TissueParams(self.p.tissue_stiffness_n_per_mm, tuple(point), tuple(normal / n))
 
     def on_command(self, arm: str, msg: JointState) -> None:
         model = self.arms[arm]
@@ -230,14 +268,25 @@ class MockArm(LabNode):
         self.bus_ns = t_ns
         self._drive_watchdogs(t_ns)
         enabled = self.device_state.enabled
+        self._cycles += 1
         for a, model in self.arms.items():
+            tau = np.zeros(len(model.names))
             for _ in range(n_steps):
                 model.step(dt, self.phi_cmd[a], self.omega_cmd[a], enabled)
+                tau += model.motors.tau
             msg = self.enc_msg[a]
             msg.header.stamp = stamp
             msg.position = model.motors.encoder().tolist()
             msg.velocity = model.motors.omega.tolist()
+            msg.effort = (tau / n_steps).tolist()    # the drives' current over the cycle
             self.enc_pub[a].publish(msg)
+            if self._cycles % p.wrench_every == 0 and \
+                    self.wrench_pub[a].get_subscription_count() > 0:
+                w = self.wrench_msg[a]
+                w.header.stamp = stamp
+                f = w.wrench.force
+                f.x, f.y, f.z = model.contact.tolist()
+                self.wrench_pub[a].publish(w)
             self.count(f'{a}/measured_js')
             self.clock.expect(f'{a}/actuators/servo_jp')
             tracker = self.trackers[a]

@@ -7,8 +7,12 @@ with the console sample it came from; every ``publish_every``-th filtered sample
 tremor filter is the anti-aliasing filter), ``<arm>/tool/setpoint_js`` (every
 ``tool_publish_every``-th: the hand's pitch points the tool, its gripper opens the lifter's
 jaws: dissector knife_hinge = pitch, lifter jaw_upper / jaw_lower = pitch +/- opening / 2,
-rad about the tip x axis; seed 000, Fig. 6), and the boundary spring force
-``console/<hand>/servo_cf`` (N). The mapping itself (scaling of the position and the pitch,
+rad about the tip x axis; seed 000, Fig. 6), and the force the hand feels,
+``console/<hand>/servo_cf`` (N, every ``tool_publish_every``-th): the tip force estimated from
+the motors' efforts on ``<arm>/actuators/measured_js`` (read at that rate: a sampled
+subscription) through the arm's statics on the teleop's nominal model (esd_robot.statics),
+plus the boundary spring; scaled, filtered, saturated, zero while the arm is not engaged
+(esd_robot.teleop_core.ForceFeedback). The mapping itself (scaling of the position and the pitch,
 tremor filter, boundary, tool rate limits) is esd_robot.teleop_core; when it follows is the
 teleop state machine (nodekit.teleop_state: DISABLED -> ALIGNING -> ENABLED, on
 ``teleop/current_state``), which watches the ``operating_state`` of the nodes in ``devices``
@@ -23,9 +27,12 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState
 
-from esd_robot.joints import TOOLS
-from esd_robot.teleop_core import ArmTeleop, TeleopConfig, tool_setpoints
-from esd_robot.parameters import ARM_LENGTH, HOME_INSERTION, INSERTION_MAX, INSERTION_MIN
+from esd_robot.actuation import Transmission
+from esd_robot.joints import TOOLS, motor_names
+from esd_robot.parameters import (ARM_LENGTH, DRUM_RADIUS, HOME_INSERTION, INSERTION_MAX,
+                                  INSERTION_MIN, LEAD, WIRE_OFFSET)
+from esd_robot.statics import friction_compensated, tip_force_from_efforts
+from esd_robot.teleop_core import ArmTeleop, ForceFeedback, TeleopConfig, tool_setpoints
 from nodekit.conversions import fill_pose, joint_state, pitch, pose_parts
 from nodekit.node import LabNode, run_node
 from nodekit.params import Param
@@ -43,6 +50,9 @@ class Teleop(LabNode):
         'tremor_cutoff_hz': Param(_TC.tremor_cutoff_hz, 'tremor filter cut-off',
                                   range=(0.5, 100.0)),
         'arm_length_mm': ARM_LENGTH,
+        'wire_offset_mm': WIRE_OFFSET,
+        'drum_radius_mm': DRUM_RADIUS,
+        'lead_mm_per_rev': LEAD,
         'home_insertion_mm': HOME_INSERTION,
         'insertion_min_mm': INSERTION_MIN,
         'insertion_max_mm': INSERTION_MAX,
@@ -52,6 +62,15 @@ class Teleop(LabNode):
                                  range=(0.01, 20.0), live=True),
         'spring_n_per_mm': Param(_TC.spring_n_per_mm, 'boundary force stiffness',
                                  range=(0.0, 10.0), live=True),
+        'force_scale': Param(_TC.force_scale, 'hand force per estimated tip force (0: no '
+                             'force feedback from the arm)', range=(0.0, 20.0), live=True),
+        'force_cutoff_hz': Param(_TC.force_cutoff_hz, 'low-pass of the rendered force',
+                                 range=(0.1, 100.0)),
+        'drive_friction_nm': Param([2e-4, 2e-4, 2e-4], 'the insertion and pair drives\' '
+                                   'Coulomb friction (N m: the motor data sheet\'s, or '
+                                   'identified in free motion), taken off their efforts'),
+        'max_force_n': Param(_TC.max_force_n, 'saturation of the rendered force',
+                             range=(0.0, 12.0), live=True),
         'publish_every': Param(5, 'publish the tip setpoints every N console samples '
                                '(filtered at the console rate)', range=(1, 1000), live=True),
         'tool_publish_every': Param(25, 'publish tool setpoints and forces every N samples',
@@ -67,12 +86,20 @@ class Teleop(LabNode):
         p = self.p
         cfg = TeleopConfig(scale=p.scale, tremor_cutoff_hz=p.tremor_cutoff_hz,
                            rate_hz=p.rate_hz, tool_rate_rad_s=p.tool_rate_rad_s,
-                           pitch_scale=p.pitch_scale,
+                           pitch_scale=p.pitch_scale, force_scale=p.force_scale,
+                           force_cutoff_hz=p.force_cutoff_hz, max_force_n=p.max_force_n,
                            spring_n_per_mm=p.spring_n_per_mm,
                            insertion_min_mm=p.insertion_min_mm,
                            insertion_max_mm=p.insertion_max_mm)
         self.cfg = cfg
         self.maps = {a: ArmTeleop(cfg, p.arm_length_mm, p.home_insertion_mm) for a in HAND_OF}
+        self.feedback = {a: ForceFeedback(cfg, p.rate_hz / p.tool_publish_every)
+                         for a in HAND_OF}
+        self.tr = Transmission(p.drum_radius_mm, p.lead_mm_per_rev)    # the nominal build
+        self.effort_names = {a: motor_names(a)[:3] for a in HAND_OF}
+        self.motors = {a: self.create_sampled_subscription(JointState,
+                                                           f'{a}/actuators/measured_js')
+                       for a in HAND_OF}
         self.gripper = {h: 0.0 for h in HAND_OF.values()}
         self.samples = {a: 0 for a in HAND_OF}
         qs = self.qos_stream
@@ -106,6 +133,7 @@ class Teleop(LabNode):
         p, cfg = self.p, self.cfg
         cfg.scale, cfg.tool_rate_rad_s, cfg.pitch_scale = p.scale, p.tool_rate_rad_s, p.pitch_scale
         cfg.spring_n_per_mm = p.spring_n_per_mm
+        cfg.force_scale, cfg.max_force_n = p.force_scale, p.max_force_n
         cfg.insertion_min_mm, cfg.insertion_max_mm = p.insertion_min_mm, p.insertion_max_mm
         if names & {'scale', 'pitch_scale'}:
             for m in self.maps.values():
@@ -147,11 +175,28 @@ class Teleop(LabNode):
         if n % self.p.tool_publish_every == 0:
             self.tool_pub[arm].publish(joint_state(TOOLS[arm], tool_setpoints(arm, out, self.cfg),
                                                    stamp))
+            f = self.feedback[arm].update(self.tip_force(arm, out.theta), out.force_n,
+                                          out.engaged)
             w = WrenchStamped()
             w.header.stamp = stamp
-            w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(f) for f in
-                                                                    out.force_n)
+            w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(v) for v in f)
             self.force_pub[hand].publish(w)
+
+    def tip_force(self, arm: str, theta: np.ndarray) -> np.ndarray:
+        """The tip force (N, arm base frame) the arm's drives hold against, from the newest
+        efforts of its insertion and pair motors, at the commanded bend; zero without them."""
+        msg = self.motors[arm].latest()
+        if msg is None or self.p.force_scale == 0.0 or \
+                not len(msg.effort) == len(msg.velocity) == len(msg.name):
+            return np.zeros(3)
+        try:
+            idx = [msg.name.index(n) for n in self.effort_names[arm]]
+        except ValueError:                       # a motor missing from the message
+            return np.zeros(3)
+        p = self.p
+        tau = friction_compensated([msg.effort[i] for i in idx], [msg.velocity[i] for i in idx],
+                                   p.drive_friction_nm)
+        return tip_force_from_efforts(theta, p.arm_length_mm, p.wire_offset_mm, self.tr, tau)
 
 
 def main() -> None:

@@ -22,6 +22,7 @@
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -137,24 +138,23 @@ class ArmTeleop:
 
 
 class ForceFeedback:
-    """What the hand feels from one arm, updated at ``rate_hz`` (the force topic's rate)."""
+    """What the hand feels from one arm, updated every ``dt`` s (the force topic's period):
+    a first-order low-pass at ``force_cutoff_hz`` (valid at any update rate)."""
 
-    def __init__(self, cfg: TeleopConfig, rate_hz: float) -> None:
+    def __init__(self, cfg: TeleopConfig) -> None:
         self.cfg = cfg
-        self.filter = LowPass3(cfg.force_cutoff_hz, rate_hz)
-        self.was_engaged = False
+        self.y = np.zeros(3)
 
-    def update(self, tip_n: np.ndarray, spring_n: np.ndarray, engaged: bool) -> np.ndarray:
+    def update(self, tip_n: np.ndarray, spring_n: np.ndarray, engaged: bool,
+               dt: float) -> np.ndarray:
         cfg = self.cfg
         tip_n = np.asarray(tip_n, dtype=float)
         if not engaged or not np.all(np.isfinite(tip_n)):
-            self.filter.reset(np.zeros(3))
-            self.was_engaged = False
+            self.y[:] = 0.0                      # and engaging starts from zero: no step
             return np.zeros(3)
-        if not self.was_engaged:                 # engaging: from zero, never a step
-            self.filter.reset(np.zeros(3))
-            self.was_engaged = True
-        f = self.filter(cfg.force_scale * tip_n) + np.asarray(spring_n, dtype=float)
+        a = 1.0 - math.exp(-2.0 * math.pi * cfg.force_cutoff_hz * max(dt, 0.0))
+        self.y += a * (cfg.force_scale * tip_n - self.y)
+        f = self.y + np.asarray(spring_n, dtype=float)
         n = float(np.linalg.norm(f))
         return f if n <= cfg.max_force_n else f * (cfg.max_force_n / n)
 

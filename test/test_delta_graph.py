@@ -28,9 +28,12 @@ NS = '/delta'
 
 
 def nodes(args, drop=(), params=None):
+    """The launch script's graph without the nodes ``drop``, with ``params`` (node name ->
+    overrides) on the nodes, composed ones included."""
     out = [n for n in graph(parser().parse_args(args)) if n.name not in drop]
     for n in out:
-        n.params.update((params or {}).get(n.name, {}))
+        for leaf in n.leaves():
+            leaf.params.update((params or {}).get(leaf.name, {}))
     return out
 
 

@@ -310,20 +310,20 @@ def test_a_tip_pressed_into_the_tissue_loads_the_drives_and_its_force_is_estimat
 
 def test_the_rendered_force_is_zero_when_not_engaged_never_steps_and_saturates():
     cfg = TeleopConfig(max_force_n=4.0)
-    ff = ForceFeedback(cfg, 40.0)
+    ff = ForceFeedback(cfg)
     tip = np.array([0.0, 0.0, -2.0])
-    assert not ff.update(tip, np.zeros(3), engaged=False).any()
-    first = ff.update(tip, np.zeros(3), engaged=True)
-    assert 0.0 < np.linalg.norm(first) < 1.0                       # filtered in, no step
+    assert not ff.update(tip, np.zeros(3), False, 0.025).any()
+    first = ff.update(tip, np.zeros(3), True, 0.025)
+    assert 0.0 < np.linalg.norm(first) < 0.6 * 2.0                 # filtered in, no step
     for _ in range(40):
-        f = ff.update(tip, np.zeros(3), engaged=True)
+        f = ff.update(tip, np.zeros(3), True, 0.025)
     np.testing.assert_allclose(f, tip, atol=1e-3)
-    assert not ff.update(tip, np.zeros(3), engaged=False).any()    # disengaged: at once
+    assert not ff.update(tip, np.zeros(3), False, 0.025).any()    # disengaged: at once
     big = np.array([30.0, 0.0, 0.0])
     for _ in range(40):
-        f = ff.update(big, np.array([0.0, 3.0, 0.0]), engaged=True)
+        f = ff.update(big, np.array([0.0, 3.0, 0.0]), True, 0.025)
     assert np.linalg.norm(f) == pytest.approx(4.0)
-    assert not ff.update(np.array([np.nan, 0.0, 0.0]), np.zeros(3), engaged=True).any()
+    assert not ff.update(np.array([np.nan, 0.0, 0.0]), np.zeros(3), True, 0.025).any()
 
 
 def test_console_circle_traces_theta_circle_through_the_mapping():

@@ -30,7 +30,12 @@ from nodekit.node import ERROR, OK, WARN, LabNode, run_node, stamp_from_ns
 from nodekit.params import Param
 
 
-POLL_WAIT_S = 0.05        # composed lockstep: longest wait for a frame after a bus cycle
+# composed lockstep: longest wait for a frame after a bus cycle. The pty hands a frame on
+# through a kernel worker, which on a machine busy with two lockstep runs was seen to take
+# longer than 50 ms: the frame then waited for a poll that never came (the clock master
+# waits for its answer) and the run stopped at the lockstep timeout. The wait ends as soon
+# as the frame is in, so a long bound costs nothing when frames flow.
+POLL_WAIT_S = 1.0
 
 
 class EncoderDriver(LabNode):
@@ -83,6 +88,9 @@ class EncoderDriver(LabNode):
         if self.polled:
             comp.after_tick.append(self.poll)
             self.close_with(self._close_port)
+            # open before the first bus cycle: a frame the board sends while nothing holds
+            # the line open is lost, and in lockstep the clock master waits for its answer
+            self._open_polled()
         else:
             self.reader = threading.Thread(target=self.read_loop, daemon=True)
             self.reader.start()
@@ -113,15 +121,9 @@ class EncoderDriver(LabNode):
 
     def poll(self, _t_ns: int) -> None:
         """After a bus cycle of the clock master in this process: the frames it wrote (the
-        pty hands them on within microseconds; waited for up to POLL_WAIT_S)."""
-        if self._ser is None:
-            try:
-                self._ser = serial.Serial(self.port, self.p.baud, timeout=0)
-                self.connected = True
-            except (serial.SerialException, OSError) as err:
-                self.open_errors += 1
-                self.last_error = str(err)
-                return
+        pty usually hands them on within microseconds; waited for up to POLL_WAIT_S)."""
+        if self._ser is None and not self._open_polled():
+            return
         frames = self.parser.frames + self.parser.corrupt
         t_end = time.monotonic() + POLL_WAIT_S
         while True:
@@ -134,9 +136,22 @@ class EncoderDriver(LabNode):
                 return
             if data:
                 self.on_bytes(data, self.now_ns())
-            if self.parser.frames + self.parser.corrupt > frames or time.monotonic() > t_end:
+            if self.parser.frames + self.parser.corrupt > frames:
                 return
-            select.select([self._ser.fileno()], [], [], POLL_WAIT_S)
+            if time.monotonic() > t_end:
+                self.report_recurring('poll', f'no frame within {POLL_WAIT_S:g} s of the bus '
+                                      'cycle: the converter sent none, or the line held it')
+                return
+            select.select([self._ser.fileno()], [], [], max(t_end - time.monotonic(), 0.0))
+
+    def _open_polled(self) -> bool:
+        try:
+            self._ser = serial.Serial(self.port, self.p.baud, timeout=0)
+            self.connected = True
+        except (serial.SerialException, OSError) as err:
+            self.open_errors += 1
+            self.last_error = str(err)
+        return self._ser is not None
 
     def _close_port(self) -> None:
         if self._ser is not None:

@@ -125,7 +125,13 @@ class ServoDrive(LabNode):
         for a in ARMS:
             self.over_since[a] = None
             if new == 'ENABLED' and self.enc[a] is not None:
-                self.cmd[a] = self.enc[a].copy()
+                self.cmd[a] = self.held(a, self.enc[a])
+
+    def held(self, arm: str, q: np.ndarray) -> np.ndarray:
+        """The command that holds the motors at ``q``, within the limits: a motor beyond one
+        (pushed there: the tip pressed hard into tissue) is commanded back to it, never
+        held outside it."""
+        return np.clip(q, self.lo[arm], self.hi[arm])
 
     def on_parameters(self, names: set[str]) -> None:
         """The motor limits from the live insertion, pair and tool limits (the speed limit,
@@ -172,7 +178,7 @@ class ServoDrive(LabNode):
         self.enc[arm] = q
         self.enc_wd[arm].feed()
         if self.cmd[arm] is None:
-            self.cmd[arm] = q.copy()                 # start from where the motors are
+            self.cmd[arm] = self.held(arm, q)        # start from where the motors are
         self.join[arm].trigger(t, msg.header.stamp)
 
     # ------------------------------------------------------------------ the loop
@@ -220,7 +226,7 @@ class ServoDrive(LabNode):
         elif self.over_since[arm] is None:
             self.over_since[arm] = now
         elif now - self.over_since[arm] > self.p.following_error_time_s:
-            self.cmd[arm] = self.enc[arm].copy()          # hold where the motors are
+            self.cmd[arm] = self.held(arm, self.enc[arm])  # hold where the motors are
             self.fault(f'{arm}: following error {err:.3f} rad')
 
 

@@ -93,8 +93,7 @@ class Teleop(LabNode):
                            insertion_max_mm=p.insertion_max_mm)
         self.cfg = cfg
         self.maps = {a: ArmTeleop(cfg, p.arm_length_mm, p.home_insertion_mm) for a in HAND_OF}
-        self.feedback = {a: ForceFeedback(cfg, p.rate_hz / p.tool_publish_every)
-                         for a in HAND_OF}
+        self.feedback = {a: ForceFeedback(cfg) for a in HAND_OF}
         self.tr = Transmission(p.drum_radius_mm, p.lead_mm_per_rev)    # the nominal build
         self.effort_names = {a: motor_names(a)[:3] for a in HAND_OF}
         self.motors = {a: self.create_sampled_subscription(JointState,
@@ -176,7 +175,7 @@ class Teleop(LabNode):
             self.tool_pub[arm].publish(joint_state(TOOLS[arm], tool_setpoints(arm, out, self.cfg),
                                                    stamp))
             f = self.feedback[arm].update(self.tip_force(arm, out.theta), out.force_n,
-                                          out.engaged)
+                                          out.engaged, self.p.tool_publish_every / self.p.rate_hz)
             w = WrenchStamped()
             w.header.stamp = stamp
             w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(v) for v in f)

@@ -162,18 +162,3 @@ class ServoDrive:
         sat = (self.u != u).reshape(-1, 2)
         self.saturated = sat.any(axis=1)
         return self.u
-
-
-def between_frames(t_ns: int, q: np.ndarray, q_dot: np.ndarray | None, period_ns: int,
-                   n: int) -> list[tuple[int, np.ndarray]]:
-    """The control steps of one encoder frame stamped ``t_ns``: ``n`` steps, at t + j
-    period / n (j = 0 .. n - 1, until the next frame is due), each on the frame's angles
-    carried forward linearly with its velocity (seed 002, section 3.3: the serial block's
-    "linear extrapolation of values, which enables the control system to operate at a
-    higher computation frequency than the data reception frequency"). Without a velocity
-    the angles hold."""
-    h = period_ns // n
-    q = np.asarray(q, dtype=float)
-    if q_dot is None:
-        return [(t_ns + j * h, q) for j in range(n)]
-    return [(t_ns + j * h, q + q_dot * (j * h * 1e-9)) for j in range(n)]

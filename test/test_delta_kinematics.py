@@ -423,20 +423,3 @@ def test_the_compiled_drive_step_is_the_models_step():
         q, qd[hit] = np.clip(q, lo, hi), 0.0
         assert np.allclose(plant.tension, tension, rtol=1e-12, atol=1e-9), k
         assert np.allclose(plant.q, q, rtol=0, atol=1e-12), k
-
-
-def test_the_servo_steps_between_frames_on_linearly_extrapolated_angles():
-    """Seed 002, section 3.3: the control runs faster than the 500 Hz frames come, on the
-    frame's angles carried forward with its velocity (delta_robot.controller.between_frames)."""
-    from delta_robot.controller import between_frames
-    q, v = np.linspace(-0.6, -0.1, 6), np.linspace(-1.0, 1.0, 6)
-    steps = between_frames(4_000_000, q, v, 2_000_000, 2)          # 2 ms frames, 1 kHz
-    assert [t for t, _ in steps] == [4_000_000, 5_000_000]
-    np.testing.assert_array_equal(steps[0][1], q)                   # the frame itself
-    np.testing.assert_allclose(steps[1][1], q + v * 1e-3, rtol=0, atol=1e-15)
-    four = between_frames(0, q, v, 2_000_000, 4)
-    np.testing.assert_allclose(np.diff([a for _, a in four], axis=0), np.tile(v * 5e-4, (3, 1)),
-                               atol=1e-15)                          # evenly, in a line
-    held = between_frames(0, q, None, 2_000_000, 2)                 # no velocity: they hold
-    assert all(np.array_equal(a, q) for _, a in held)
-    assert len(between_frames(0, q, v, 2_000_000, 1)) == 1

@@ -54,13 +54,21 @@ def theta_path(cfg: ScriptConfig, t: float) -> np.ndarray:
     return A * np.array([np.sin(w * tc), 0.5 * np.sin(2.0 * w * tc)])     # figure-eight
 
 
+def _swing_phase(cfg: ScriptConfig, t: float) -> float | None:
+    """The phase (rad) of the swing after the ramp, once per period, frozen at the end of
+    the cycles; None before it and while the motion holds."""
+    tm = t - cfg.start_s - cfg.ramp_s
+    if cfg.motion == 'hold' or tm <= 0.0:
+        return None
+    return 2.0 * np.pi / cfg.period_s * min(tm, cfg.cycles * cfg.period_s)
+
+
 def wrist_path(cfg: ScriptConfig, t: float) -> np.ndarray:
     """The left hand's wrist (roll, pitch, yaw) rad at script time t: level until the ramp
     ends, then one swing per period (level again at every whole period)."""
-    tm = t - cfg.start_s - cfg.ramp_s
-    if cfg.motion == 'hold' or tm <= 0.0:
+    phase = _swing_phase(cfg, t)
+    if phase is None:
         return np.zeros(3)
-    phase = 2.0 * np.pi / cfg.period_s * min(tm, cfg.cycles * cfg.period_s)
     s = np.sin(phase)
     return cfg.wrist_rad * np.array([0.5 * s, s, 0.25 * (1.0 - np.cos(phase))])
 
@@ -68,10 +76,9 @@ def wrist_path(cfg: ScriptConfig, t: float) -> np.ndarray:
 def press_path(cfg: ScriptConfig, t: float) -> np.ndarray:
     """The right hand's position (mm) at script time t: forward (+z) and back, raised cosine,
     once per period after the ramp; at rest otherwise."""
-    tm = t - cfg.start_s - cfg.ramp_s
-    if cfg.motion == 'hold' or tm <= 0.0:
+    phase = _swing_phase(cfg, t)
+    if phase is None:
         return np.zeros(3)
-    phase = 2.0 * np.pi / cfg.period_s * min(tm, cfg.cycles * cfg.period_s)
     return np.array([0.0, 0.0, 0.5 * (1.0 - np.cos(phase)) * cfg.press_mm / cfg.scale])
 
 

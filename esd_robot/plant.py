@@ -67,11 +67,10 @@ class ArmModel:
              enabled: bool) -> None:
         load = None
         if self.p.tissue.stiffness_n_per_mm > 0.0:       # the tip as the last step left it
-            g = self.p.geometry
             self.contact = contact_force(self.tip_mm(), self.p.tissue)
             if self.contact.any():
                 load = self._free.copy()
-                load[:3] = motor_loads(self.theta, g.s_mm, g.d_mm, self.p.transmission,
+                load[:3] = motor_loads(self.theta, self.p.geometry, self.p.transmission,
                                        self.contact).tolist()
         self.motors.step(dt, phi_cmd, omega_cmd, enabled, load)
         tr = self.p.transmission

@@ -12,31 +12,32 @@ from __future__ import annotations
 import numpy as np
 
 from . import kinematics as kin
-from .actuation import Transmission
+from .actuation import Transmission, WireGeometry
 
 
-def tip_per_motor(theta: np.ndarray, s_mm: float, d_mm: float, tr: Transmission) -> np.ndarray:
+def tip_per_motor(theta: np.ndarray, geom: WireGeometry, tr: Transmission) -> np.ndarray:
     """J_phi (3x3, mm/rad): the tip's motion per angle of the insertion, bend_x and bend_y
-    motors (theta_i = u_i / d, u_i = drum radius * phi_i; the insertion on its lead)."""
+    motors: the section's position Jacobian (A20) through the wire map's (A18) and the
+    drum's; the insertion on its lead screw (both transmission maps are linear)."""
     j = np.empty((3, 3))
-    j[:, 0] = (0.0, 0.0, tr.lead_mm_per_rev / (2.0 * np.pi))
-    j[:, 1:] = kin.jacobian_position(theta, s_mm) * (tr.drum_radius_mm / d_mm)
+    j[:, 0] = (0.0, 0.0, tr.insertion_from_motor(1.0))
+    j[:, 1:] = kin.jacobian_position(theta, geom.s_mm) @ geom.jacobian * tr.pair_from_motor(1.0)
     return j
 
 
-def motor_loads(theta: np.ndarray, s_mm: float, d_mm: float, tr: Transmission,
+def motor_loads(theta: np.ndarray, geom: WireGeometry, tr: Transmission,
                 force_n: np.ndarray) -> np.ndarray:
     """The torque (N m) a tip force ``force_n`` puts on the insertion, bend_x and bend_y
     motors: J_phi^T F (N mm -> N m)."""
-    return tip_per_motor(theta, s_mm, d_mm, tr).T @ np.asarray(force_n) * 1e-3
+    return tip_per_motor(theta, geom, tr).T @ np.asarray(force_n) * 1e-3
 
 
-def tip_force_from_efforts(theta: np.ndarray, s_mm: float, d_mm: float, tr: Transmission,
+def tip_force_from_efforts(theta: np.ndarray, geom: WireGeometry, tr: Transmission,
                            efforts: np.ndarray) -> np.ndarray:
     """The tip force (N) that the motors' drive torques ``efforts`` (N m: insertion, bend_x,
-    bend_y) hold against, F = -(J_phi^T)^-1 tau, on a model's kinematics and transmission
+    bend_y) hold against, F = -(J_phi^T)^-1 tau, on a model's geometry and transmission
     (its own nominal ones: the force feedback's estimate). Zero where J_phi is singular."""
-    j = tip_per_motor(theta, s_mm, d_mm, tr)
+    j = tip_per_motor(theta, geom, tr)
     try:
         return -np.linalg.solve(j.T, np.asarray(efforts, dtype=float) * 1e3)
     except np.linalg.LinAlgError:

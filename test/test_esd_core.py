@@ -262,8 +262,8 @@ def test_the_statics_estimate_inverts_the_load_a_tip_force_puts_on_the_motors():
     tr = Transmission()
     for theta in (np.zeros(2), np.array([0.6, -0.2]), np.array([-1.2, 0.9])):
         f = np.array([0.3, -0.5, 0.8])
-        held = -motor_loads(theta, 30.0, 2.5, tr, f)          # the drives hold the load
-        np.testing.assert_allclose(tip_force_from_efforts(theta, 30.0, 2.5, tr, held), f,
+        held = -motor_loads(theta, WireGeometry(), tr, f)     # the drives hold the load
+        np.testing.assert_allclose(tip_force_from_efforts(theta, WireGeometry(), tr, held), f,
                                    atol=1e-9)
     c = np.full(3, 2e-4)
     # still: stiction holds anything within +/- c (no load); beyond it, the excess is load
@@ -287,7 +287,7 @@ def test_a_tip_pressed_into_the_tissue_loads_the_drives_and_its_force_is_estimat
 
     def estimate():
         m = arm.motors
-        return tip_force_from_efforts(arm.theta, 30.0, 2.5, tr,
+        return tip_force_from_efforts(arm.theta, p.geometry, tr,
                                       friction_compensated(m.tau[:3], m.omega[:3], c))
     phi, omega = arm.motors.phi.copy(), np.zeros(len(arm.names))
     phi[0] = tr.motor_from_insertion(20.0)             # the tip at z = 50: 1 mm short

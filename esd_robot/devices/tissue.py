@@ -27,6 +27,10 @@ def contact_force(tip_mm: np.ndarray, p: TissueParams) -> np.ndarray:
     """The tissue's force on the tip (N, base frame): zero outside the tissue."""
     if p.stiffness_n_per_mm <= 0.0:
         return np.zeros(3)
-    n = np.asarray(p.normal, dtype=float)
-    depth = -float(n @ (np.asarray(tip_mm) - np.asarray(p.point_mm)))
-    return p.stiffness_n_per_mm * depth * n if depth > 0.0 else np.zeros(3)
+    # plain floats: this runs at every physics substep (no arrays made from the tuples)
+    (nx, ny, nz), (px, py, pz) = p.normal, p.point_mm
+    depth = -(nx * (tip_mm[0] - px) + ny * (tip_mm[1] - py) + nz * (tip_mm[2] - pz))
+    if depth <= 0.0:
+        return np.zeros(3)
+    k = p.stiffness_n_per_mm * depth
+    return np.array([k * nx, k * ny, k * nz])

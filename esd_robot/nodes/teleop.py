@@ -27,7 +27,7 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState
 
-from esd_robot.actuation import Transmission
+from esd_robot.actuation import Transmission, WireGeometry
 from esd_robot.joints import TOOLS, motor_names
 from esd_robot.parameters import (ARM_LENGTH, DRUM_RADIUS, HOME_INSERTION, INSERTION_MAX,
                                   INSERTION_MIN, LEAD, WIRE_OFFSET)
@@ -94,7 +94,8 @@ class Teleop(LabNode):
         self.cfg = cfg
         self.maps = {a: ArmTeleop(cfg, p.arm_length_mm, p.home_insertion_mm) for a in HAND_OF}
         self.feedback = {a: ForceFeedback(cfg) for a in HAND_OF}
-        self.tr = Transmission(p.drum_radius_mm, p.lead_mm_per_rev)    # the nominal build
+        self.geom = WireGeometry(p.arm_length_mm, p.wire_offset_mm)     # the nominal build
+        self.tr = Transmission(p.drum_radius_mm, p.lead_mm_per_rev)
         self.effort_names = {a: motor_names(a)[:3] for a in HAND_OF}
         self.motors = {a: self.create_sampled_subscription(JointState,
                                                            f'{a}/actuators/measured_js')
@@ -192,10 +193,9 @@ class Teleop(LabNode):
             idx = [msg.name.index(n) for n in self.effort_names[arm]]
         except ValueError:                       # a motor missing from the message
             return np.zeros(3)
-        p = self.p
         tau = friction_compensated([msg.effort[i] for i in idx], [msg.velocity[i] for i in idx],
-                                   p.drive_friction_nm)
-        return tip_force_from_efforts(theta, p.arm_length_mm, p.wire_offset_mm, self.tr, tau)
+                                   self.p.drive_friction_nm)
+        return tip_force_from_efforts(theta, self.geom, self.tr, tau)
 
 
 def main() -> None:

@@ -17,7 +17,7 @@ TABLE = Table('/delta', [
     Topic('measured_cp', P, 'm, quaternion (base frame U0)', '250 Hz', 'fk'),
     # teleop mode: one Omega.7 of the ESD console (esd_robot.nodes.master_console)
     *console_topics('100 Hz', '20 Hz', 'master_console (teleop)',
-                    ('-', '(none: the Delta renders no force)')),
+                    ('-', '(none: the Delta renders no force)'), ('-', '(none)')),
     *device_state_topics('servo_drive, mock_delta, master_console (teleop)'),
     *teleop_state_topics('trajectory (teleop)'),
     *VIEW,

@@ -37,6 +37,7 @@ class ScriptConfig:
     gripper_rad: float = 0.2
     wrist_rad: float = 0.3        # pitch amplitude of the wrist
     press_mm: float = 3.0         # the right hand's forward press, at the tip
+    grasp_rad: float = 0.18       # the left hand's gripper closes by this once per period
 
 
 def theta_path(cfg: ScriptConfig, t: float) -> np.ndarray:
@@ -82,6 +83,14 @@ def press_path(cfg: ScriptConfig, t: float) -> np.ndarray:
     return np.array([0.0, 0.0, 0.5 * (1.0 - np.cos(phase)) * cfg.press_mm / cfg.scale])
 
 
+def grip_path(cfg: ScriptConfig, t: float) -> float:
+    """The left hand's gripper (rad) at script time t: ``gripper_rad`` open, closing by
+    ``grasp_rad`` and opening again (raised cosine) once per period after the ramp."""
+    phase = _swing_phase(cfg, t)
+    close = 0.0 if phase is None else 0.5 * (1.0 - np.cos(phase)) * cfg.grasp_rad
+    return max(cfg.gripper_rad - close, 0.0)
+
+
 def duration(cfg: ScriptConfig) -> float:
     return cfg.start_s + cfg.ramp_s + cfg.cycles * cfg.period_s + 1.0
 
@@ -90,4 +99,4 @@ def master_sample(cfg: ScriptConfig, t: float) -> tuple[np.ndarray, float, bool,
     """(master position mm, gripper rad, operator present, clutch) at script time t."""
     theta = theta_path(cfg, t)
     tip = kin.tip_position(theta, cfg.s_mm) - kin.tip_position(np.zeros(2), cfg.s_mm)
-    return tip / cfg.scale, cfg.gripper_rad, t >= 0.5, False
+    return tip / cfg.scale, grip_path(cfg, t), t >= 0.5, False

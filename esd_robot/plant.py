@@ -1,5 +1,6 @@
 """One ESD arm as the mock hardware simulates it: motors -> tendon-sheath -> continuum, its
-tip against a tissue surface (devices.tissue: the contact force loads the motors, statics).
+tip against a tissue surface (devices.tissue: the contact force loads the motors, statics),
+the lifter's jaws on a fold of tissue (devices.tissue: the fold's force loads the jaw motors).
 
 Motors in the order of esd_robot.joints (insertion, bend_x pair, bend_y pair, tools).
 """
@@ -16,7 +17,7 @@ from .actuation import Transmission, WireGeometry
 from .devices.continuum import ContinuumParams, bending
 from .devices.motor import MotorBank, MotorParams
 from .devices.tendon_sheath import TendonSheath, TendonSheathParams
-from .devices.tissue import TissueParams, contact_force
+from .devices.tissue import GraspParams, TissueParams, contact_force, grasp_force, grasp_loads
 from .joints import motor_names
 from .statics import motor_loads
 from nodekit.tolerance import drawn
@@ -32,6 +33,7 @@ class ArmParams:
         default_factory=lambda: (TendonSheathParams(), TendonSheathParams()))
     continuum: ContinuumParams = field(default_factory=ContinuumParams)
     tissue: TissueParams = field(default_factory=TissueParams)
+    grasp: GraspParams = field(default_factory=GraspParams)   # the lifter's jaws only
 
 
 # the unit-to-unit spread (1 sigma, relative) of each arm's parts, drawn per run from ``seed``:
@@ -61,6 +63,8 @@ class ArmModel:
         self.theta = bending(np.zeros(2), p.geometry.d_mm, p.continuum)
         self.insertion = 0.0
         self.contact = np.zeros(3)          # the tissue's force on the tip, N (base frame)
+        self.grasp_n = 0.0                  # the held fold's force on each jaw's tip, N
+        self._grasps = p.grasp.stiffness_n_per_rad > 0.0 and len(self.names) == 5
         self._free = [0.0] * len(self.names)
 
     def step(self, dt: float, phi_cmd: np.ndarray, omega_cmd: np.ndarray,
@@ -72,6 +76,12 @@ class ArmModel:
                 load = self._free.copy()
                 load[:3] = motor_loads(self.theta, self.p.geometry, self.p.transmission,
                                        self.contact).tolist()
+        if self._grasps:                                   # the jaws as the last step left them
+            phi = self.motors.phi
+            self.grasp_n = grasp_force(float(phi[3]), float(phi[4]), self.p.grasp)
+            if self.grasp_n:
+                load = load if load is not None else self._free.copy()
+                load[3], load[4] = grasp_loads(self.grasp_n, self.p.grasp)
         self.motors.step(dt, phi_cmd, omega_cmd, enabled, load)
         tr = self.p.transmission
         x_d = self.tendon.step(dt, tr.pair_from_motor(self.motors.phi[1:3]))

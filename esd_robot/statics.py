@@ -44,6 +44,15 @@ def tip_force_from_efforts(theta: np.ndarray, geom: WireGeometry, tr: Transmissi
         return np.zeros(3)
 
 
+def grip_force_from_efforts(efforts: np.ndarray, jaw_length_mm: float) -> float:
+    """The force (N) at the jaws' tips that the upper and lower jaw drives' torques
+    ``efforts`` (N m, friction taken off) hold apart: each jaw's drive closes it against
+    F * jaw_length (the upper towards -, the lower towards +), F = (tau_lower - tau_upper) /
+    (2 L); on a model's own jaw length."""
+    tau_upper, tau_lower = (float(x) for x in efforts)
+    return (tau_lower - tau_upper) / (2.0 * jaw_length_mm * 1e-3)
+
+
 def friction_compensated(tau: np.ndarray, omega: np.ndarray, coulomb: np.ndarray,
                          still_rad_s: float = 0.02) -> np.ndarray:
     """The drive torques less the drives' own Coulomb friction ``coulomb`` (N m, per motor).

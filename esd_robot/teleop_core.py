@@ -18,7 +18,10 @@
 - Force feedback (``ForceFeedback``): the tip force the teleop estimated from the drives
   (esd_robot.statics, on its nominal model) and the boundary spring, rendered on the hand:
   scaled by ``force_scale``, low-passed, saturated at ``max_force_n``, and zero (the filter
-  reset) whenever the arm is not engaged, so a disengaged hand never feels a force.
+  reset) whenever the arm is not engaged, so a disengaged hand never feels a force. The
+  gripper likewise (``ForceFeedback(cfg, gripper=True)``): the force the lifter's jaws hold
+  a fold with, estimated from their drives, scaled by ``grip_force_scale``, saturated at
+  ``max_grip_force_n``.
 """
 from __future__ import annotations
 
@@ -47,6 +50,8 @@ class TeleopConfig:
     force_scale: float = 1.0             # hand N per tip N
     force_cutoff_hz: float = 5.0         # low-pass of the rendered force
     max_force_n: float = 4.0             # saturation of the rendered force (the device: 12 N)
+    grip_force_scale: float = 1.0        # gripper N per N at the jaws' tips
+    max_grip_force_n: float = 4.0        # saturation of the gripper's force (the device: 8 N)
     insertion_min_mm: float = kin.INSERTION_RANGE_MM[0]
     insertion_max_mm: float = kin.INSERTION_RANGE_MM[1]
 
@@ -139,24 +144,27 @@ class ArmTeleop:
 
 class ForceFeedback:
     """What the hand feels from one arm, updated every ``dt`` s (the force topic's period):
-    a first-order low-pass at ``force_cutoff_hz`` (valid at any update rate)."""
+    a first-order low-pass at ``force_cutoff_hz`` (valid at any update rate). ``gripper``:
+    the gripper's force (a 1-vector: the jaws' squeeze, its own scale and saturation)."""
 
-    def __init__(self, cfg: TeleopConfig) -> None:
-        self.cfg = cfg
-        self.y = np.zeros(3)
+    def __init__(self, cfg: TeleopConfig, gripper: bool = False) -> None:
+        self.cfg, self.gripper = cfg, gripper
+        self.y = np.zeros(1 if gripper else 3)
 
-    def update(self, tip_n: np.ndarray, spring_n: np.ndarray, engaged: bool,
+    def update(self, sensed_n: np.ndarray, spring_n: np.ndarray | float, engaged: bool,
                dt: float) -> np.ndarray:
         cfg = self.cfg
-        tip_n = np.asarray(tip_n, dtype=float)
-        if not engaged or not np.all(np.isfinite(tip_n)):
+        scale, limit = ((cfg.grip_force_scale, cfg.max_grip_force_n) if self.gripper else
+                        (cfg.force_scale, cfg.max_force_n))
+        sensed_n = np.asarray(sensed_n, dtype=float)
+        if not engaged or not np.all(np.isfinite(sensed_n)):
             self.y[:] = 0.0                      # and engaging starts from zero: no step
-            return np.zeros(3)
+            return np.zeros_like(self.y)
         a = 1.0 - math.exp(-2.0 * math.pi * cfg.force_cutoff_hz * max(dt, 0.0))
-        self.y += a * (cfg.force_scale * tip_n - self.y)
+        self.y += a * (scale * sensed_n - self.y)
         f = self.y + np.asarray(spring_n, dtype=float)
         n = float(np.linalg.norm(f))
-        return f if n <= cfg.max_force_n else f * (cfg.max_force_n / n)
+        return f if n <= limit else f * (limit / n)
 
 
 def tool_setpoints(arm: str, out: TeleopOutput, cfg: TeleopConfig) -> list[float]:

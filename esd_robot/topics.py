@@ -5,14 +5,15 @@ from nodekit.topic_table import COMMON, VIEW, J, P, Table, Topic, device_state_t
 
 
 
-def console_topics(rate: str, gripper_rate: str, writer: str, force: tuple[str, str]
-                   ) -> list[Topic]:
+def console_topics(rate: str, gripper_rate: str, writer: str, force: tuple[str, str],
+                   grip_force: tuple[str, str]) -> list[Topic]:
     """The master console's topics (esd_robot.nodes.master_console; the Delta's teleop
-    uses it too); ``force``: (rate, writer) of the force to render."""
+    uses it too); ``force``, ``grip_force``: (rate, writer) of the forces to render."""
     return [
         Topic('console/<hand>/measured_cp', P, 'm, quaternion (device frame)', rate, writer),
         Topic('console/<hand>/gripper/measured_js', J, 'rad', gripper_rate, writer),
         Topic('console/<hand>/servo_cf', 'geometry_msgs/msg/WrenchStamped', 'N', *force),
+        Topic('console/<hand>/gripper/servo_jf', J, 'effort: N', *grip_force),
         Topic('console/clutch', 'sensor_msgs/msg/Joy', 'buttons[0]: pressed',
               'on change + 1 Hz, latched', writer),
         Topic('console/operator_present', 'sensor_msgs/msg/Joy', 'buttons[0]: present',
@@ -20,7 +21,8 @@ def console_topics(rate: str, gripper_rate: str, writer: str, force: tuple[str, 
 
 
 TABLE = Table('/esd', [
-    *console_topics('200 Hz', '40 Hz', 'master_console', ('40 Hz', 'teleop')),
+    *console_topics('200 Hz', '40 Hz', 'master_console', ('40 Hz', 'teleop'),
+                    ('40 Hz (left: the lifter\'s jaws)', 'teleop')),
     Topic('<arm>/setpoint_cp', P, 'm (arm base frame)', '200 Hz', 'teleop'),
     Topic('<arm>/tool/setpoint_js', J, 'rad', '40 Hz', 'teleop'),
     Topic('<arm>/configuration/setpoint_js', J, 'theta_x, theta_y: rad; insertion: m; '
@@ -33,6 +35,8 @@ TABLE = Table('/esd', [
           '200 Hz (the bus)', 'mock_arm'),
     Topic('<arm>/tissue/wrench', 'geometry_msgs/msg/WrenchStamped', 'N (arm base frame): '
           'the simulated contact, ground truth', '40 Hz while read', 'mock_arm'),
+    Topic('lifter/tissue/grasp_js', J, 'effort: N at each jaw\'s tip (+ opening it): the '
+          'simulated fold, ground truth', '40 Hz while read', 'mock_arm'),
     Topic('<arm>/tracker/markers', 'geometry_msgs/msg/PoseArray', 'm (arm base frame)',
           '60 Hz', 'mock_arm'),
     Topic('<arm>/measured_cp', P, 'm, quaternion (arm base frame)', '60 Hz',

@@ -308,6 +308,69 @@ def test_a_tip_pressed_into_the_tissue_loads_the_drives_and_its_force_is_estimat
             assert -0.02 <= -estimate()[2] <= -arm.contact[2] + 0.02
 
 
+def test_the_jaws_closed_on_a_fold_load_their_drives_and_its_force_is_estimated():
+    """The fold between the lifter's jaws (devices.tissue.GraspParams) against the gripper's
+    estimate from the jaw drives' efforts (statics.grip_force_from_efforts): none while the
+    jaws are open beyond it, the fold's force once they close on it."""
+    from esd_robot.devices.tissue import GraspParams, grasp_force, grasp_loads
+    from esd_robot.plant import ArmModel, ArmParams
+    from esd_robot.statics import friction_compensated, grip_force_from_efforts
+    g = GraspParams(20.0, 0.25, 5.0)
+    assert grasp_force(0.2, -0.2, g) == 0.0                     # open wider than the fold
+    assert grasp_force(0.05, -0.05, g) == pytest.approx(20.0 * 0.15)
+    assert grasp_loads(3.0, g) == pytest.approx((0.015, -0.015))
+    assert grasp_force(0.0, 0.0, GraspParams()) == 0.0          # nothing held
+    p = ArmParams(grasp=g)
+    arm = ArmModel('lifter', p)
+    c = [p.motor.coulomb] * 2
+
+    def estimate() -> float:
+        m = arm.motors
+        return grip_force_from_efforts(friction_compensated(m.tau[3:], m.omega[3:], c), 5.0)
+    phi, omega = arm.motors.phi.copy(), np.zeros(len(arm.names))
+    phi[3:] = 0.2, -0.2
+    for _ in range(1000):
+        arm.step(1e-3, phi, omega, True)
+    assert arm.grasp_n == 0.0 and estimate() == pytest.approx(0.0, abs=1e-9)
+    phi[3:] = 0.0, 0.0                                         # closed on it: it holds them apart
+    for _ in range(2000):
+        arm.step(1e-3, phi, omega, True)
+    assert arm.grasp_n > 0.5
+    assert 0.0 < estimate() <= arm.grasp_n + 1e-9
+    assert estimate() == pytest.approx(arm.grasp_n, abs=2 * p.motor.coulomb / 5e-3)
+    # the estimate inverts the loads exactly, friction aside
+    assert grip_force_from_efforts([-x for x in grasp_loads(1.7, g)], 5.0) == pytest.approx(1.7)
+    dissector = ArmModel('dissector', p)                       # no jaws: nothing held
+    dissector.step(1e-3, dissector.motors.phi, np.zeros(4), True)
+    assert dissector.grasp_n == 0.0
+
+
+def test_the_gripper_force_is_zero_when_not_engaged_and_saturates_at_its_own_limit():
+    cfg = TeleopConfig(max_force_n=4.0, max_grip_force_n=2.0, grip_force_scale=2.0)
+    ff = ForceFeedback(cfg, gripper=True)
+    assert ff.update([1.5], 0.0, False, 0.025).tolist() == [0.0]
+    for _ in range(40):
+        f = ff.update([0.5], 0.0, True, 0.025)
+    assert f[0] == pytest.approx(1.0, abs=1e-3)                 # scaled
+    for _ in range(40):
+        f = ff.update([3.0], 0.0, True, 0.025)
+    assert f[0] == pytest.approx(2.0)                           # its limit, not the hand's
+    assert ff.update([1.0], 0.0, False, 0.025).tolist() == [0.0]
+    dev = Omega7(Omega7Params())
+    assert dev.render_grip_force(9.0) == 8.0 and dev.render_grip_force(-9.0) == -8.0
+    assert dev.render_grip_force(float('nan')) == 0.0
+
+
+def test_the_scripted_left_hand_closes_its_gripper_once_per_period():
+    from esd_robot.console_script import grip_path
+    cfg = ScriptConfig(period_s=8.0, gripper_rad=0.2, grasp_rad=0.18)
+    t0 = cfg.start_s + cfg.ramp_s
+    assert grip_path(cfg, t0 - 0.5) == pytest.approx(0.2)       # open until the ramp ends
+    assert grip_path(cfg, t0 + 4.0) == pytest.approx(0.02)      # closed half a period on
+    assert grip_path(cfg, t0 + 8.0) == pytest.approx(0.2)
+    assert master_sample(cfg, t0 + 4.0)[1] == pytest.approx(0.02)
+
+
 def test_the_rendered_force_is_zero_when_not_engaged_never_steps_and_saturates():
     cfg = TeleopConfig(max_force_n=4.0)
     ff = ForceFeedback(cfg)

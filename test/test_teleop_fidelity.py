@@ -6,7 +6,9 @@ The scripted hands swing their wrists with the circle; the dissector's knife hin
 the right hand's pitch, the lifter's jaws the left's (pitch +/- opening / 2), and the tool
 motors follow their setpoints. The lifter's circle touches the tissue beside it, the
 dissector's press pushes into the tissue ahead: the force rendered on each hand follows the
-tissue's force on the tip, and is zero before the teleop is ENABLED.
+tissue's force on the tip, and is zero before the teleop is ENABLED. The left gripper closes
+the lifter's jaws on a fold of the tissue once per circle: the gripper's rendered force follows
+the fold's force on the jaws, and is zero before ENABLED too.
 """
 import numpy as np
 
@@ -45,3 +47,10 @@ def test_the_wrist_moves_the_tools_and_the_tissue_pushes_back_on_both_hands(tmp_
         before = [m.wrench.force for _, m in cf[f'/esd/console/{hand}/servo_cf']
                   if stamp_to_s(m.header.stamp) < t_on]
         assert before and all((v.x, v.y, v.z) == (0.0, 0.0, 0.0) for v in before)
+    g = tf.grip(bag)
+    assert g['held_samples'] > 20 and g['held_max_n'] > 0.5, g
+    assert g['rendered_range_n'] > 0.5 and g['rms_n'] < 0.3 * g['held_max_n'], g
+    assert g['free_rms_n'] < 0.05, g                       # nothing held, nothing rendered
+    jf = decoded(bag, ['/esd/console/left/gripper/servo_jf'])['/esd/console/left/gripper/servo_jf']
+    before = [m.effort[0] for _, m in jf if stamp_to_s(m.header.stamp) < t_on]
+    assert before and all(v == 0.0 for v in before)

@@ -20,7 +20,8 @@ tool motors' measured pointing, at every measurement of the tool motors. And the
 feedback: per arm, the force rendered on the hand (``servo_cf`` / ``force_scale``) against
 the tissue's force on the tip (the mock's ground truth, ``<arm>/tissue/wrench``) while
 ENABLED: RMS and max of their difference, the lag that fits best, and what is rendered while
-the tip touches nothing.
+the tip touches nothing; the gripper's likewise (``gripper/servo_jf`` / ``grip_force_scale``
+against the held fold's force on the lifter's jaws, ``lifter/tissue/grasp_js``).
 Writes ``<out>/teleop_fidelity.{json,md}``; the report prints the table.
 """
 from __future__ import annotations
@@ -174,6 +175,38 @@ def force(bag: Path) -> dict[str, Any]:
     return out
 
 
+def _series(msgs: list, value) -> tuple[np.ndarray, np.ndarray]:
+    rows = sorted((stamp_to_s(m.header.stamp), value(m)) for _, m in msgs)
+    return np.array([r[0] for r in rows]), np.array([r[1] for r in rows], dtype=float)
+
+
+def grip(bag: Path) -> dict[str, Any]:
+    """ESD: the gripper's rendered force against the fold's force on the lifter's jaws."""
+    from esd_robot.nodes.teleop import Teleop
+    scale = Teleop.PARAMS['grip_force_scale'].default
+    true_t, jf_t = '/esd/lifter/tissue/grasp_js', '/esd/console/left/gripper/servo_jf'
+    s = decoded(bag, [true_t, jf_t, '/esd/teleop/current_state', '/esd/console/left/measured_cp'])
+    for topic in (true_t, jf_t):
+        if not s[topic]:
+            raise RunRefused(f'{bag}: no {topic} messages')
+    t_on, t_off = _enabled(s['/esd/teleop/current_state'])
+    t_end = min(t_off, _motion_end(*_poses(s['/esd/console/left/measured_cp'])[:2]))
+    tt, ft = _series(s[true_t], lambda m: 0.5 * (m.effort[0] - m.effort[1]))
+    tr, fr = _series(s[jf_t], lambda m: m.effort[0])
+    ok = (tr > t_on + 0.5) & (tr < t_end)
+    tr, fr = tr[ok], fr[ok] / scale
+    lags = np.arange(0.0, 0.3001, 0.005)
+    fit = [float(np.sqrt(np.mean((fr - np.interp(tr - lag, tt, ft)) ** 2))) for lag in lags]
+    f0 = np.interp(tr, tt, ft)
+    free = f0 == 0.0
+    return {'grip_force_scale': scale, 'samples': int(len(tr)),
+            'held_samples': int((~free).sum()), 'held_max_n': float(ft.max()),
+            'rendered_range_n': float(np.ptp(fr)) if len(fr) else 0.0,
+            'rms_n': fit[0], 'max_n': float(np.abs(fr - f0).max()),
+            'lag_s': float(lags[int(np.argmin(fit))]), 'rms_at_lag_n': float(min(fit)),
+            'free_rms_n': float(np.sqrt(np.mean(fr[free] ** 2))) if free.any() else 0.0}
+
+
 def session(robot: str, bag: Path) -> dict[str, Any]:
     ns = '/esd' if robot == 'esd' else '/delta'
     hand_t = f'{ns}/console/left/measured_cp'
@@ -233,6 +266,7 @@ def session(robot: str, bag: Path) -> dict[str, Any]:
     if robot == 'esd':
         out['wrist'] = wrist(bag)
         out['force'] = force(bag)
+        out['grip'] = grip(bag)
     out['health'] = run_health(bag)
     if robot == 'esd':
         from esd_robot.experiment import DRIVE_LOOPS
@@ -273,6 +307,14 @@ def report(results: dict[str, dict[str, Any]]) -> Report:
                      f'{f[arm]["rms_n"]:.3f} / {f[arm]["max_n"]:.3f}', f'{f[arm]["lag_s"]:.3f}',
                      f'{f[arm]["rms_at_lag_n"]:.3f}', f'{f[arm]["free_rms_n"]:.3f}']
                     for arm in ESD_HANDS]))
+        g = results['esd']['grip']
+        md += ('\nESD gripper force: the force rendered on the left gripper (per N at the jaws) '
+               'against the held fold\'s force on the lifter\'s jaws, while ENABLED\n\n'
+               + markdown_table(['held max (N)', 'rendered - held RMS / max (N)', 'best lag (s)',
+                                 'RMS at it (N)', 'rendered while nothing held RMS (N)'],
+                                [[f'{g["held_max_n"]:.2f}', f'{g["rms_n"]:.3f} / {g["max_n"]:.3f}',
+                                  f'{g["lag_s"]:.3f}', f'{g["rms_at_lag_n"]:.3f}',
+                                  f'{g["free_rms_n"]:.3f}']]))
     if 'delta' in results:
         t = results['delta']['tilt_max_rad']
         md += (f'\nDelta platform tilt (|roll, pitch|) max while ENABLED: measured '
@@ -290,6 +332,7 @@ def run(robot: str, bag: Path, cycles: float, clock: str = 'lockstep',
                                            '--clock', clock]))
         regex = (rf'^{NS}/(console/(left|right)/measured_cp|lifter/(setpoint|measured)_cp|'
                  r'(lifter|dissector)/(tool/setpoint_js|actuators/measured_js|tissue/wrench)|'
+                 r'lifter/tissue/grasp_js|console/left/gripper/servo_jf|'
                  r'console/(left|right)/servo_cf|teleop/current_state)$')
         timeout = 90.0 + 20.0 * cycles
     else:

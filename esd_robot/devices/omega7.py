@@ -3,10 +3,10 @@
 7 DoF: position (a workspace of about 160 mm diameter x 110 mm), orientation (the wrist's
 three rotations, +/- 60 deg each here), gripper opening (0-30 deg); a clutch pedal and an
 operator-presence button. Non-idealities: position and wrist noise and resolution
-(quantisation: Force Dimension gives 0.01 mm and 0.09 deg), and force rendering saturated
-at the device's 12 N continuous force. The wrist's angles are (roll, pitch, yaw), the
-extrinsic x-y-z Euler angles of the handle in the device frame (scipy's ``'xyz'``), so
-``nodekit.conversions.pitch`` of the reported quaternion is the pitch.
+(quantisation: Force Dimension gives 0.01 mm and 0.09 deg), and force rendering saturated at
+the device's 12 N continuous force, the gripper's at its 8 N. The wrist's angles are (roll,
+pitch, yaw), the extrinsic x-y-z Euler angles of the handle in the device frame (scipy's
+``'xyz'``), so ``nodekit.conversions.pitch`` of the reported quaternion is the pitch.
 """
 from __future__ import annotations
 
@@ -25,6 +25,7 @@ class Omega7Params:
     noise_mm: float = 0.005
     resolution_mm: float = 0.01
     max_force_n: float = 12.0
+    max_grip_force_n: float = 8.0
     wrist_noise_rad: float = 0.0005
     wrist_resolution_rad: float = float(np.deg2rad(0.09))
 
@@ -66,6 +67,14 @@ class Omega7:
             return np.zeros(3)
         n = float(np.linalg.norm(f))
         return f if n <= self.p.max_force_n else f * (self.p.max_force_n / n)
+
+
+    def render_grip_force(self, f: float) -> float:
+        """The gripper force the device would render for a command f (N): saturated at its
+        +/- max_grip_force_n, NaN -> 0."""
+        f = float(f)
+        return float(np.clip(f, -self.p.max_grip_force_n, self.p.max_grip_force_n)) \
+            if np.isfinite(f) else 0.0
 
 
 def quat_from_xyz(a: np.ndarray) -> tuple[float, float, float, float]:

@@ -8,6 +8,11 @@ loads the drives (esd_robot.statics: J_phi^T F on each motor), so the arm yields
 its drives' stiffness and the loops closed around them let it, and the motors' efforts carry
 the load (what the force feedback estimates the tip force from). ``stiffness_n_per_mm`` 0:
 free space.
+
+The lifter's jaws can hold a fold of tissue (``GraspParams``): once their opening (upper -
+lower, rad) is below the fold's ``width_rad``, it pushes them apart with F = stiffness *
+(width - opening) at each jaw's tip (N), a torque F * jaw_length on each jaw motor (the
+gripper's force feedback estimates F from those motors' efforts).
 """
 from __future__ import annotations
 
@@ -21,6 +26,27 @@ class TissueParams:
     stiffness_n_per_mm: float = 0.0                     # 0: no tissue
     point_mm: tuple[float, float, float] = (0.0, 0.0, 1e3)
     normal: tuple[float, float, float] = (0.0, 0.0, -1.0)
+
+
+@dataclass
+class GraspParams:
+    stiffness_n_per_rad: float = 0.0                    # 0: nothing between the jaws
+    width_rad: float = 0.25                             # the opening at which they touch it
+    jaw_length_mm: float = 5.0                          # where the fold's force acts
+
+
+def grasp_force(upper_rad: float, lower_rad: float, p: GraspParams) -> float:
+    """The held fold's force on each jaw's tip (N, >= 0: pushing the jaws apart)."""
+    squeeze = p.width_rad - (upper_rad - lower_rad)
+    return p.stiffness_n_per_rad * squeeze if squeeze > 0.0 and p.stiffness_n_per_rad > 0.0 \
+        else 0.0
+
+
+def grasp_loads(force_n: float, p: GraspParams) -> tuple[float, float]:
+    """The torques (N m) the fold's force puts on the upper and lower jaw motors: opening
+    each (the upper towards +, the lower towards -)."""
+    tau = force_n * p.jaw_length_mm * 1e-3
+    return tau, -tau
 
 
 def contact_force(tip_mm: np.ndarray, p: TissueParams) -> np.ndarray:

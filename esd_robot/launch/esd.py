@@ -26,6 +26,7 @@ CONSOLE_TOPICS = [f'{NS}/console/{h}/{t}' for h in ('left', 'right')
 
 
 TISSUE_N_PER_MM = 0.5       # the tissue the arms' tips press into (--no-tissue: free space)
+GRASP_N_PER_RAD = 20.0      # the fold of it the lifter's jaws hold
 
 
 def graph(args) -> list[NodeSpec]:
@@ -34,7 +35,8 @@ def graph(args) -> list[NodeSpec]:
     control = [node('tracker_driver'), node('teleop'), node('ik'),
                node('feedback_controller', params={'mode': args.mode}), node('servo_drive')]
     nodes = [node('mock_arm', clock_master=True, params={
-        'tissue_stiffness_n_per_mm': TISSUE_N_PER_MM if args.tissue else 0.0})]
+        'tissue_stiffness_n_per_mm': TISSUE_N_PER_MM if args.tissue else 0.0,
+        'grasp_stiffness_n_per_rad': GRASP_N_PER_RAD if args.tissue else 0.0})]
     # the console chain, the tracker's and the drive in one process (in-process delivery
     # between them, each still its own node): the CPU budget of the 200 Hz chains (README)
     nodes += [container('control', control)] if args.compose else control
@@ -79,8 +81,9 @@ def parser():
     p.add_argument('--cycles', type=float, default=None)
     p.add_argument('--tissue', action=argparse.BooleanOptionalAction, default=True,
                    help='a tissue surface before each arm (mock_arm: the lifter\'s circle '
-                   'touches it, the dissector\'s press pushes into it; the force feedback '
-                   'renders it); --no-tissue: free space, as the seed\'s circle')
+                   'touches it, the dissector\'s press pushes into it; the lifter\'s jaws hold '
+                   'a fold of it; the force feedback renders both); --no-tissue: free space, '
+                   'as the seed\'s circle')
     p.add_argument('--replay', default=None, help='console bag to replay instead of the console')
     p.add_argument('--record', default=None, help='record every /esd topic into this bag')
     p.add_argument('--until-console-done', action='store_true',

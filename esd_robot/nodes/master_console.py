@@ -7,14 +7,16 @@ sample, its orientation the wrist's, ``console/<hand>/gripper/measured_js`` (Joi
 ``gripper``, rad) every ``gripper_every``-th, and for the console ``console/clutch`` and
 ``console/operator_present`` (sensor_msgs/Joy, buttons[0]) on change, before the sample they
 change, plus a 1 Hz heartbeat. Accepts ``console/<hand>/servo_cf`` (WrenchStamped, N) and
-reports, on /diagnostics, the force the device would render (saturated at its 12 N).
+``console/<hand>/gripper/servo_jf`` (JointState ``gripper``, effort N) and reports, on
+/diagnostics, the forces the device would render (saturated at its 12 N and 8 N).
 
-``source: scripted`` plays ``motion`` (circle | figure8 | hold) on the left hand, the wrists
-of both hands swinging with it by ``wrist_amplitude_rad``, the right hand pressing forward by
-``press_mm`` at the tip once per period (esd_robot.console_script); ``exit_when_done`` ends
-the node when the script ends. ``source: keyboard`` reads the terminal the launch script was
-started from (nodekit.keyboard): w/s a/d r/f move the selected hand in x/y/z, i/k j/l u/o
-turn its wrist in pitch/roll/yaw, 1/2 select the hand, g/h close/open its gripper, c toggles
+``source: scripted`` plays ``motion`` (circle | figure8 | hold) on the left hand, the
+wrists of both hands swinging with it by ``wrist_amplitude_rad``, the right hand pressing
+forward by ``press_mm`` at the tip and the left hand's gripper closing by ``grasp_rad`` once
+per period (esd_robot.console_script); ``exit_when_done`` ends the node when the script
+ends. ``source: keyboard`` reads the terminal the launch script was started from
+(nodekit.keyboard): w/s a/d r/f move the selected hand in x/y/z, i/k j/l u/o turn its wrist
+in pitch/roll/yaw, 1/2 select the hand, g/h close/open its gripper, c toggles
 the clutch, p toggles operator presence, q ends the session (and the graph).
 """
 from __future__ import annotations
@@ -65,6 +67,8 @@ class MasterConsole(LabNode):
                                      range=(0.0, float(WRIST_RANGE_RAD))),
         'press_mm': Param(3.0, 'the right hand\'s scripted forward press, at the tip',
                           range=(0.0, 20.0)),
+        'grasp_rad': Param(0.18, 'the left gripper\'s scripted closing once per period',
+                           range=(0.0, float(GRIPPER_MAX_RAD))),
         'teleop_scale': Param(0.25, 'teleop scaling the script is computed for',
                               range=(0.01, 10.0)),
         'arm_length_mm': ARM_LENGTH,
@@ -90,7 +94,8 @@ class MasterConsole(LabNode):
         p = self.p
         self.script = ScriptConfig(p.motion, p.amplitude_rad, p.period_s, p.cycles, p.ramp_s,
                                    p.start_s, p.teleop_scale, p.arm_length_mm,
-                                   wrist_rad=p.wrist_amplitude_rad, press_mm=p.press_mm)
+                                   wrist_rad=p.wrist_amplitude_rad, press_mm=p.press_mm,
+                                   grasp_rad=p.grasp_rad)
         self.devices = {h: Omega7(Omega7Params(
             noise_mm=p.noise_mm, resolution_mm=p.resolution_mm, wrist_noise_rad=p.wrist_noise_rad,
             wrist_resolution_rad=p.wrist_resolution_rad), seed=i) for i, h in enumerate(HANDS)}
@@ -107,11 +112,15 @@ class MasterConsole(LabNode):
         self.clutch_pub = self.create_publisher(Joy, 'console/clutch', qos.STATE)
         self.present_pub = self.create_publisher(Joy, 'console/operator_present', qos.STATE)
         self.rendered = {h: np.zeros(3) for h in HANDS}
+        self.rendered_grip = {h: 0.0 for h in HANDS}
         for h in HANDS:
             self.create_subscription(WrenchStamped, f'console/{h}/servo_cf',
                                      lambda m, h=h: self.on_force(h, m), qs)
+            self.create_subscription(JointState, f'console/{h}/gripper/servo_jf',
+                                     lambda m, h=h: self.on_grip_force(h, m), qs)
         # force feedback is welcome, not needed (the Delta teleop renders none)
-        self.optional_inputs = {self.resolve_topic_name(f'console/{h}/servo_cf') for h in HANDS}
+        self.optional_inputs = {self.resolve_topic_name(f'console/{h}/{t}') for h in HANDS
+                                for t in ('servo_cf', 'gripper/servo_jf')}
         # keyboard state
         self.kb_pos = {h: np.zeros(3) for h in HANDS}
         self.kb_grip = {h: 0.0 for h in HANDS}
@@ -128,7 +137,8 @@ class MasterConsole(LabNode):
         self.sampler = Sampler(self, 'device', p.rate_hz, self.step)
         self.create_timer(1.0, self.publish_buttons)        # the heartbeat
         self.add_status('force rendering', lambda: (0, 'rendering', {
-            f'{h}_force_n': np.array2string(self.rendered[h], precision=2) for h in HANDS}))
+            **{f'{h}_force_n': np.array2string(self.rendered[h], precision=2) for h in HANDS},
+            **{f'{h}_gripper_force_n': f'{self.rendered_grip[h]:.2f}' for h in HANDS}}))
         if p.source == 'scripted':
             self.get_logger().info(f'scripted {p.motion}: amplitude {p.amplitude_rad} rad, '
                                    f'period {p.period_s} s, {p.cycles} cycles, '
@@ -228,6 +238,7 @@ class MasterConsole(LabNode):
         if new != 'ENABLED':
             for h in HANDS:
                 self.rendered[h] = self.devices[h].render_force(np.zeros(3))
+                self.rendered_grip[h] = 0.0
 
     def _publish_frames(self, parent: str) -> None:
         """console_<hand> in ``parent`` on /tf_static (latched, as tf2's static broadcaster):
@@ -245,6 +256,12 @@ class MasterConsole(LabNode):
             return
         f = np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z])
         self.rendered[hand] = self.devices[hand].render_force(f)
+
+    def on_grip_force(self, hand: str, msg: JointState) -> None:
+        if not self.device_state.enabled:
+            return
+        self.rendered_grip[hand] = self.devices[hand].render_grip_force(
+            msg.effort[0] if len(msg.effort) == 1 else float('nan'))
 
 
 def main() -> None:

@@ -15,7 +15,10 @@ Each arm's tip can press into a tissue surface (esd_robot.devices.tissue: a plan
 their drive torques as the encoders' ``effort`` (N m, the mean over the bus cycle, as a
 drive averages its current), and the force the tissue exerts
 goes out as a simulator's ground truth on ``<arm>/tissue/wrench`` (WrenchStamped, N, arm
-base frame) every ``wrench_every``-th bus cycle while something reads it.
+base frame) every ``wrench_every``-th bus cycle while something reads it. The lifter's jaws
+can hold a fold of tissue (``grasp_stiffness_n_per_rad``, 0: none; it touches them below an
+opening of ``grasp_width_rad``): its force on each jaw's tip goes out likewise on
+``lifter/tissue/grasp_js`` (JointState jaw_upper / jaw_lower, effort N, + opening the jaw).
 
 ``clock: realtime`` runs the bus on the wall clock. ``clock: lockstep`` makes this node the
 clock master (nodekit.lockstep): it publishes /clock and runs the next bus cycle only when
@@ -48,7 +51,7 @@ from esd_robot.devices.continuum import ContinuumParams
 from esd_robot.devices.motor import MotorParams
 from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
 from esd_robot.devices.tendon_sheath import TendonSheathParams
-from esd_robot.devices.tissue import TissueParams
+from esd_robot.devices.tissue import GraspParams, TissueParams
 from esd_robot.parameters import ARM_LENGTH, DRUM_RADIUS, HOME_INSERTION, LEAD, WIRE_OFFSET
 from nodekit.conversions import finite_joint_values
 from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
@@ -111,6 +114,13 @@ class MockArm(LabNode):
         'dissector_tissue_point_mm': Param([0.0, 0.0, 51.0], 'a point of the dissector\'s '
                                            'tissue plane, dissector_base (mm)'),
         'dissector_tissue_normal': Param([0.0, 0.0, -1.0], 'its outward normal'),
+        'grasp_stiffness_n_per_rad': Param(0.0, 'the fold held by the lifter\'s jaws: force at '
+                                           'the jaw tips per rad closed on it (0: none)',
+                                           range=(0.0, 200.0)),
+        'grasp_width_rad': Param(0.25, 'the jaws\' opening at which they touch the fold',
+                                 range=(0.0, 2.0)),
+        'jaw_length_mm': Param(5.0, 'the jaws\' length (where the fold\'s force acts)',
+                               range=(0.5, 50.0)),
         'wrench_every': Param(5, 'publish <arm>/tissue/wrench every N bus cycles',
                               range=(1, 1000)),
         'tracker_rate_hz': Param(_TRK.rate_hz, 'tracker frame rate', range=(1.0, 60.0)),
@@ -145,8 +155,11 @@ class MockArm(LabNode):
                             Transmission(p.drum_radius_mm, p.lead_mm_per_rev), motor,
                             (tendon, tendon), continuum)
         units = np.random.default_rng([p.seed, 1])         # the units this run simulates
+        grasp = GraspParams(p.grasp_stiffness_n_per_rad, p.grasp_width_rad, p.jaw_length_mm)
         params = {a: dataclasses.replace(arm_unit(nominal, units, p.tolerance_scale),
-                                         tissue=self._tissue(a)) for a in ARMS}
+                                         tissue=self._tissue(a),
+                                         grasp=grasp if a == 'lifter' else GraspParams())
+                  for a in ARMS}
         self.units = params
         tp = TrackerParams(p.tracker_rate_hz, p.tracker_latency_s, p.tracker_noise_mm,
                            p.tracker_dropout_prob, p.tracker_dropout_s)
@@ -172,6 +185,9 @@ class MockArm(LabNode):
         self.wrench_pub = {a: self.create_publisher(WrenchStamped, f'{a}/tissue/wrench',
                                                     self.qos_stream) for a in ARMS}
         self.wrench_msg = {a: WrenchStamped() for a in ARMS}
+        self.grasp_pub = self.create_publisher(JointState, 'lifter/tissue/grasp_js',
+                                               self.qos_stream)
+        self.grasp_msg = JointState(name=['jaw_upper', 'jaw_lower'])
         for a, m in self.wrench_msg.items():
             m.header.frame_id = f'{a}_base'
         self._cycles = 0
@@ -192,6 +208,20 @@ class MockArm(LabNode):
             'refused_commands': sum(w.refused for w in self.watchdog.values()),
             **{f'{a}_theta_rad': np.array2string(m.theta, precision=4)
                for a, m in self.arms.items()}}))
+
+    def _publish_truth(self, arm: str, model: ArmModel, stamp) -> None:
+        """The tissue's forces (the simulator's ground truth), to whoever reads them."""
+        if self.wrench_pub[arm].get_subscription_count() > 0:
+            w = self.wrench_msg[arm]
+            w.header.stamp = stamp
+            f = w.wrench.force
+            f.x, f.y, f.z = model.contact.tolist()
+            self.wrench_pub[arm].publish(w)
+        if arm == 'lifter' and self.grasp_pub.get_subscription_count() > 0:
+            g = self.grasp_msg
+            g.header.stamp = stamp
+            g.effort = [model.grasp_n, -model.grasp_n]
+            self.grasp_pub.publish(g)
 
     def _tissue(self, arm: str) -> TissueParams:
         """The arm's tissue plane from its parameters (a bad one stops the node naming it)."""
@@ -280,13 +310,8 @@ class MockArm(LabNode):
             msg.velocity = model.motors.omega.tolist()
             msg.effort = (tau / n_steps).tolist()    # the drives' current over the cycle
             self.enc_pub[a].publish(msg)
-            if self._cycles % p.wrench_every == 0 and \
-                    self.wrench_pub[a].get_subscription_count() > 0:
-                w = self.wrench_msg[a]
-                w.header.stamp = stamp
-                f = w.wrench.force
-                f.x, f.y, f.z = model.contact.tolist()
-                self.wrench_pub[a].publish(w)
+            if self._cycles % p.wrench_every == 0:
+                self._publish_truth(a, model, stamp)
             self.count(f'{a}/measured_js')
             self.clock.expect(f'{a}/actuators/servo_jp')
             tracker = self.trackers[a]

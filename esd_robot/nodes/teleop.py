@@ -8,18 +8,21 @@ tremor filter is the anti-aliasing filter), ``<arm>/tool/setpoint_js`` (every
 ``tool_publish_every``-th: the hand's pitch points the tool, its gripper opens the lifter's
 jaws: dissector knife_hinge = pitch, lifter jaw_upper / jaw_lower = pitch +/- opening / 2,
 rad about the tip x axis; seed 000, Fig. 6), and the force the hand feels,
-``console/<hand>/servo_cf`` (N, every ``tool_publish_every``-th): the tip force estimated from
-the motors' efforts on ``<arm>/actuators/measured_js`` (read at that rate: a sampled
+``console/<hand>/servo_cf`` (N, every ``tool_publish_every``-th): the tip force estimated
+from the motors' efforts on ``<arm>/actuators/measured_js`` (read at that rate: a sampled
 subscription) through the arm's statics on the teleop's nominal model (esd_robot.statics),
 plus the boundary spring; scaled, filtered, saturated, zero while the arm is not engaged
-(esd_robot.teleop_core.ForceFeedback). The mapping itself (scaling of the position and the pitch,
-tremor filter, boundary, tool rate limits) is esd_robot.teleop_core; when it follows is the
-teleop state machine (nodekit.teleop_state: DISABLED -> ALIGNING -> ENABLED, on
-``teleop/current_state``), which watches the ``operating_state`` of the nodes in ``devices``
-(default: the feedback controller and the servo drive): either leaving ENABLED, or its state
-going stale, stops following at once, in the callback that hears it. A console that goes
-silent, the clutch or the operator leaving hold both arms (ALIGNING); the next engagement
-re-centres, without a jump.
+(esd_robot.teleop_core.ForceFeedback); and the lifter's hand's gripper force,
+``console/left/gripper/servo_jf`` (JointState ``gripper``, effort N, as often): the force
+its jaws hold a fold with, from the jaw motors' efforts on the nominal jaw length. The
+mapping itself (scaling of the position and the pitch, tremor filter, boundary, tool rate
+limits) is esd_robot.teleop_core; when it follows is the teleop state machine
+(nodekit.teleop_state: DISABLED -> ALIGNING -> ENABLED, on ``teleop/current_state``), which
+watches the ``operating_state`` of the nodes in ``devices`` (default: the feedback
+controller and the servo drive): either leaving ENABLED, or its state going stale, stops
+following at once, in the callback that hears it. A console that goes silent, the clutch or
+the operator leaving hold both arms (ALIGNING); the next engagement re-centres, without a
+jump.
 """
 from __future__ import annotations
 
@@ -31,7 +34,8 @@ from esd_robot.actuation import Transmission, WireGeometry
 from esd_robot.joints import TOOLS, motor_names
 from esd_robot.parameters import (ARM_LENGTH, DRUM_RADIUS, HOME_INSERTION, INSERTION_MAX,
                                   INSERTION_MIN, LEAD, WIRE_OFFSET)
-from esd_robot.statics import friction_compensated, tip_force_from_efforts
+from esd_robot.statics import (friction_compensated, grip_force_from_efforts,
+                               tip_force_from_efforts)
 from esd_robot.teleop_core import ArmTeleop, ForceFeedback, TeleopConfig, tool_setpoints
 from nodekit.conversions import fill_pose, joint_state, pitch, pose_parts
 from nodekit.node import LabNode, run_node
@@ -71,6 +75,14 @@ class Teleop(LabNode):
                                    'identified in free motion), taken off their efforts'),
         'max_force_n': Param(_TC.max_force_n, 'saturation of the rendered force',
                              range=(0.0, 12.0), live=True),
+        'grip_force_scale': Param(_TC.grip_force_scale, 'gripper force per estimated force at '
+                                  'the jaws\' tips (0: none)', range=(0.0, 20.0), live=True),
+        'max_grip_force_n': Param(_TC.max_grip_force_n, 'saturation of the gripper\'s force',
+                                  range=(0.0, 8.0), live=True),
+        'jaw_length_mm': Param(5.0, 'the lifter\'s jaws\' length (the nominal build)',
+                               range=(0.5, 50.0)),
+        'jaw_friction_nm': Param(2e-4, 'the jaw drives\' Coulomb friction (N m), taken off '
+                                 'their efforts', range=(0.0, 0.1)),
         'publish_every': Param(5, 'publish the tip setpoints every N console samples '
                                '(filtered at the console rate)', range=(1, 1000), live=True),
         'tool_publish_every': Param(25, 'publish tool setpoints and forces every N samples',
@@ -88,12 +100,15 @@ class Teleop(LabNode):
                            rate_hz=p.rate_hz, tool_rate_rad_s=p.tool_rate_rad_s,
                            pitch_scale=p.pitch_scale, force_scale=p.force_scale,
                            force_cutoff_hz=p.force_cutoff_hz, max_force_n=p.max_force_n,
+                           grip_force_scale=p.grip_force_scale,
+                           max_grip_force_n=p.max_grip_force_n,
                            spring_n_per_mm=p.spring_n_per_mm,
                            insertion_min_mm=p.insertion_min_mm,
                            insertion_max_mm=p.insertion_max_mm)
         self.cfg = cfg
         self.maps = {a: ArmTeleop(cfg, p.arm_length_mm, p.home_insertion_mm) for a in HAND_OF}
         self.feedback = {a: ForceFeedback(cfg) for a in HAND_OF}
+        self.grip_feedback = ForceFeedback(cfg, gripper=True)       # the lifter's jaws
         self.geom = WireGeometry(p.arm_length_mm, p.wire_offset_mm)     # the nominal build
         self.tr = Transmission(p.drum_radius_mm, p.lead_mm_per_rev)
         self.effort_names = {a: motor_names(a)[:3] for a in HAND_OF}
@@ -112,6 +127,8 @@ class Teleop(LabNode):
                          for a in HAND_OF}
         self.force_pub = {h: self.create_publisher(WrenchStamped, f'console/{h}/servo_cf', qs)
                           for h in HAND_OF.values()}
+        self.grip_force_pub = self.create_publisher(
+            JointState, f'console/{HAND_OF["lifter"]}/gripper/servo_jf', qs)
         for arm, hand in HAND_OF.items():
             self.create_subscription(PoseStamped, f'console/{hand}/measured_cp',
                                      lambda m, a=arm: self.on_pose(a, m), qs)
@@ -134,6 +151,7 @@ class Teleop(LabNode):
         cfg.scale, cfg.tool_rate_rad_s, cfg.pitch_scale = p.scale, p.tool_rate_rad_s, p.pitch_scale
         cfg.spring_n_per_mm = p.spring_n_per_mm
         cfg.force_scale, cfg.max_force_n = p.force_scale, p.max_force_n
+        cfg.grip_force_scale, cfg.max_grip_force_n = p.grip_force_scale, p.max_grip_force_n
         cfg.insertion_min_mm, cfg.insertion_max_mm = p.insertion_min_mm, p.insertion_max_mm
         if names & {'scale', 'pitch_scale'}:
             for m in self.maps.values():
@@ -181,22 +199,40 @@ class Teleop(LabNode):
             w.header.stamp = stamp
             w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(v) for v in f)
             self.force_pub[hand].publish(w)
+            if arm == 'lifter':
+                g = self.grip_feedback.update([self.grip_force()], 0.0, out.engaged,
+                                              self.p.tool_publish_every / self.p.rate_hz)
+                self.grip_force_pub.publish(joint_state(['gripper'], [], stamp,
+                                                        effort=[float(g[0])]))
+
+    def _efforts(self, arm: str, names: list[str],
+                 friction: list[float]) -> np.ndarray | None:
+        """The newest efforts (N m) of the arm's motors ``names``, their drives' friction
+        taken off; None without them."""
+        msg = self.motors[arm].latest()
+        if msg is None or not len(msg.effort) == len(msg.velocity) == len(msg.name):
+            return None
+        try:
+            idx = [msg.name.index(n) for n in names]
+        except ValueError:                       # a motor missing from the message
+            return None
+        return friction_compensated([msg.effort[i] for i in idx], [msg.velocity[i] for i in idx],
+                                    friction)
 
     def tip_force(self, arm: str, theta: np.ndarray) -> np.ndarray:
         """The tip force (N, arm base frame) the arm's drives hold against, from the newest
         efforts of its insertion and pair motors, at the commanded bend; zero without them."""
-        msg = self.motors[arm].latest()
-        if msg is None or self.p.force_scale == 0.0 or \
-                not len(msg.effort) == len(msg.velocity) == len(msg.name):
-            return np.zeros(3)
-        try:
-            idx = [msg.name.index(n) for n in self.effort_names[arm]]
-        except ValueError:                       # a motor missing from the message
-            return np.zeros(3)
-        tau = friction_compensated([msg.effort[i] for i in idx], [msg.velocity[i] for i in idx],
-                                   self.p.drive_friction_nm)
-        return tip_force_from_efforts(theta, self.geom, self.tr, tau)
+        tau = None if self.p.force_scale == 0.0 else self._efforts(
+            arm, self.effort_names[arm], self.p.drive_friction_nm)
+        return np.zeros(3) if tau is None else tip_force_from_efforts(theta, self.geom,
+                                                                      self.tr, tau)
 
+    def grip_force(self) -> float:
+        """The force (N) the lifter's jaws hold a fold with, from their drives' newest
+        efforts on the nominal jaw length; zero without them."""
+        tau = None if self.p.grip_force_scale == 0.0 else self._efforts(
+            'lifter', motor_names('lifter')[3:], [self.p.jaw_friction_nm] * 2)
+        return 0.0 if tau is None else grip_force_from_efforts(tau, self.p.jaw_length_mm)
 
 def main() -> None:
     run_node(Teleop)

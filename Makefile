@@ -26,7 +26,7 @@ TF2_SOURCES := $(wildcard interfaces/tf2_msgs/msg/*.msg) interfaces/tf2_msgs/CMa
                interfaces/tf2_msgs/package.xml msgs/cmake/lab_fix_imported_includes.cmake
 PKG_SOURCES := setup.py setup.cfg pyproject.toml package.xml resource/lab_robots tools/ament_install.py $(wildcard config/*.yaml)
 
-.PHONY: all env demo demo-graph test lint bench experiment-esd experiment-delta-tracking \
+.PHONY: all env demo demo-graph test lint docs bench experiment-esd experiment-delta-tracking \
         experiment-delta-repeatability experiment-delta-sensitivity experiment-urchin \
         experiment-teleop experiment-faults fuzz experiment-esd-mismatch identify-esd \
         identify-delta experiment-urchin-spike \
@@ -88,13 +88,17 @@ test: env
 lint: env
 	$(PY) -m ruff check .
 
+# the docs' results tables from results/ (after an experiment rewrote them)
+docs: env
+	$(PY) tools/docs_tables.py
+
 # every process of the three graphs killed (SIGKILL) and hung (SIGSTOP) mid-motion, in real
-# time: README, "Faults" (about 8 minutes on a quiet two-core machine)
+# time: docs/safety.md (about 8 minutes on a quiet two-core machine)
 experiment-faults: env
 	$(PY) tools/fault_injection.py --report results/fault_injection.json
 
 # every input topic of the three graphs, 1,000 hypothesis-drawn messages each, while the
-# robot moves: README, "Faults" (about 20 minutes)
+# robot moves: docs/safety.md (about 20 minutes)
 fuzz: env
 	$(PY) tools/fuzz_inputs.py --per-topic 1000 --report results/fuzz_inputs.json
 

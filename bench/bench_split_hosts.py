@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The ESD graph split across two hosts: the master console on one, the rest on the other
-(README, "Faults"), against the same graph on one host, in one invocation.
+(docs/safety.md), against the same graph on one host, in one invocation.
 
     python bench/bench_split_hosts.py [--seconds 30] [--warmup 10]     (root: ip netns)
 

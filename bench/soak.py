@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Soak: one graph in real time for ``--minutes`` with a recorder on, the scripted console
-moving the robot; the first minute against the last (README, "Faults").
+moving the robot; the first minute against the last (docs/safety.md).
 
     python bench/soak.py --graph esd|delta|urchin [--minutes 10] [--warmup-s 60]
 

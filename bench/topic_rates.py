@@ -14,7 +14,7 @@ subscription and costs none; while the probe listens, the composed publisher als
 DDS, so its rate is still measured). The probe's own takes are not counted.
 
     python bench/topic_rates.py esd|delta|urchin [--seconds 10] [--warmup 8]
-Writes bench/results/<graph>_topics.json and prints a markdown table for the README.
+Writes bench/results/<graph>_topics.json and prints a markdown table for the robot's README.
 """
 from __future__ import annotations
 
@@ -35,7 +35,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 
 from nodekit.bags.types import message_class  # noqa: E402
 
-# the Delta graph tracking a trajectory (its rates as the README's table has them)
+# the Delta graph tracking a trajectory (its rates as its README's table has them)
 EXTRA = {'delta': ('--mode', 'tracking', '--trajectories', '1d_x_alpha'),
          'urchin': ('--script', '1000 0.004 0')}
 

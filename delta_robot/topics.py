@@ -1,4 +1,4 @@
-"""The Delta graph's topics (namespace /delta): the table the README prints and
+"""The Delta graph's topics (namespace /delta): the table its README prints and
 test/test_topics.py checks every running topic against (nodekit.topic_table)."""
 from esd_robot.topics import console_topics
 from nodekit.topic_table import COMMON, VIEW, J, P, S, Table, Topic, device_state_topics, \

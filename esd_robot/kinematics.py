@@ -5,7 +5,7 @@ XY plane (|theta| = bending angle, theta/|theta| = bending axis). Task: pointing
 (the tip's z axis) and tip position P of a section of backbone length s, plus an insertion
 d_ins along the channel axis. Every map here is smooth through theta = 0: the functions of
 th = |theta| that would divide by th are evaluated by their Taylor series for small th.
-Equations as restated in shared/notes/esd_kinematics.md (seed Appendix A1-A22).
+Equations of the ESD platform paper's Appendix A1-A22 (docs/references.md).
 """
 from __future__ import annotations
 

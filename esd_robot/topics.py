@@ -1,4 +1,4 @@
-"""The ESD graph's topics (namespace /esd): the table the README prints and
+"""The ESD graph's topics (namespace /esd): the table its README prints and
 test/test_topics.py checks every running topic against (nodekit.topic_table)."""
 from nodekit.topic_table import COMMON, VIEW, J, P, Table, Topic, device_state_topics, \
     teleop_state_topics

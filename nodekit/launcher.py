@@ -13,7 +13,7 @@ stops running without dying (SIGSTOP, a debugger) is reported by name when it st
 it resumes. Every node ends by itself when the launcher is gone, even after a SIGKILL of the
 launcher (nodekit.lifeline).
 
-Restart policy of the robots' graphs (README, "Faults"): the mock hardware is required
+Restart policy of the robots' graphs (docs/safety.md): the mock hardware is required
 (its death ends the graph, as an unplugged robot would); the control and drive processes
 are required (a controller restarted mid-motion knows nothing of the arm it drove: the
 graph stops, and the devices' watchdogs have already held the actuators); the master

@@ -3,7 +3,7 @@
 ``realtime``: every node runs on the wall clock; a mock's hardware loop is a timer, a drive
 answers each sample as it comes, a source samples on a timer.
 
-``lockstep`` (README, "Lockstep"): the mock owns time. It publishes ``/clock``, every other
+``lockstep`` (docs/time.md): the mock owns time. It publishes ``/clock``, every other
 node runs with ``use_sim_time``, and the mock advances its physics by one bus period only
 when every answer it waits for has arrived: the drive's command stamped with the sample it
 answers, and the acknowledgement of every sensor frame a consumer must have seen before the

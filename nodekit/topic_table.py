@@ -1,8 +1,8 @@
 """The topics of a robot's graph, one table per robot (``<robot>/topics.py``): name, type,
-unit and rate. The README's topic tables are printed from it (``python -m
-nodekit.topic_table <robot>``) and a test lists every topic of each running graph against
-it (test/test_topics.py): a topic missing from the table, or with another type, fails, and
-no unit may be a millimetre (REP 103: SI on every topic).
+unit and rate. Each robot's README (``<robot>_robot/README.md``) prints its table from it
+(``python -m nodekit.topic_table <robot>``) and a test lists every topic of each running
+graph against it (test/test_topics.py): a topic missing from the table, or with another
+type, fails, and no unit may be a millimetre (REP 103: SI on every topic).
 
 Names are relative to the robot's namespace; ``<arm>``, ``<hand>`` and ``<node>`` stand for
 each of the robot's values (a topic starting with ``/`` is global).
@@ -94,7 +94,7 @@ def short_type(t: str) -> str:
 
 
 def markdown(tab: Table) -> str:
-    """The README's table of a robot's topics."""
+    """The table of a robot's topics its README prints."""
     rows = ['| topic | type | unit | rate | written by |', '|---|---|---|---|---|']
     for t in tab.topics:
         rows.append(f'| `{t.name}` | {short_type(t.type)} | {t.unit} | {t.rate} | '

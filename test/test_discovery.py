@@ -135,7 +135,7 @@ def test_the_esd_graph_split_across_two_hosts_runs_with_its_console_on_the_other
     over the veth), the rest of the graph on this one, against the console beside the graph.
     Across the hosts the console's samples reach the teleop and become motor commands, the
     loops keep their rates, and the extra latency is measured; the loss and latency bars are
-    the benchmark's (README, Faults), not this test's."""
+    the benchmark's (docs/safety.md), not this test's."""
     import importlib.util
     path = REPO / 'bench' / 'bench_split_hosts.py'
     spec = importlib.util.spec_from_file_location('bench_split_hosts', path)

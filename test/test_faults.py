@@ -70,7 +70,7 @@ def test_a_hung_esd_control_process_leaves_the_arm_held_and_resumes_after_enable
     The arm's drives hold by themselves (their watchdog, on device stamps), every command
     stays in limits, the launcher names the process, the device FAULTs (quick stop) and
     after SIGCONT and an explicit enable the arm moves again. The 100 ms bar of every
-    process is measured by `make experiment-faults` (README, Faults), not here."""
+    process is measured by `make experiment-faults` (docs/safety.md), not here."""
     import warnings
     fi = fault_injection()
     graph = fi.esd_spec()

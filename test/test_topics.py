@@ -1,5 +1,5 @@
 """Every topic of every running graph is in its robot's table (nodekit.topic_table) with the
-type the table says, no topic carries millimetres, and the README prints the tables."""
+type the table says, no topic carries millimetres, and each robot's README prints its table."""
 import time
 from pathlib import Path
 
@@ -9,7 +9,7 @@ from nodekit.robots import ROBOTS
 from nodekit.testing import graph_running
 from nodekit.topic_table import markdown, mm_units, table
 
-README = Path(__file__).resolve().parent.parent / 'README.md'
+ROOT = Path(__file__).resolve().parent.parent
 LAUNCH = {'esd': ('--clock', 'lockstep'), 'delta': ('--clock', 'lockstep', '--mode', 'teleop'),
           'urchin': ('--clock', 'lockstep')}
 
@@ -18,8 +18,9 @@ LAUNCH = {'esd': ('--clock', 'lockstep'), 'delta': ('--clock', 'lockstep', '--mo
 def test_tables_are_si_and_in_the_readme(robot):
     tab = table(robot)
     assert not mm_units(tab.topics), f'{robot}: topics in mm: {mm_units(tab.topics)}'
-    assert markdown(tab) in README.read_text(), \
-        f'README: the {robot} topic table is not `python -m nodekit.topic_table {robot}`'
+    readme = ROOT / f'{robot}_robot' / 'README.md'
+    assert markdown(tab) in readme.read_text(), \
+        f'{readme}: the topic table is not `python -m nodekit.topic_table {robot}`'
 
 
 def _topics(node, seconds: float, namespace: str) -> dict[str, list[str]]:

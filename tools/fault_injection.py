@@ -1,5 +1,5 @@
 """Kill and hang injection: every process of the three default graphs, SIGKILL and SIGSTOP,
-mid-motion, in real time (README, "Faults").
+mid-motion, in real time (docs/safety.md).
 
     python tools/fault_injection.py [--graph esd delta urchin] [--process control ...]
         [--signal KILL STOP] [--report results/fault_injection.json]

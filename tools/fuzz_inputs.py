@@ -1,4 +1,4 @@
-"""Every input of the three graphs fuzzed while the robot moves (README, "Faults").
+"""Every input of the three graphs fuzzed while the robot moves (docs/safety.md).
 
     python tools/fuzz_inputs.py [--graph esd delta urchin] [--per-topic 1000]
         [--report results/fuzz_inputs.json]

@@ -1,5 +1,5 @@
-"""One frame of each robot's shape, from its running graph, drawn to a PNG (README,
-"Seeing the robots"): what a viewer shows, without Foxglove.
+"""One frame of each robot's shape, from its running graph, drawn to a PNG (docs/viewing.md):
+what a viewer shows, without Foxglove.
 
     python tools/render_shapes.py [--robot esd delta urchin] [--out results/shapes]
 

@@ -1,4 +1,4 @@
-"""The sea-urchin graph's topics (namespace /urchin): the table the README prints and
+"""The sea-urchin graph's topics (namespace /urchin): the table its README prints and
 test/test_topics.py checks every running topic against (nodekit.topic_table)."""
 from nodekit.topic_table import COMMON, VIEW, J, Table, Topic, device_state_topics
 

@@ -37,7 +37,7 @@ def graph(args) -> list[NodeSpec]:
     drive = [node('encoder_driver', params=enc), node('ik'), node('servo_drive'),
              node('force_driver'), node('fk')]
     # the drive loop and what feeds it in one process (in-process delivery between them,
-    # each still its own node): the CPU budget (README, Rates)
+    # each still its own node): the CPU budget (delta_robot/README.md, Performance)
     nodes = [container('drive', drive)] if args.compose else drive
     nodes += [node('trajectory', params=traj, exit_ends_graph=args.until_done)]
     if not args.port:

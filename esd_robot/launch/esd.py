@@ -7,7 +7,7 @@ servo drive, tracker driver and mock hardware, each its own process.
 
 ``--replay BAG`` replaces the master console by bag_player playing the bag's console topics;
 ``--record BAG`` adds bag_recorder on every /esd topic (and /clock). The scripted console
-runs in lockstep by default (mock_arm the clock master: README, "Lockstep"), the keyboard
+runs in lockstep by default (mock_arm the clock master: docs/time.md), the keyboard
 console in real time.
 """
 from __future__ import annotations

@@ -8,8 +8,11 @@ figure. The robots' experiment commands call the same function.
 from __future__ import annotations
 
 import argparse
+import datetime
 import importlib
 import json
+import os
+import platform
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -108,12 +111,33 @@ def markdown_table(header: list[str], rows: list[list[Any]]) -> str:
     return '\n'.join(lines) + '\n'
 
 
+def invocation(argv: list[str] | None = None) -> str:
+    """The command line that is running, as a user types it (``python -m pkg.mod`` for a
+    module of a package, ``python tools/x.py`` for a script)."""
+    argv = list(sys.argv if argv is None else argv)
+    path = Path(argv[0]).resolve()
+    try:
+        rel = path.relative_to(Path.cwd())
+    except ValueError:
+        rel = path
+    if path.suffix == '.py' and (path.parent / '__init__.py').exists():
+        mod = '.'.join(rel.with_suffix('').parts)
+        return ' '.join(['python', '-m', mod, *argv[1:]])
+    return ' '.join(['python', str(rel), *argv[1:]])
+
+
+def provenance() -> str:
+    """What made a results file: the command, the date, the machine."""
+    return (f'Written by `{invocation()}` on {datetime.date.today().isoformat()}, '
+            f'{os.cpu_count()} CPUs ({platform.machine()}).\n')
+
+
 def write(report: Report, out: str | Path) -> list[Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / f'{report.name}.json', out / f'{report.name}.md']
     paths[0].write_text(json.dumps(report.data, indent=2) + '\n')
-    paths[1].write_text(report.markdown)
+    paths[1].write_text(report.markdown.rstrip('\n') + '\n\n' + provenance())
     for stem, fig in report.figures.items():
         p = out / f'{stem}.png'
         fig.savefig(p, dpi=110, bbox_inches='tight')

@@ -29,7 +29,7 @@ def graph(args) -> list[NodeSpec]:
                node('ik'), node('gait')]
     nodes = [node('mock_urchin', clock_master=True)]
     # the sensors' and the walk's consumers in one process (in-process delivery between
-    # them, each still its own node): the CPU budget (README, Rates)
+    # them, each still its own node): the CPU budget (urchin_robot/README.md, Performance)
     nodes += [container('control', control)] if args.compose else control
     nodes.append(node('master_console', params=console, terminal=args.console == 'keyboard',
                       exit_ends_graph=args.until_console_done or args.console == 'keyboard',

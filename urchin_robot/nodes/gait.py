@@ -11,7 +11,7 @@ lower spike stands in stance. A roll command (angular.y > 0) extends the rear lo
 in a kick (``kick_s``) while standing. While the controller (``devices``) is not ENABLED
 (it paused for a quick-stopped mock, or after a hang) the walk's phase is frozen, and a step
 is at most ``max_dt_s``: after a hang the feet go on from where they were (test_faults,
-README Faults), not from where the walk would be by then.
+docs/safety.md), not from where the walk would be by then.
 """
 from __future__ import annotations
 

@@ -2,9 +2,12 @@
 """Delta benchmarks: FK per solve (warm start), IK of 500,000 poses (the workspace of eq. 20,
 with its picture), and the graph in real time (loop rates, loss on every hop, frame ->
 valve and setpoint -> valve latency, CPU per process), on each executor in one invocation and
-for several control rates (``--publish-every 1 2``: 500 and 250 Hz on the 500 Hz frames).
+for several control rates: ``--publish-every`` encoder frames per servo answer (1: every 500
+Hz frame) and ``--steps-per-frame`` control steps and valve commands per answer (2: 1 kHz
+on the 500 Hz frames; 1: the servo at the frame rate).
 
-    python bench/bench_delta.py [--seconds 20] [--skip-graph] [--publish-every 1 2]
+    python bench/bench_delta.py [--seconds 20] [--skip-graph] [--mode hold|tracking]
+        [--publish-every 1 2] [--steps-per-frame 2 1]
 Writes bench/results/delta_kinematics.json, delta_graph.json and results/delta_workspace.png.
 """
 from __future__ import annotations
@@ -58,8 +61,8 @@ def kinematics() -> dict:
 BARS = {'loop_pct': 99.0, 'loss_pct': 0.5, 'p99_ms': 3.0}
 
 
-def graph(seconds: float, publish_every: int | None, executor: str, warmup: float = 8.0,
-          rt_priority: int = 0) -> dict:
+def graph(seconds: float, publish_every: int, steps: int, executor: str, warmup: float = 8.0,
+          rt_priority: int = 0, mode: str = 'tracking', layout: str = 'separate') -> dict:
     """The graph in real time while tracking: loop rates, loss per hop, the latency from an
     encoder frame to its valve command (at the mock, from the stamps) and from a setpoint to
     its first valve command (at the servo), CPU per process."""
@@ -69,17 +72,20 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
     from nodekit.launcher import failure_lines
     os.environ['LAB_EXECUTOR'] = executor
     names = list(tj.TRAJECTORIES)
-    nodes = delta_graph(parser().parse_args(['--mode', 'tracking', '--clock', 'realtime',
-                                             '--trajectories', *names]))
+    extra = ['--trajectories', *names] if mode == 'tracking' else []
+    nodes = delta_graph(parser().parse_args(['--mode', mode, '--clock', 'realtime', *extra]))
     leaves = {leaf.name: leaf for n in nodes for leaf in n.leaves()}
-    if publish_every:
-        leaves['encoder_driver'].params['publish_every'] = publish_every
-        leaves['servo_drive'].params['frame_rate_hz'] = 500.0 / publish_every
-        leaves['fk'].params['rate_hz'] = 500.0 / publish_every
+    frame_hz = 500.0 / publish_every
+    leaves['encoder_driver'].params['publish_every'] = publish_every
+    leaves['servo_drive'].params.update(frame_rate_hz=frame_hz, steps_per_frame=steps)
+    leaves['mock_delta'].params['commands_per_frame'] = steps
     if rt_priority:     # the drive chain: the mock's hardware, the composed drive process
         for name in ('mock_delta', 'encoder_driver', 'servo_drive'):
             leaves[name].params['rt_priority'] = rt_priority
-    control_hz = 500.0 / leaves['encoder_driver'].params.get('publish_every', 2)
+    control_hz = frame_hz * steps
+    if layout == 'composed':        # the mock with the drive chain (ros2_control's layout)
+        from nodekit.launcher import compose_all
+        nodes = compose_all(nodes)
     before, after, cpu, lines = measure_graph(nodes, seconds, warmup)
     hops = hop_table(before, after, NS, {
         'encoder_driver->servo_drive': ('encoder_driver', 'actuators/measured_js',
@@ -98,7 +104,10 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
         'encoder_driver (published frames)': ('encoder_driver', 'frames'),
         'servo_drive (control)': ('servo_drive', 'control'),
         'trajectory': ('trajectory', 'setpoint')}.items()}
-    r = {'executor': executor, 'seconds': seconds, 'control_rate_hz': control_hz,
+    r = {'executor': executor, 'mode': mode, 'layout': layout, 'seconds': seconds,
+         'control_rate_hz': control_hz,
+         'frames_answered_hz': frame_hz, 'steps_per_frame': steps,
+         'valve_commands_hz': hops['servo_drive->mock_delta']['rate_hz'],
          'rt_priority': rt_priority,
          'loops': loops,
          'fk_rate_hz': status_rate(before, after, f'{NS}/fk: traffic', 'measured_cp',
@@ -112,8 +121,8 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
          'latency_by_hop_ms': latencies(after, NS),
          'cpu_pct': cpu, 'cpu_total_pct': sum(cpu.values()),
          'died': failure_lines(lines)}
-    nominal = {'mock_delta (frames)': 500.0, 'encoder_driver (published frames)': control_hz,
-               'servo_drive (control)': control_hz, 'trajectory': 100.0}
+    nominal = {'mock_delta (frames)': 500.0, 'encoder_driver (published frames)': frame_hz,
+               'servo_drive (control)': frame_hz, 'trajectory': 100.0}
     r['meets_bars'] = (all(l['rate_hz'] >= BARS['loop_pct'] / 100 * nominal[k]
                            for k, l in loops.items())
                        and all(h['loss_pct'] < BARS['loss_pct'] for h in hops.values())
@@ -124,8 +133,9 @@ def graph(seconds: float, publish_every: int | None, executor: str, warmup: floa
 def summary(r: dict) -> str:
     from graph_probe import summary_line
     rt = f" SCHED_FIFO {r['rt_priority']}" if r.get('rt_priority') else ''
-    return summary_line(r, f"{r['executor']:6s}{rt} control {r['control_rate_hz']:.0f} Hz",
-                        ('frame->command', 'frame_to_command'))
+    return summary_line(r, f"{r['executor']:6s}{rt} {r['mode']} {r['layout']} control "
+                        f"{r['control_rate_hz']:.0f} Hz (valve commands "
+                        f"{r['valve_commands_hz']:.0f} Hz)", ('frame->command', 'frame_to_command'))
 
 
 def main() -> None:
@@ -133,8 +143,15 @@ def main() -> None:
     ap.add_argument('--seconds', type=float, default=20.0)
     ap.add_argument('--skip-graph', action='store_true')
     ap.add_argument('--skip-kinematics', action='store_true')
-    ap.add_argument('--publish-every', type=int, nargs='+', default=[2],
-                    help='encoder frames per control step (1: 500 Hz, 2: 250 Hz control)')
+    ap.add_argument('--mode', choices=('hold', 'tracking'), default='hold')
+    ap.add_argument('--layouts', nargs='+', choices=('separate', 'composed'),
+                    default=['separate', 'composed'],
+                    help='separate: the launch script\'s processes; composed: the whole graph '
+                    'in one process, the mock included')
+    ap.add_argument('--publish-every', type=int, nargs='+', default=[1],
+                    help='encoder frames per servo answer (1: every 500 Hz frame)')
+    ap.add_argument('--steps-per-frame', type=int, nargs='+', default=[2],
+                    help='control steps and valve commands per answer (2: 1 kHz)')
     ap.add_argument('--executors', nargs='+', default=['events', 'single'],
                     choices=('events', 'lean', 'single'))
     ap.add_argument('--rt-priority', type=int, nargs='+', default=[0],
@@ -151,11 +168,14 @@ def main() -> None:
         return
     runs = []
     for every in args.publish_every:
-        for ex in args.executors:
-            for prio in (args.rt_priority if ex == args.executors[0] else [0]):
-                r = graph(args.seconds, every, ex, rt_priority=prio)
-                runs.append(r)
-                print(summary(r), flush=True)
+        for steps in args.steps_per_frame:
+            for layout in args.layouts:
+                for ex in args.executors:
+                    for prio in (args.rt_priority if ex == args.executors[0] else [0]):
+                        r = graph(args.seconds, every, steps, ex, rt_priority=prio,
+                                  mode=args.mode, layout=layout)
+                        runs.append(r)
+                        print(summary(r), flush=True)
     from graph_probe import cpu_ratios
     cpu_ratios(runs, 'control_rate_hz', 'Hz control')
     met = [r['control_rate_hz'] for r in runs if r['meets_bars']

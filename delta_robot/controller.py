@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from delta_robot import servo_step as ss
 from delta_robot.muscle_model import DahlFriction, MuscleModel, pressure_for_force
 
 # The servo's own model of its muscles (one model for the type, all twelve): identified from a
@@ -68,13 +69,18 @@ class ServoParams:
 
 
 class ServoDrive:
+    """The law of six drives and its state. ``step`` runs it compiled
+    (delta_robot.servo_step); ``step_reference`` is the same law in numpy, its readable form
+    (test_delta_kinematics holds the two to each other)."""
+
     def __init__(self, p: ServoParams, muscle: MuscleModel = NOMINAL_MUSCLE, n: int = 6) -> None:
         self.p, self.muscle = p, muscle
         self.integral = np.zeros(n)               # N m
         self.derivative = np.zeros(n)
-        self._last_error: np.ndarray | None = None
-        self._last_qd_dot: np.ndarray | None = None
-        self.q_cmd: np.ndarray | None = None     # the rate-limited prescribed angle
+        self.last_error = np.zeros(n)
+        self.last_qd_dot = np.zeros(n)
+        self.have = np.zeros(3, dtype=np.int64)   # servo_step.HAVE_*: the state that exists
+        self._q_cmd = np.zeros(n)                 # the rate-limited prescribed angle
         self._last_q = np.zeros(n)
         self.qd_ddot = np.zeros(n)
         self.u = np.zeros(2 * n)
@@ -82,13 +88,20 @@ class ServoDrive:
         self.friction = DahlFriction(2 * n, muscle)
         self._pressure = np.full(2 * n, 0.5 * p.p_max_pa)
         self._side_rp = np.tile([-1.0, 1.0], n) * 0.5 * p.pulley_diameter_m
+        self._mus = np.column_stack([np.broadcast_to(np.asarray(v, dtype=float), (2 * n,))
+                                     for v in (muscle.c0, muscle.c1, muscle.c2,
+                                               muscle.friction_n, muscle.friction_per_bar,
+                                               muscle.dahl_stiffness_n_per_m)])
+        self._none = np.zeros(n)
+
+    @property
+    def q_cmd(self) -> np.ndarray | None:
+        return self._q_cmd if self.have[ss.HAVE_Q_CMD] else None
 
     def reset(self) -> None:
         self.integral[:] = 0.0
         self.derivative[:] = 0.0
-        self._last_error = None
-        self._last_qd_dot = None
-        self.q_cmd = None
+        self.have[:] = 0
 
     def step(self, dt: float, q: np.ndarray, q_d: np.ndarray, tension: np.ndarray,
              qd_dot: np.ndarray | None = None, q_dot: np.ndarray | None = None) -> np.ndarray:
@@ -97,21 +110,40 @@ class ServoDrive:
         velocity (if given, the derivative term uses it instead of differencing the error:
         robust to control steps that arrive in bursts)."""
         p = self.p
+        prm = np.array([getattr(p, name) for name in ss.PARAMS], dtype=float)
+        u = np.empty_like(self.u)
+        f = np.asarray
+        ss.servo_step(float(dt), f(q, dtype=float), f(q_d, dtype=float),
+                      f(tension, dtype=float),
+                      self._none if qd_dot is None else f(qd_dot, dtype=float), qd_dot is not None,
+                      self._none if q_dot is None else f(q_dot, dtype=float), q_dot is not None,
+                      prm, self._mus, self._side_rp, self.have, self._q_cmd, self._last_q,
+                      self.integral, self.derivative, self.last_error, self.last_qd_dot,
+                      self.qd_ddot, self.saturated, self.friction.force, self._pressure, u)
+        self.u = u
+        return u
+
+    def step_reference(self, dt: float, q: np.ndarray, q_d: np.ndarray, tension: np.ndarray,
+                       qd_dot: np.ndarray | None = None,
+                       q_dot: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`step` in numpy (the law as written; ~80 us a step)."""
+        p, have = self.p, self.have
         r_p = 0.5 * p.pulley_diameter_m
         # rate limit: starting from the present angle, the prescribed one is approached at
         # most at max_speed (a step or a start far from the setpoint never saturates the
         # valves); while limiting, the limiter's own velocity is the feed-forward
-        if self.q_cmd is None or float(np.abs(q - self._last_q).max()) > p.jump_rad:
+        if not have[ss.HAVE_Q_CMD] or float(np.abs(q - self._last_q).max()) > p.jump_rad:
             # start, or the measurement jumped (the driver's initial values replaced by the
             # first frames): approach the prescribed angle from where the arm really is
-            self.q_cmd = np.array(q, dtype=float)
+            self._q_cmd[:] = q
             self.integral[:] = 0.0
-        self._last_q = np.array(q, dtype=float)
-        gap = q_d - self.q_cmd
+            have[ss.HAVE_Q_CMD] = 1
+        self._last_q[:] = q
+        gap = q_d - self._q_cmd
         step = np.clip(gap, -p.max_speed_rad_s * dt, p.max_speed_rad_s * dt)
         limited = np.abs(gap) > np.abs(step) + 1e-12
-        self.q_cmd = np.where(limited, self.q_cmd + step, q_d)
-        q_d = self.q_cmd
+        self._q_cmd[:] = np.where(limited, self._q_cmd + step, q_d)
+        q_d = self._q_cmd.copy()
         if qd_dot is not None:
             qd_dot = np.where(limited, step / dt if dt > 0 else 0.0, qd_dot)
             q_d = q_d + p.lead_s * qd_dot       # first-order prediction over the pneumatic lag
@@ -120,25 +152,27 @@ class ServoDrive:
             rate = (qd_dot if qd_dot is not None else 0.0) - q_dot
             a = dt / (p.derivative_filter_s + dt)
             self.derivative += a * (rate - self.derivative)
-        elif self._last_error is not None and dt > 0:
+        elif have[ss.HAVE_ERROR] and dt > 0:
             a = dt / (p.derivative_filter_s + dt)
-            self.derivative += a * ((e - self._last_error) / dt - self.derivative)
-        self._last_error = e.copy()
+            self.derivative += a * ((e - self.last_error) / dt - self.derivative)
+        self.last_error[:] = e
+        have[ss.HAVE_ERROR] = 1
         # conditional integration: not while that arm's valves are saturated. The integral
         # is kept as a torque, so a change of gain (hold <-> moving) never bumps it
         grow = ~self.saturated | (np.sign(e) != np.sign(self.integral))
         ki = p.ki if qd_dot is None else np.where(np.abs(qd_dot) < p.hold_speed_rad_s,
                                                   p.ki_hold, p.ki)
         limit = p.ki * p.integral_limit
-        self.integral = np.where(grow, np.clip(self.integral + ki * e * dt, -limit, limit),
-                                 self.integral)
+        self.integral[:] = np.where(grow, np.clip(self.integral + ki * e * dt, -limit, limit),
+                                    self.integral)
         tau = p.kp * e + self.integral + p.kd * self.derivative
         if qd_dot is not None:
-            if self._last_qd_dot is not None and dt > 0:
+            if have[ss.HAVE_QD_DOT] and dt > 0:
                 a = dt / (p.accel_filter_s + dt)
-                self.qd_ddot += a * ((qd_dot - self._last_qd_dot) / dt - self.qd_ddot)
+                self.qd_ddot += a * ((qd_dot - self.last_qd_dot) / dt - self.qd_ddot)
                 np.clip(self.qd_ddot, -p.accel_limit, p.accel_limit, out=self.qd_ddot)
-            self._last_qd_dot = qd_dot.copy()
+            self.last_qd_dot[:] = qd_dot
+            have[ss.HAVE_QD_DOT] = 1
             tau = tau + p.inertia_ff * self.qd_ddot + p.viscous_ff * qd_dot + \
                 p.friction_ff * np.tanh(qd_dot / p.friction_ff_speed)
         half = 0.5 * tau / r_p
@@ -153,12 +187,26 @@ class ServoDrive:
             f = self.friction.step(dt, self._side_rp * np.repeat(qd_dot, 2), self._pressure)
             t_static = np.maximum(t_d - p.friction_model * f, 0.0)
         pressure = pressure_for_force(self.muscle, t_static, eps, p.p_max_pa)
-        self._pressure = pressure
+        self._pressure[:] = pressure
         pressure = pressure + p.force_gain_pa_per_n * (t_d - tension)
         # the valve's nominal map inverted: its dead zone at the bottom of the range
         dz = p.valve_dead_zone_v
         u = np.where(pressure > 0.0, dz + pressure / p.p_max_pa * (p.u_max_v - dz), 0.0)
         self.u = np.clip(u, 0.0, p.u_max_v)
         sat = (self.u != u).reshape(-1, 2)
-        self.saturated = sat.any(axis=1)
+        self.saturated[:] = sat.any(axis=1)
         return self.u
+
+def between_frames(t_ns: int, q: np.ndarray, q_dot: np.ndarray | None, period_ns: int,
+                   n: int) -> list[tuple[int, np.ndarray]]:
+    """The control steps of one encoder frame stamped ``t_ns``: ``n`` steps, at t + j
+    period / n (j = 0 .. n - 1, until the next frame is due), each on the frame's angles
+    carried forward linearly with its velocity (seed 002, section 3.3: the serial block's
+    "linear extrapolation of values, which enables the control system to operate at a
+    higher computation frequency than the data reception frequency"). Without a velocity
+    the angles hold."""
+    h = period_ns // n
+    q = np.asarray(q, dtype=float)
+    if q_dot is None:
+        return [(t_ns + j * h, q) for j in range(n)]
+    return [(t_ns + j * h, q + q_dot * (j * h * 1e-9)) for j in range(n)]

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -49,19 +50,26 @@ class Geometry:
             raise ValueError('zeta_deg, a and d need six values each (one per arm)')
         return cls(R, H, b, l1, l2, r, h, np.radians(arrays[0]), arrays[1], arrays[2])
 
-    @property
+    @cached_property
     def base_points(self) -> np.ndarray:
-        """(6, 3) centres of the actuator axes, Rz(zeta) [R, a, H]."""
+        """(6, 3) centres of the actuator axes, Rz(zeta) [R, a, H] (computed once: the
+        geometry is frozen)."""
         c, s = np.cos(self.zeta), np.sin(self.zeta)
-        return np.stack([self.R * c - self.a * s, self.R * s + self.a * c,
-                         np.full(6, self.H)], axis=1)
+        return _frozen(np.stack([self.R * c - self.a * s, self.R * s + self.a * c,
+                                 np.full(6, self.H)], axis=1))
 
-    @property
+    @cached_property
     def platform_points(self) -> np.ndarray:
-        """(6, 3) platform joints in the platform frame, Rz(zeta) [r, d, h] (eq. 2)."""
+        """(6, 3) platform joints in the platform frame, Rz(zeta) [r, d, h] (eq. 2; computed
+        once)."""
         c, s = np.cos(self.zeta), np.sin(self.zeta)
-        return np.stack([self.r * c - self.d * s, self.r * s + self.d * c,
-                         np.full(6, self.h)], axis=1)
+        return _frozen(np.stack([self.r * c - self.d * s, self.r * s + self.d * c,
+                                 np.full(6, self.h)], axis=1))
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)             # cached: no caller may change it
+    return a
 
 
 def rotation(angles: np.ndarray) -> np.ndarray:

@@ -10,6 +10,11 @@ ACTUATORS = [f'arm{i + 1}' for i in range(6)]
 MUSCLES = [f'arm{i + 1}_muscle_{s}' for i in range(6) for s in ('a', 'b')]
 POSE_NAMES = ('x', 'y', 'z', 'alpha', 'beta', 'gamma')
 
+# the servo's control steps per 500 Hz encoder frame, each with its valve command (seed 002,
+# section 3.3: the control faster than the frames, on linearly extrapolated angles): 2, 1 kHz.
+# servo_drive computes them; mock_delta's lockstep waits for the last of them
+STEPS_PER_FRAME = 2
+
 # The seed gives no dimensions; these are chosen so that every trajectory of Tables 2-4 and
 # the points of eq. 24 are reachable inside eq. 21 with margin (test_delta_kinematics).
 GEOMETRY = {

@@ -191,26 +191,33 @@ class DeltaPlant:
                                                        + gvec[2] * dz)
 
     def step(self, u_v: np.ndarray, n: int = 1) -> None:
-        """Advance by n steps of dt with the twelve valve voltages (clipped to 0-10 V): the
-        compiled drive_steps between the refreshes of M(q) and g(q)."""
+        """Advance by n steps of dt with the twelve valve voltages (clipped to 0-10 V)."""
+        self.step_sequence([(u_v, n)])
+
+    def step_sequence(self, commands: list[tuple[np.ndarray, int]]) -> None:
+        """Advance through ``commands`` in order, (the twelve valve voltages, clipped to 0-10
+        V; n steps of dt) each: the compiled drive_steps between the refreshes of M(q) and
+        g(q); what wanders (the supply, the muscles' friction) moves once for the whole."""
         p = self.p
-        if u_v.min() < 0.0 or u_v.max() > p.valve.u_max_v:
-            self.clipped_commands += 1
         if self.supply is not None:              # what wandered since the last command
-            self.supply_scale = self.supply.step(n * self.dt)
+            total = sum(n for _, n in commands) * self.dt
+            self.supply_scale = self.supply.step(total)
             self._mus[:, F_N:F_BAR + 1] = self._friction_nominal * np.maximum(
-                1.0 + self.friction_wander.step(n * self.dt), 0.0)[:, None]
-        p_cmd = np.ascontiguousarray(self.valve_map.pressure(u_v, self.supply_scale))
-        while n > 0:
-            if self._since_update >= p.load_update_s:
-                self._update_load()
-                self._since_update = 0.0
-            k = min(n, max(1, int(math.ceil((p.load_update_s - self._since_update) / self.dt
-                                            - 1e-9))))
-            self._head = drive_steps(k, self.dt, p_cmd, self._ring, self._head,
-                                     self.valves.pressure, self.q, self.qd,
-                                     self.friction.force, self.tension, self._minv,
-                                     self._gq, self._consts, self._mus, self._side,
-                                     self._side_rp, self._eps_offset)
-            self._since_update += k * self.dt
-            n -= k
+                1.0 + self.friction_wander.step(total), 0.0)[:, None]
+        for u_v, n in commands:
+            if u_v.min() < 0.0 or u_v.max() > p.valve.u_max_v:
+                self.clipped_commands += 1
+            p_cmd = np.ascontiguousarray(self.valve_map.pressure(u_v, self.supply_scale))
+            while n > 0:
+                if self._since_update >= p.load_update_s:
+                    self._update_load()
+                    self._since_update = 0.0
+                k = min(n, max(1, int(math.ceil((p.load_update_s - self._since_update)
+                                                / self.dt - 1e-9))))
+                self._head = drive_steps(k, self.dt, p_cmd, self._ring, self._head,
+                                         self.valves.pressure, self.q, self.qd,
+                                         self.friction.force, self.tension, self._minv,
+                                         self._gq, self._consts, self._mus, self._side,
+                                         self._side_rp, self._eps_offset)
+                self._since_update += k * self.dt
+                n -= k

@@ -423,3 +423,54 @@ def test_the_compiled_drive_step_is_the_models_step():
         q, qd[hit] = np.clip(q, lo, hi), 0.0
         assert np.allclose(plant.tension, tension, rtol=1e-12, atol=1e-9), k
         assert np.allclose(plant.q, q, rtol=0, atol=1e-12), k
+
+
+def test_the_servo_steps_between_frames_on_linearly_extrapolated_angles():
+    """Seed 002, section 3.3: the control runs faster than the 500 Hz frames come, on the
+    frame's angles carried forward with its velocity (delta_robot.controller.between_frames)."""
+    from delta_robot.controller import between_frames
+    q, v = np.linspace(-0.6, -0.1, 6), np.linspace(-1.0, 1.0, 6)
+    steps = between_frames(4_000_000, q, v, 2_000_000, 2)          # 2 ms frames, 1 kHz
+    assert [t for t, _ in steps] == [4_000_000, 5_000_000]
+    np.testing.assert_array_equal(steps[0][1], q)                   # the frame itself
+    np.testing.assert_allclose(steps[1][1], q + v * 1e-3, rtol=0, atol=1e-15)
+    four = between_frames(0, q, v, 2_000_000, 4)
+    np.testing.assert_allclose(np.diff([a for _, a in four], axis=0), np.tile(v * 5e-4, (3, 1)),
+                               atol=1e-15)                          # evenly, in a line
+    held = between_frames(0, q, None, 2_000_000, 2)                 # no velocity: they hold
+    assert all(np.array_equal(a, q) for _, a in held)
+    assert len(between_frames(0, q, v, 2_000_000, 1)) == 1
+
+
+def test_the_compiled_servo_step_is_the_law_as_written():
+    """delta_robot.servo_step against ServoDrive.step_reference (numpy): the same voltages
+    and the same state over a run with every branch (start, rate limit, a jump, holds,
+    saturation, no velocities, a reset)."""
+    from delta_robot.controller import ServoDrive, ServoParams
+    from delta_robot.muscle_model import MuscleModel
+    rng = np.random.default_rng(4)
+    muscles = MuscleModel(c0=0.0028, c1=-0.0089, c2=-0.0017, friction_n=rng.uniform(3, 6, 12),
+                          friction_per_bar=2.5, dahl_stiffness_n_per_m=3e5)
+    saturated = 0
+    for params in (ServoParams(), ServoParams(friction_model=0.0, force_gain_pa_per_n=0.0)):
+        a, b = ServoDrive(params, muscles), ServoDrive(params, muscles)
+        q = np.full(6, -0.5)
+        for k in range(600):
+            q = q + rng.normal(0.0, 0.002, 6) + (0.2 if k == 300 else 0.0)   # a jump at 300
+            q_d = -0.5 + 0.3 * np.sin(k / 40.0 + np.arange(6)) * (k % 200 < 150)
+            qd_dot = None if k % 97 == 5 else rng.normal(0.0, 0.3, 6) * (k % 50 > 10)
+            q_dot = None if k % 31 == 3 else rng.normal(0.0, 0.3, 6)
+            tension = rng.uniform(0.0, 1500.0, 12)
+            dt = 0.0 if k == 400 else 0.001
+            if k == 450:
+                a.reset(), b.reset()
+            ua = a.step(dt, q, q_d, tension, qd_dot, q_dot)
+            ub = b.step_reference(dt, q, q_d, tension, qd_dot, q_dot)
+            np.testing.assert_allclose(ua, ub, rtol=1e-12, atol=1e-9, err_msg=str(k))
+            for name in ('integral', 'derivative', 'qd_ddot', 'saturated', '_pressure'):
+                np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-12,
+                                           atol=1e-9, err_msg=f'{name} at {k}')
+            np.testing.assert_allclose(a.friction.force, b.friction.force, rtol=1e-12,
+                                       atol=1e-9)
+            saturated += int(a.saturated.any())
+    assert 0 < saturated < 1200                       # the anti-windup branch both ways

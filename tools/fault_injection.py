@@ -84,7 +84,9 @@ def esd_spec() -> GraphSpec:
 
 
 def delta_spec() -> GraphSpec:
-    return GraphSpec('delta', ROBOTS['delta'].moving_graph,
+    # the mock apart from the drive process (the launch script composes them): a dying drive
+    # then leaves the valve controller to its own watchdog, as on the rig
+    return GraphSpec('delta', lambda *extra: ROBOTS['delta'].moving_graph('--mock-apart', *extra),
         ['mock_delta', 'drive', 'trajectory', 'master_console'], '/delta/mock_delta',
         {'/delta/valves/command': ('effort', np.zeros(12), np.full(12, 10.0))},
         ['/delta/actuators/setpoint_js'], 1e-5,

@@ -1,5 +1,9 @@
 """Launch script of the Delta graph (namespace /delta): trajectory, ik, servo drive, encoder
-driver, force driver, fk and the mock hardware, each its own process.
+driver, force driver, fk and the mock hardware. The mock and the drive chain share one process
+(``drive``: as ros2_control runs its hardware interfaces in the controller manager's process;
+the valve commands at 1 kHz are a call, not a DDS delivery), each still its own node;
+``--mock-apart`` gives the mock its own process (the valve controller's watchdog against a
+dying drive process: tools/fault_injection.py), ``--no-compose`` every node its own.
 
     python -m delta_robot.launch.delta [--mode tracking|repeatability|hold|teleop]
         [--trajectories NAME ...] [--cycles N] [--payload KG] [--record BAG]
@@ -36,13 +40,18 @@ def graph(args) -> list[NodeSpec]:
     enc = {'port': args.port} if args.port else {}
     drive = [node('encoder_driver', params=enc), node('ik'), node('servo_drive'),
              node('force_driver'), node('fk')]
-    # the drive loop and what feeds it in one process (in-process delivery between them,
-    # each still its own node): the CPU budget (delta_robot/README.md, Performance)
-    nodes = [container('drive', drive)] if args.compose else drive
+    mock = [] if args.port else [node('mock_delta', params={'payload_kg': args.payload},
+                                      clock_master=True)]
+    # the drive loop, what feeds it and the hardware it commands in one process (in-process
+    # delivery between them, each still its own node): the CPU budget (delta_robot/README.md,
+    # Performance)
+    if not args.compose:
+        nodes = mock + drive
+    elif args.mock_apart:
+        nodes = mock + [container('drive', drive)]
+    else:
+        nodes = [container('drive', mock + drive)]
     nodes += [node('trajectory', params=traj, exit_ends_graph=args.until_done)]
-    if not args.port:
-        nodes.insert(0, node('mock_delta', params={'payload_kg': args.payload},
-                             clock_master=True))
     if args.mode == 'teleop':
         # the console's devices sampled at the trajectory's 100 Hz: a 500 Hz console would
         # take the CPU the drives' loop needs on a two-core machine (README)
@@ -89,9 +98,11 @@ def parser():
                    'actuators/.*|valves/.*|muscles/.*)$')
     p.add_argument('--until-done', action='store_true', help='end with the trajectory program')
     p.add_argument('--compose', action=argparse.BooleanOptionalAction, default=True,
-                   help='real time: encoder_driver, ik, servo_drive, force_driver and fk '
-                   'in one process; lockstep, or recording (--record): the whole graph '
+                   help='real time: mock_delta, encoder_driver, ik, servo_drive, force_driver '
+                   'and fk in one process; lockstep, or recording (--record): the whole graph '
                    'but the Foxglove bridge (default; --no-compose: each its own)')
+    p.add_argument('--mock-apart', action='store_true',
+                   help='real time, composed: the mock hardware in a process of its own')
     return p
 
 

@@ -36,6 +36,8 @@ from nodekit.params import Param
 # waits for its answer) and the run stopped at the lockstep timeout. The wait ends as soon
 # as the frame is in, so a long bound costs nothing when frames flow.
 POLL_WAIT_S = 1.0
+# real time: a frame is still answered while this many newer ones wait behind it
+BACKLOG_FRAMES = 1
 
 
 class EncoderDriver(LabNode):
@@ -205,12 +207,14 @@ class EncoderDriver(LabNode):
         return t_rx_ns if t > t_rx_ns or t < t_rx_ns - period else t
 
     def publish(self, t_ns: int, q: np.ndarray, vel: np.ndarray) -> None:
-        if t_ns < self.queued_ns and not self.sim_time:
-            # a newer frame waits behind this one (the executor fell behind the board):
-            # the latest wins, as on every stream, or the drive would answer a backlog of
-            # stale frames with commands the valve controller refuses as late, until its
-            # watchdog quick-stops (test_delta_graph under load). Lockstep loses nothing:
-            # the mock waits for each answer, so no frame is ever queued behind another.
+        if t_ns < self.queued_ns - BACKLOG_FRAMES * self.period_ns and not self.sim_time:
+            # more than BACKLOG_FRAMES newer frames wait behind this one (the executor fell
+            # behind the board): the latest win, as on every stream, or the drive would
+            # answer a backlog of stale frames with commands the valve controller refuses as
+            # late, until its watchdog quick-stops (test_delta_graph under load); one frame
+            # behind is a stall of the executor, answered a period late (a UART's FIFO).
+            # Lockstep loses nothing: the mock waits for each answer, so no frame is ever
+            # queued behind another.
             self.superseded += 1
             return
         with self.loop.tick(t_ns):

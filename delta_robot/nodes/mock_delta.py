@@ -2,15 +2,19 @@
 converter board (encoder frames into a pseudo-terminal) and the strain-gauge force sensors.
 
 In: ``valves/command`` (JointState, one entry per muscle, effort = valve voltage, V, stamped
-with the encoder frame it answers). Out: the converter's serial frames at ``rate_hz`` on the
+with the control step it is for: the servo's steps between two frames). The commands that
+came since the last frame are applied over the next frame period in the order of their
+stamps, each for its share of the physics steps (two commands on two steps: each for one
+step, the valves commanded at 1 kHz). Out: the converter's serial frames at ``rate_hz`` on the
 pty linked at ``serial_link`` (the hardware's clock: frame k goes out at k / rate_hz);
 ``force_sensors/raw`` (lab_robots_msgs/AnalogBlock: ``force_samples`` x 12 volts per frame,
 one block every ``force_every`` frames, stamped with its last frame's time: the analog inputs
 sampled 40 times per control period). Physics at ``rate_hz * substeps``.
 
 ``clock: realtime`` runs on the wall clock. ``clock: lockstep`` makes this node the clock
-master (nodekit.lockstep): /clock, and frame k + 1 only once the valve command answering
-frame k (every ``answer_every``-th frame: the encoder driver's decimation) has arrived.
+master (nodekit.lockstep): /clock, and frame k + 1 only once the last of the
+``commands_per_frame`` valve commands answering frame k (every ``answer_every``-th frame: the
+encoder driver's decimation) has arrived.
 
 Non-finite commands are rejected (the last valid one holds); commands outside 0-10 V are
 clipped by the valves and counted. The valve controller's communication watchdog
@@ -26,6 +30,7 @@ from __future__ import annotations
 
 import array
 import os
+from collections import deque
 
 import numpy as np
 from lab_robots_msgs.msg import AnalogBlock
@@ -38,7 +43,7 @@ from delta_robot.plant import DeltaPlant, PlantParams, ScatterParams
 from delta_robot.devices.sensors import ForceSensorParams, encoder_counts, force_to_volts
 from delta_robot.devices.valve import ValveParams
 from delta_robot.kinematics import ik
-from delta_robot.parameters import GEOMETRY, MUSCLES, geometry
+from delta_robot.parameters import GEOMETRY, MUSCLES, STEPS_PER_FRAME, geometry
 from delta_robot.trajectories import NOMINAL
 from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
 from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
@@ -70,6 +75,9 @@ class MockDelta(LabNode):
         'substeps': Param(2, 'physics steps per frame', range=(1, 50)),
         'answer_every': Param(1, 'lockstep: frames per valve command (the encoder driver\'s '
                               'decimation)', range=(1, 100)),
+        'commands_per_frame': Param(STEPS_PER_FRAME, 'lockstep: the valve commands answering '
+                                    'a frame (the servo drive\'s steps_per_frame): the next '
+                                    'frame waits for the last of them', range=(1, 10)),
         'serial_link': Param('', 'symlink to the pty of the converter (empty: per domain)'),
         'payload_kg': Param(0.0, 'mass on the platform (the seed: 1.1 kg disc)',
                             range=(0.0, 5.0)),
@@ -102,7 +110,9 @@ class MockDelta(LabNode):
                                  'around their nominal parameters (delta_robot.plant.TOLERANCE, '
                                  '1 sigma): 1 as specified, 0 every unit nominal',
                                  range=(0.0, 5.0)),
-        'force_samples': Param(40, 'force readings per tick and channel', range=(1, 400)),
+        'force_samples': Param(80, 'force readings per tick and channel (40 per control step '
+                               'of the servo at 1 kHz: seed 002, the analog inputs sampled 40 '
+                               'times per control period)', range=(1, 400)),
         'force_every': Param(2, 'publish the force readings every N ticks', range=(1, 100)),
         'force_noise_v': Param(0.02, 'strain-gauge noise, V RMS', range=(0.0, 5.0)),
         'frame_corrupt_prob': Param(0.0, 'probability a frame has a flipped bit',
@@ -145,6 +155,9 @@ class MockDelta(LabNode):
         self.force = ForceSensorParams(noise_v=p.force_noise_v)
         # switched on at the home pose, where the drives have been holding it
         self.u = self.plant.holding_voltages()
+        # (stamp, u) since the last frame (the executor's thread adds, the hardware thread
+        # takes)
+        self.pending: deque[tuple[int, np.ndarray]] = deque()
         self.watchdog = DriveWatchdog(p.command_timeout_s, p.quick_stop_s)
         self.frame_ns: int | None = None      # the present frame
         self.rejected = 0
@@ -193,7 +206,10 @@ class MockDelta(LabNode):
         if not self.lockstep:
             self.record_latency(msg.header.stamp, 'frame_to_command')
         if self.frame_ns is not None and self.watchdog.command(t, self.frame_ns):
-            self.u = u                   # the valves clip to 0-10 V (counted by the plant)
+            # under the hardware's lock: a command never lands in the frame period it came in
+            # (without it the held Delta drifted to its stops in real time: test_delta_graph)
+            with self.clock.lock:
+                self.pending.append((t, u))  # the valves clip to 0-10 V (counted by the plant)
         self.clock.answer('valves/command', t)
 
     def relax(self) -> None:
@@ -201,6 +217,7 @@ class MockDelta(LabNode):
         co-contraction (stiffness) kept."""
         u = np.clip(self.u, 0.0, self.plant.p.valve.u_max_v)
         self.u = np.repeat(u.reshape(6, 2).mean(axis=1), 2)
+        self.pending.clear()
 
     def on_state(self, old: str, new: str) -> None:
         """CRTK states act on the valves: anything but ENABLED relaxes every pair to its
@@ -212,6 +229,20 @@ class MockDelta(LabNode):
                 self.relax()
             else:
                 self.watchdog.rearm(self.clock.device_now_ns())
+
+    def apply_commands(self, steps: int) -> None:
+        """The physics of one frame period: the commands that came since the last frame,
+        in the order of their stamps, each for its share of the ``steps`` (the latest
+        ``steps`` of them if more came: a backlog); none came: the valves hold."""
+        cmds = sorted(self.pending, key=lambda c: c[0])[-steps:]
+        self.pending.clear()
+        if not cmds or not self.device_state.enabled:
+            self.plant.step(self.u, steps)
+            return
+        base, extra = divmod(steps, len(cmds))     # the remainder goes to the last ones
+        self.plant.step_sequence([(u, base + (i >= len(cmds) - extra))
+                                  for i, (_, u) in enumerate(cmds)])
+        self.u = cmds[-1][1]
 
     def _watchdog(self, t_ns: int) -> None:
         """The valve controller's communication watchdog, on device time."""
@@ -234,18 +265,20 @@ class MockDelta(LabNode):
             self.last_ns = t_ns - self.period_ns
         self.frame_ns = t_ns
         self._watchdog(t_ns)
+
         # the frame carries the angles sampled at the start of the tick: the board's latency
         if self.lockstep:          # frame k, sent at k / rate_hz, carries k mod 256
             self.converter.seq = (t_ns // self.period_ns) & 0xFF
         self.converter.send(encoder_counts(self.plant.q))
         if (t_ns // self.period_ns) % self.p.answer_every == 0:    # the driver's decimation
-            self.clock.expect('valves/command')
+            n = self.p.commands_per_frame            # the last of the frame's commands
+            self.clock.expect('valves/command', t_ns + (n - 1) * (self.period_ns // n))
         # the time that really elapsed (a late tick does not slow the hardware), at most
         # 20 steps, in steps of dt
         steps = min(max(int(round((t_ns - self.last_ns) * 1e-9 / self.dt)), 1),
                     20 * self.p.substeps)
         self.last_ns = t_ns
-        self.plant.step(self.u, steps)
+        self.apply_commands(steps)
         n, k = self.p.force_samples, self._frames % self.p.force_every
         self._force_block[k * n:(k + 1) * n] = force_to_volts(self.force, self.plant.tension,
                                                               self.rng, n)

@@ -1,39 +1,44 @@
 """servo_drive: the six muscle servo drives (delta_robot.controller), clocked by the encoder frames.
 
-In: ``actuators/measured_js`` (from encoder_driver, one per converter frame it forwards: each
-is one control step, answered at once), ``actuators/setpoint_js`` (prescribed angles +
-velocities, from ik), ``muscles/measured_force`` (tensions, N). Out: ``valves/command``
-(JointState per muscle, effort = valve voltage, clamped to 0-10 V), stamped with the frame it
-answers. The prescribed angle is evaluated at the frame's stamp, extrapolated from the
-setpoint's own stamp (the trajectory's time, which ik passes on), so the trajectory -> ik ->
-here delay is not a lag; it is rate limited from the measured angle (no jump at start).
+In: ``actuators/measured_js`` (from encoder_driver, one per converter frame it forwards),
+``actuators/setpoint_js`` (prescribed angles + velocities, from ik), ``muscles/measured_force``
+(tensions, N). Each frame is answered at once with ``steps_per_frame`` control steps, one
+every frame period / ``steps_per_frame`` until the next frame is due, on the frame's angles
+extrapolated linearly with its velocity (delta_robot.controller.between_frames: seed 002,
+section 3.3, the control faster than the 500 Hz frames: 2 steps, 1 kHz); each step's
+``valves/command`` (JointState per muscle, effort = valve voltage, clamped to 0-10 V) is
+stamped with its own instant (the first with the frame's), and the valve controller applies
+them in that order over the next frame period. The prescribed angle is evaluated at each
+step's instant, extrapolated from the setpoint's own stamp (the trajectory's time, which ik
+passes on), so the trajectory -> ik -> here delay is not a lag; it is rate limited from the
+measured angle (no jump at start).
 
-Under sim time (lockstep) the answer to the frame at t uses the setpoint stamped at or before
-``t - setpoint_delay_s`` and the tensions stamped at or before ``t - force_delay_s``, and
-waits until both streams have reached those instants (nodekit.lockstep.Gate).
+Under sim time (lockstep) the answer to the frame at t uses the setpoint stamped at or
+before ``t - setpoint_delay_s`` and the tensions stamped at or before ``t - force_delay_s``,
+and waits until both streams have reached those instants (nodekit.lockstep.Gate).
 
 Safety, decided from the stamps (the same frame in every run): a non-finite setpoint is
 rejected (the last holds); a setpoint older than ``setpoint_timeout_s`` holds at zero
 velocity; a gap between frames longer than ``encoder_timeout_s`` restarts the integrators;
 tensions older than ``force_timeout_s`` switch the tension feedback off; a tracking error
-above ``fault_error_rad`` for ``fault_time_s`` (a stuck encoder drives the arm into its stop)
-moves the drive to FAULT, where both valves of each drive get the mean of their last pair (no
-differential torque) until re-enabled (``state_command`` enable). Silent encoders stop the
-commands (the valve controller's watchdog then relaxes the pairs).
+above ``fault_error_rad`` for ``fault_time_s`` (a stuck encoder drives the arm into its
+stop) moves the drive to FAULT, where both valves of each drive get the mean of their last
+pair (no differential torque) until re-enabled (``state_command`` enable). Silent encoders
+stop the commands (the valve controller's watchdog then relaxes the pairs).
 """
 from __future__ import annotations
 
 import numpy as np
 from sensor_msgs.msg import JointState
 
-from delta_robot.controller import NOMINAL_MUSCLE, ServoParams
+from delta_robot.controller import NOMINAL_MUSCLE, ServoParams, between_frames
 from delta_robot.controller import ServoDrive as ServoCore
 from delta_robot.muscle_model import MuscleModel
-from delta_robot.parameters import ACTUATORS, MUSCLES
+from delta_robot.parameters import ACTUATORS, MUSCLES, STEPS_PER_FRAME
 from nodekit.conversions import finite_joint_values
 from nodekit.filters import extrapolated
 from nodekit.lockstep import Gate, Join
-from nodekit.node import LabNode, run_node, stamp_ns
+from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
 from nodekit.operating_state import ENABLED
 from nodekit.params import Param
 
@@ -94,8 +99,12 @@ class ServoDrive(LabNode):
         'safe_voltage': Param(5.0, 'both valves before the first command', range=(0.0, 10.0),
                               live=True),
         'max_dt_s': Param(0.01, 'longest control step integrated', range=(1e-4, 1.0), live=True),
-        'frame_rate_hz': Param(500.0, 'nominal rate of the encoder samples (statistics)',
+        'frame_rate_hz': Param(500.0, 'nominal rate of the encoder samples it answers',
                                range=(1.0, 5000.0)),
+        'steps_per_frame': Param(STEPS_PER_FRAME, 'control steps (and valve commands) per '
+                                 'encoder frame, between frames on the extrapolated angles '
+                                 '(2: 1 kHz; mock_delta\'s commands_per_frame in lockstep)',
+                                 range=(1, 10)),
         'setpoint_delay_s': Param(0.01, 'lockstep: the frame at t uses the setpoint of t - '
                                   'this, at least one trajectory period', range=(0.0, 1.0)),
         'force_delay_s': Param(0.004, 'lockstep: the frame at t uses the tensions of t - this, '
@@ -129,7 +138,8 @@ class ServoDrive(LabNode):
         self.force_gate = Gate(self.sim_time, p.force_delay_s)
         self.join = Join([self.sp_gate, self.force_gate], self.answer)
         self.loop = self.create_sample_loop('control', p.frame_rate_hz)
-        self.out = JointState(name=list(MUSCLES))
+        self.period_ns = int(round(1e9 / p.frame_rate_hz))
+        self.t_step: int | None = None                 # the last control step, ns
         self.pub = self.create_publisher(JointState, 'valves/command', self.qos_stream)
         qs = self.qos_stream
         self.create_subscription(JointState, 'actuators/setpoint_js', self.on_setpoint, qs)
@@ -198,45 +208,59 @@ class ServoDrive(LabNode):
 
     # ------------------------------------------------------------------ the loop
     def answer(self, t: int, q: np.ndarray, q_dot: np.ndarray | None, stamp) -> None:
-        """One control step: the valve command answering the frame stamped t (ns)."""
+        """The frame stamped t (ns): its control steps, each answered with a valve command
+        (every one of them, relaxed ones too: the valve controller expects them all)."""
         with self.loop.tick(t):
-            p = self.p
-            sp = self.sp_gate.at(t)
             self.cycle_gap(t, self.t_last)     # after a hang: PAUSED until mock_delta reports
-            if sp is None or self.device_state.state != ENABLED:
-                self.t_last = t
-                return self.publish(self.relaxed(), stamp)
-            # a gap in the frames restarts the integrators (the arm may have moved freely)
-            if self.t_last is None or t - self.t_last > p.encoder_timeout_s * 1e9:
-                if self.t_last is not None:
-                    self.core.reset()
-                dt = 0.0
-            else:
-                dt = min((t - self.t_last) * 1e-9, p.max_dt_s)
+            restart = self.t_last is None or t - self.t_last > self.p.encoder_timeout_s * 1e9
             self.t_last = t
-            t_sp, (q_sp, v_sp, sp_stamp) = sp
-            if t - t_sp > p.setpoint_timeout_s * 1e9:
-                v_sp = np.zeros(6)                      # a silent setpoint stream: hold
+            sp = self.sp_gate.at(t)
             force = self.force_gate.at(t)
-            fresh = force is not None and t - force[0] <= p.force_timeout_s * 1e9
-            self.core.p.force_gain_pa_per_n = p.force_gain_pa_per_n if fresh else 0.0
-            tension = force[1] if fresh else self.tension0
-            # the prescribed angle at this frame: extrapolated from the setpoint's own stamp,
-            # so the delay of trajectory -> ik -> here is not a lag
-            u = self.core.step(dt, q, extrapolated(q_sp, v_sp, t, t_sp, p.max_extrapolation_s),
-                               tension, v_sp, q_dot)
-            err = float(np.abs(self.core.q_cmd - q).max())  # against the rate-limited command
-            if err > p.fault_error_rad:
-                self.error_since = self.error_since if self.error_since is not None else t
-                if t - self.error_since >= p.fault_time_s * 1e9:
-                    self.fault(f'tracking error {err:.3f} rad for {p.fault_time_s:g} s')
-                    return self.publish(self.relaxed(), stamp)
-            else:
-                self.error_since = None
-            if t_sp != self.sp_used:
-                self.sp_used = t_sp
-                self.record_latency(sp_stamp, 'setpoint_to_command')
-            self.publish(u, stamp)
+            driving = True
+            for t_k, q_k in between_frames(t, q, q_dot, self.period_ns, self.p.steps_per_frame):
+                u = self.step(t_k, q_k, q_dot, sp, force, restart) if driving else None
+                restart = False
+                driving = u is not None
+                self.publish(self.relaxed() if u is None else u, stamp_from_ns(t_k))
+
+    def step(self, t: int, q: np.ndarray, q_dot: np.ndarray | None, sp, force,
+             restart: bool) -> np.ndarray | None:
+        """One control step at t (ns) on the angles q: the valve voltages, or None when the
+        drive does not command (no setpoint yet, not ENABLED, a fault: relaxed)."""
+        p = self.p
+        if sp is None or self.device_state.state != ENABLED:
+            self.t_step = t
+            return None
+        # a gap in the frames restarts the integrators (the arm may have moved freely)
+        if restart or self.t_step is None:
+            if self.t_step is not None:
+                self.core.reset()
+            dt = 0.0
+        else:
+            dt = min(max(t - self.t_step, 0) * 1e-9, p.max_dt_s)
+        self.t_step = t
+        t_sp, (q_sp, v_sp, sp_stamp) = sp
+        if t - t_sp > p.setpoint_timeout_s * 1e9:
+            v_sp = np.zeros(6)                          # a silent setpoint stream: hold
+        fresh = force is not None and t - force[0] <= p.force_timeout_s * 1e9
+        self.core.p.force_gain_pa_per_n = p.force_gain_pa_per_n if fresh else 0.0
+        tension = force[1] if fresh else self.tension0
+        # the prescribed angle at this step: extrapolated from the setpoint's own stamp,
+        # so the delay of trajectory -> ik -> here is not a lag
+        u = self.core.step(dt, q, extrapolated(q_sp, v_sp, t, t_sp, p.max_extrapolation_s),
+                           tension, v_sp, q_dot)
+        err = float(np.abs(self.core.q_cmd - q).max())  # against the rate-limited command
+        if err > p.fault_error_rad:
+            self.error_since = self.error_since if self.error_since is not None else t
+            if t - self.error_since >= p.fault_time_s * 1e9:
+                self.fault(f'tracking error {err:.3f} rad for {p.fault_time_s:g} s')
+                return None
+        else:
+            self.error_since = None
+        if t_sp != self.sp_used:
+            self.sp_used = t_sp
+            self.record_latency(sp_stamp, 'setpoint_to_command')
+        return u
 
     def relaxed(self) -> np.ndarray:
         """Both valves of each drive at the mean of its last pair: no differential torque,
@@ -251,10 +275,11 @@ class ServoDrive(LabNode):
         self.error_since = None
 
     def publish(self, u: np.ndarray, stamp) -> None:
+        """One valve command (a message of its own: an in-process valve controller may keep
+        it until its next frame)."""
         self.count('valves/command')
-        out = self.out
+        out = JointState(name=list(MUSCLES), effort=np.clip(u, 0.0, self.core.p.u_max_v).tolist())
         out.header.stamp = stamp
-        out.effort = np.clip(u, 0.0, self.core.p.u_max_v).tolist()
         self.pub.publish(out)
 
 

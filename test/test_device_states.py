@@ -153,9 +153,9 @@ def _command_for(kind):
 @pytest.mark.parametrize('kind', ['esd', 'delta', 'urchin'])
 def test_drive_watchdog_holds_quick_stops_and_needs_an_enable(rig, node, kind):
     """The device's communication watchdog over DDS: commands stop -> is_busy false,
-    stamped within the timeout (+ two bus cycles) of the last command's cycle; quick_stop_s
-    later FAULT, and commands are refused until enable; a command stamped in the future is
-    refused."""
+    stamped within the timeout (+ two bus cycles) of the cycle the last command taken aged
+    from, and that command one of the last sent; quick_stop_s later FAULT, and commands are
+    refused until enable; a command stamped in the future is refused."""
     cls, topic, fields, watchdogs = _command_for(kind)
     r = rig(cls)
     dev = r.dev
@@ -178,10 +178,14 @@ def test_drive_watchdog_holds_quick_stops_and_needs_an_enable(rig, node, kind):
     t_last, n = last['t'], len(r.messages)
     assert r.spin(2.0, lambda: any(not m.is_busy for m in r.messages[n:])), 'never held'
     held = next(m for m in r.messages[n:] if not m.is_busy)
-    after_ms = (held.header.stamp.sec * 1e9 + held.header.stamp.nanosec - t_last) / 1e6
+    aged = wd.last_ns                         # a command ages from the cycle it came in
+    after_ms = (held.header.stamp.sec * 1e9 + held.header.stamp.nanosec - aged) / 1e6
     timeout_ms = dev.p.command_timeout_s * 1e3
-    period_ms = 1e3 / dev.p.rate_hz           # a command ages from the cycle it came in
-    assert timeout_ms - period_ms - 1 <= after_ms <= timeout_ms + 2 * period_ms + 5, after_ms
+    period_ms = 1e3 / dev.p.rate_hz
+    assert timeout_ms - 1 <= after_ms <= timeout_ms + 2 * period_ms + 5, after_ms
+    # the device took the stream to its end (its own cycles may lag the sender's clock on a
+    # loaded machine, by less than the 5 ms between the last sends)
+    assert t_last - aged < 5e6 + 2 * period_ms * 1e6, (t_last - aged) / 1e6
     assert dev.device_state.state == 'ENABLED'           # held, not yet quick-stopped
     assert r.spin(3.0, lambda: dev.device_state.state == 'FAULT'), 'no quick stop'
     assert 'quick stop' in dev.device_state.reason

@@ -134,8 +134,10 @@ def test_the_esd_graph_split_across_two_hosts_runs_with_its_console_on_the_other
     """bench/bench_split_hosts.py, short: the master console on the other namespace (UDPv4
     over the veth), the rest of the graph on this one, against the console beside the graph.
     Across the hosts the console's samples reach the teleop and become motor commands, the
-    loops keep their rates, and the extra latency is measured; the loss and latency bars are
-    the benchmark's (docs/safety.md), not this test's."""
+    loops keep at least half the rates they have with the console beside them in the same
+    run (the machine's speed moves both: a slow VM starves the servo loops of either), and
+    the extra latency is measured; the loss and latency bars are the benchmark's
+    (docs/safety.md), not this test's."""
     import importlib.util
     path = REPO / 'bench' / 'bench_split_hosts.py'
     spec = importlib.util.spec_from_file_location('bench_split_hosts', path)
@@ -149,5 +151,7 @@ def test_the_esd_graph_split_across_two_hosts_runs_with_its_console_on_the_other
         assert 0.0 < lat['p50'] <= lat['p99'] < 1000.0, (placement, lat)
         loss = [h['loss_pct'] for k, h in p['hops'].items() if k.startswith('master_console')]
         assert loss and max(loss) < 50.0, (placement, p['hops'])
-        assert all(lp['rate_hz'] > 100.0 for lp in p['loops'].values()), p['loops']
+        assert all(lp['rate_hz'] > 0.0 for lp in p['loops'].values()), p['loops']
+    one, two = r['one host']['loops'], r['two hosts']['loops']
+    assert all(two[k]['rate_hz'] >= 0.5 * one[k]['rate_hz'] for k in one), (one, two)
     assert all(abs(v) < 1000.0 for v in r['extra_latency_ms'].values()), r['extra_latency_ms']

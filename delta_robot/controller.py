@@ -197,6 +197,7 @@ class ServoDrive:
         self.saturated[:] = sat.any(axis=1)
         return self.u
 
+
 def between_frames(t_ns: int, q: np.ndarray, q_dot: np.ndarray | None, period_ns: int,
                    n: int) -> list[tuple[int, np.ndarray]]:
     """The control steps of one encoder frame stamped ``t_ns``: ``n`` steps, at t + j

@@ -5,7 +5,8 @@ upper and lower jaw; dissector: knife hinge). Tools are direct-drive angles.
 """
 from __future__ import annotations
 
-TOOLS = {'lifter': ('jaw_upper', 'jaw_lower'), 'dissector': ('knife_hinge',)}
+JAWS = ('jaw_upper', 'jaw_lower')
+TOOLS = {'lifter': JAWS, 'dissector': ('knife_hinge',)}
 ARMS = tuple(TOOLS)                 # ('lifter', 'dissector')
 
 # joint names of the chain's JointStates: the configuration (ik -> controller) and the

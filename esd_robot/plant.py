@@ -18,7 +18,7 @@ from .devices.continuum import ContinuumParams, bending
 from .devices.motor import MotorBank, MotorParams
 from .devices.tendon_sheath import TendonSheath, TendonSheathParams
 from .devices.tissue import GraspParams, TissueParams, contact_force, grasp_force, grasp_loads
-from .joints import motor_names
+from .joints import JAWS, TOOLS, motor_names
 from .statics import motor_loads
 from nodekit.tolerance import drawn
 
@@ -64,7 +64,8 @@ class ArmModel:
         self.insertion = 0.0
         self.contact = np.zeros(3)          # the tissue's force on the tip, N (base frame)
         self.grasp_n = 0.0                  # the held fold's force on each jaw's tip, N
-        self._grasps = p.grasp.stiffness_n_per_rad > 0.0 and len(self.names) == 5
+        # motors 3 and 4: the lifter's upper and lower jaw (esd_robot.joints)
+        self._grasps = p.grasp.stiffness_n_per_rad > 0.0 and TOOLS[arm] == JAWS
         self._free = [0.0] * len(self.names)
 
     def step(self, dt: float, phi_cmd: np.ndarray, omega_cmd: np.ndarray,

@@ -129,10 +129,42 @@ def wrist(bag: Path) -> dict[str, Any]:
     return out
 
 
-def _wrenches(msgs: list) -> tuple[np.ndarray, np.ndarray]:
-    rows = sorted((stamp_to_s(m.header.stamp), (m.wrench.force.x, m.wrench.force.y,
-                                                 m.wrench.force.z)) for _, m in msgs)
-    return np.array([r[0] for r in rows]), np.array([r[1] for r in rows]).reshape(-1, 3)
+def _series(msgs: list, value) -> tuple[np.ndarray, np.ndarray]:
+    """(stamps s, ``value`` of each message) in stamp order; values (n,) or (n, k)."""
+    rows = sorted((stamp_to_s(m.header.stamp), value(m)) for _, m in msgs)
+    return np.array([r[0] for r in rows]), np.array([r[1] for r in rows], dtype=float)
+
+
+def _force(m) -> tuple[float, float, float]:
+    f = m.wrench.force
+    return f.x, f.y, f.z
+
+
+def _engaged_window(s: dict[str, list]) -> tuple[float, float]:
+    """(from, to) s: ENABLED, until the teleop leaves it or the scripted hand stops."""
+    t_on, t_off = _enabled(s['/esd/teleop/current_state'])
+    return t_on, min(t_off, _motion_end(*_poses(s['/esd/console/left/measured_cp'])[:2]))
+
+
+def _rendered_against(tr: np.ndarray, fr: np.ndarray, tt: np.ndarray,
+                      ft: np.ndarray) -> dict[str, Any]:
+    """The force rendered ``fr`` (n, k) at ``tr`` against the true one ``ft`` (m, k) at
+    ``tt``: RMS and max of their difference, the lag that fits best (0-0.3 s) and the RMS at
+    it, what is rendered while the truth is zero, and how many samples touch."""
+    def truth(lag: float) -> np.ndarray:
+        return np.column_stack([np.interp(tr - lag, tt, ft[:, k]) for k in range(ft.shape[1])])
+
+    def rms(e: np.ndarray) -> float:
+        return float(np.sqrt(np.mean(np.sum(e ** 2, axis=1)))) if len(e) else 0.0
+
+    lags = np.arange(0.0, 0.3001, 0.005)
+    fit = [rms(fr - truth(lag)) for lag in lags]
+    f0 = truth(0.0)
+    free = np.linalg.norm(f0, axis=1) == 0.0
+    return {'touching': int((~free).sum()), 'rms_n': rms(fr - f0),
+            'max_n': float(np.linalg.norm(fr - f0, axis=1).max()),
+            'lag_s': float(lags[int(np.argmin(fit))]), 'rms_at_lag_n': float(min(fit)),
+            'free_rms_n': rms(fr[free])}
 
 
 def force(bag: Path) -> dict[str, Any]:
@@ -143,41 +175,21 @@ def force(bag: Path) -> dict[str, Any]:
               for a, h in ESD_HANDS.items()}
     s = decoded(bag, [t for ts in topics.values() for t in ts] + ['/esd/teleop/current_state',
                                                                   '/esd/console/left/measured_cp'])
-    t_on, t_off = _enabled(s['/esd/teleop/current_state'])
-    t_end = min(t_off, _motion_end(*_poses(s['/esd/console/left/measured_cp'])[:2]))
+    t_on, t_end = _engaged_window(s)
     out: dict[str, Any] = {'force_scale': scale}
     for arm, (true_t, cf_t) in topics.items():
         for topic in (true_t, cf_t):
             if not s[topic]:
                 raise RunRefused(f'{bag}: no {topic} messages')
-        tt, ft = _wrenches(s[true_t])
-        tr, fr = _wrenches(s[cf_t])
+        tt, ft = _series(s[true_t], _force)
+        tr, fr = _series(s[cf_t], _force)
         ok = (tr > t_on + 0.5) & (tr < t_end)
         tr, fr = tr[ok], fr[ok] / scale
-
-        def truth(lag: float) -> np.ndarray:
-            return np.column_stack([np.interp(tr - lag, tt, ft[:, k]) for k in range(3)])
-
-        def rms(e: np.ndarray) -> float:
-            return float(np.sqrt(np.mean(np.sum(e ** 2, axis=1)))) if len(e) else 0.0
-
-        lags = np.arange(0.0, 0.3001, 0.005)
-        fit = [rms(fr - truth(lag)) for lag in lags]
-        f0 = truth(0.0)
-        free = np.linalg.norm(f0, axis=1) == 0.0
-        err = np.linalg.norm(fr - f0, axis=1)
-        out[arm] = {'samples': int(len(tr)), 'contact_samples': int((~free).sum()),
+        r = _rendered_against(tr, fr, tt, ft)
+        out[arm] = {'samples': int(len(tr)), 'contact_samples': r.pop('touching'),
                     'contact_max_n': float(np.linalg.norm(ft, axis=1).max()),
-                    'rendered_range_n': float(np.ptp(np.linalg.norm(fr, axis=1))),
-                    'rms_n': rms(fr - f0), 'max_n': float(err.max()),
-                    'lag_s': float(lags[int(np.argmin(fit))]), 'rms_at_lag_n': float(min(fit)),
-                    'free_rms_n': rms(fr[free])}
+                    'rendered_range_n': float(np.ptp(np.linalg.norm(fr, axis=1))), **r}
     return out
-
-
-def _series(msgs: list, value) -> tuple[np.ndarray, np.ndarray]:
-    rows = sorted((stamp_to_s(m.header.stamp), value(m)) for _, m in msgs)
-    return np.array([r[0] for r in rows]), np.array([r[1] for r in rows], dtype=float)
 
 
 def grip(bag: Path) -> dict[str, Any]:
@@ -189,22 +201,15 @@ def grip(bag: Path) -> dict[str, Any]:
     for topic in (true_t, jf_t):
         if not s[topic]:
             raise RunRefused(f'{bag}: no {topic} messages')
-    t_on, t_off = _enabled(s['/esd/teleop/current_state'])
-    t_end = min(t_off, _motion_end(*_poses(s['/esd/console/left/measured_cp'])[:2]))
-    tt, ft = _series(s[true_t], lambda m: 0.5 * (m.effort[0] - m.effort[1]))
-    tr, fr = _series(s[jf_t], lambda m: m.effort[0])
+    t_on, t_end = _engaged_window(s)
+    tt, ft = _series(s[true_t], lambda m: [0.5 * (m.effort[0] - m.effort[1])])
+    tr, fr = _series(s[jf_t], lambda m: [m.effort[0]])
     ok = (tr > t_on + 0.5) & (tr < t_end)
     tr, fr = tr[ok], fr[ok] / scale
-    lags = np.arange(0.0, 0.3001, 0.005)
-    fit = [float(np.sqrt(np.mean((fr - np.interp(tr - lag, tt, ft)) ** 2))) for lag in lags]
-    f0 = np.interp(tr, tt, ft)
-    free = f0 == 0.0
+    r = _rendered_against(tr, fr, tt, ft)
     return {'grip_force_scale': scale, 'samples': int(len(tr)),
-            'held_samples': int((~free).sum()), 'held_max_n': float(ft.max()),
-            'rendered_range_n': float(np.ptp(fr)) if len(fr) else 0.0,
-            'rms_n': fit[0], 'max_n': float(np.abs(fr - f0).max()),
-            'lag_s': float(lags[int(np.argmin(fit))]), 'rms_at_lag_n': float(min(fit)),
-            'free_rms_n': float(np.sqrt(np.mean(fr[free] ** 2))) if free.any() else 0.0}
+            'held_samples': r.pop('touching'), 'held_max_n': float(ft.max()),
+            'rendered_range_n': float(np.ptp(fr)) if len(fr) else 0.0, **r}
 
 
 def session(robot: str, bag: Path) -> dict[str, Any]:

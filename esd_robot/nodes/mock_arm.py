@@ -45,7 +45,7 @@ from sensor_msgs.msg import JointState
 
 from esd_robot import tracker as trk
 from esd_robot.actuation import Transmission, WireGeometry
-from esd_robot.joints import ARMS
+from esd_robot.joints import ARMS, JAWS
 from esd_robot.plant import ArmModel, ArmParams, arm_unit
 from esd_robot.devices.continuum import ContinuumParams
 from esd_robot.devices.motor import MotorParams
@@ -187,7 +187,7 @@ class MockArm(LabNode):
         self.wrench_msg = {a: WrenchStamped() for a in ARMS}
         self.grasp_pub = self.create_publisher(JointState, 'lifter/tissue/grasp_js',
                                                self.qos_stream)
-        self.grasp_msg = JointState(name=['jaw_upper', 'jaw_lower'])
+        self.grasp_msg = JointState(name=list(JAWS))
         for a, m in self.wrench_msg.items():
             m.header.frame_id = f'{a}_base'
         self._cycles = 0

@@ -112,6 +112,7 @@ class Teleop(LabNode):
         self.geom = WireGeometry(p.arm_length_mm, p.wire_offset_mm)     # the nominal build
         self.tr = Transmission(p.drum_radius_mm, p.lead_mm_per_rev)
         self.effort_names = {a: motor_names(a)[:3] for a in HAND_OF}
+        self.jaw_names = motor_names('lifter')[3:]
         self.motors = {a: self.create_sampled_subscription(JointState,
                                                            f'{a}/actuators/measured_js')
                        for a in HAND_OF}
@@ -193,15 +194,15 @@ class Teleop(LabNode):
         if n % self.p.tool_publish_every == 0:
             self.tool_pub[arm].publish(joint_state(TOOLS[arm], tool_setpoints(arm, out, self.cfg),
                                                    stamp))
+            dt = self.p.tool_publish_every / self.p.rate_hz
             f = self.feedback[arm].update(self.tip_force(arm, out.theta), out.force_n,
-                                          out.engaged, self.p.tool_publish_every / self.p.rate_hz)
+                                          out.engaged, dt)
             w = WrenchStamped()
             w.header.stamp = stamp
             w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(v) for v in f)
             self.force_pub[hand].publish(w)
             if arm == 'lifter':
-                g = self.grip_feedback.update([self.grip_force()], 0.0, out.engaged,
-                                              self.p.tool_publish_every / self.p.rate_hz)
+                g = self.grip_feedback.update([self.grip_force()], 0.0, out.engaged, dt)
                 self.grip_force_pub.publish(joint_state(['gripper'], [], stamp,
                                                         effort=[float(g[0])]))
 
@@ -231,8 +232,9 @@ class Teleop(LabNode):
         """The force (N) the lifter's jaws hold a fold with, from their drives' newest
         efforts on the nominal jaw length; zero without them."""
         tau = None if self.p.grip_force_scale == 0.0 else self._efforts(
-            'lifter', motor_names('lifter')[3:], [self.p.jaw_friction_nm] * 2)
+            'lifter', self.jaw_names, [self.p.jaw_friction_nm] * 2)
         return 0.0 if tau is None else grip_force_from_efforts(tau, self.p.jaw_length_mm)
+
 
 def main() -> None:
     run_node(Teleop)

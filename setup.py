@@ -53,6 +53,17 @@ EXECUTABLES = {
     'urchin_experiment': 'urchin_robot.experiment:main',
 }
 
+# What the shared tools find by name (nodekit names no robot): each robot's description
+# (nodekit.robots.Robot) and its experiments' reports (nodekit.bags.report, `bag_report`).
+PLUGINS = {
+    'lab_robots.robots': {'esd': 'esd_robot.robot:ROBOT', 'delta': 'delta_robot.robot:ROBOT',
+                          'urchin': 'urchin_robot.robot:ROBOT'},
+    'lab_robots.experiments': {'esd_circle': 'esd_robot.experiment:report',
+                               'delta_tracking': 'delta_robot.experiment:tracking_report',
+                               'delta_repeatability': 'delta_robot.experiment:repeatability_report',
+                               'urchin_tracking': 'urchin_robot.experiment:report'},
+}
+
 setup(
     name=PACKAGE,
     version='0.1.0',
@@ -69,5 +80,7 @@ setup(
     maintainer_email='dev@lab-robots.invalid',
     description='Teleoperation and control graphs for three experimental robots (rclpy).',
     license='Apache-2.0',
-    entry_points={'console_scripts': [f'{k} = {v}' for k, v in EXECUTABLES.items()]},
+    entry_points={'console_scripts': [f'{k} = {v}' for k, v in EXECUTABLES.items()],
+                  **{group: [f'{k} = {v}' for k, v in entries.items()]
+                     for group, entries in PLUGINS.items()}},
 )

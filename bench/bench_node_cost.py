@@ -57,7 +57,7 @@ def child_source(rate: float) -> None:
         msg.position[0] += 1e-3
         pub.publish(msg)
     node.create_timer(1.0 / rate, tick)
-    from nodekit.node import run_node  # noqa: F401  (same imports as the graphs)
+    from nodekit.runtime import run_node  # noqa: F401  (same imports as the graphs)
     from rclpy.executors import SingleThreadedExecutor
     ex = SingleThreadedExecutor()
     ex.add_node(node)
@@ -111,7 +111,8 @@ def _labnode_relay(count_path: str) -> None:
     import signal
     from sensor_msgs.msg import JointState
     from nodekit import qos
-    from nodekit.node import LabNode, run_node
+    from nodekit.node import LabNode
+    from nodekit.runtime import run_node
 
     class Relay(LabNode):
         def __init__(self) -> None:
@@ -190,7 +191,7 @@ def main() -> None:
         return _bare_relay(kind, path)
 
     from nodekit.testing import isolate_dds
-    from nodekit.node import executor_kind
+    from nodekit.runtime import executor_kind
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--rate', type=float, default=200.0)
     ap.add_argument('--seconds', type=float, default=10.0)

@@ -2,7 +2,7 @@
 trajectory node's ``teleop`` mode wires it).
 
 Same engagement rules as the ESD arms (esd_robot.teleop_core): follows only when told to
-(``follow``: the teleop state machine, nodekit.teleop_state, says ENABLED); relative, so
+(``follow``: the teleop state machine, nodekit.safety.teleop_state, says ENABLED); relative, so
 engaging or re-engaging never makes the platform jump: p = p_at_engage + scale * R_mb (master -
 master_at_engage), and the platform turns by the master's rotation since engaging, its rotation
 vector scaled by ``rotation_scale`` and expressed in the base frame. R_mb maps the master frame

@@ -1,6 +1,6 @@
 """Master -> arm mapping of one hand (pure logic; the teleop node wires it).
 
-- Follows only when told to (``follow``: the teleop state machine, nodekit.teleop_state,
+- Follows only when told to (``follow``: the teleop state machine, nodekit.safety.teleop_state,
   says ENABLED: devices ready, operator present, clutch released). Translation is relative:
   arm = scale * (master - master_at_engage) + arm_at_engage, so engaging (or re-engaging
   after a clutch) never makes the arm jump; not following holds the arm and re-centres.

@@ -21,25 +21,18 @@ launcher reports the container and its nodes).
 from __future__ import annotations
 
 import collections
-import gc
 import importlib
 import inspect
 import json
-import signal
 import sys
 import threading
 import time
-from typing import Any, Callable
+from typing import Any, Callable, Iterator, Sequence
 
-import rclpy
 from rclpy.qos import DurabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 
 from . import node as nodekit_node
-from .lifeline import bind_to_launcher, bound_shutdown
-from .params import ParameterError
-from .realtime import apply_realtime
-from .transport import close_by_default
+from .runtime import default_executor, run_nodes
 
 
 class IntraPublisher:
@@ -233,24 +226,10 @@ def node_class(module: str) -> type:
 
 def run_container(members: list[dict]) -> None:
     """main() of a container process (see the module's docstring)."""
-    bind_to_launcher()
-    close_by_default()
-    stop: list[int] = []
-    nodes: list[Any] = []
-
-    def on_signal(signum: int, _frame: object) -> None:
-        stop.append(signum)
-        bound_shutdown()
-        for n in nodes:
-            if n.exit_code is None:
-                n.exit_code = 0
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    rclpy.init(args=[sys.argv[0]], signal_handler_options=SignalHandlerOptions.NO)
     comp = Composition()
-    code = 0
-    try:
+
+    def build() -> Iterator[Any]:
+        nodes = []
         for m in members:
             cls = node_class(m['module'])
             nodekit_node.COMPOSE.update(composition=comp, cli_args=list(m['args']))
@@ -258,46 +237,18 @@ def run_container(members: list[dict]) -> None:
                 nodes.append(cls())
             finally:
                 nodekit_node.COMPOSE.clear()
+            yield nodes[-1]
         routed = comp.finalize()
         nodes[0].create_timer(5.0, lambda: comp.audit(nodes[0]))
-        for n in nodes:
-            apply_realtime(n)
-            if n.sim_time:
-                from .lockstep import ReadyAnnouncer
-                n.ready_announcer = ReadyAnnouncer(n)
         names = ', '.join(n.get_fully_qualified_name() for n in nodes)
         nodes[0].get_logger().info(f'composed {names}; in-process topics: '
                                    + (', '.join(sorted(routed)) or 'none'))
-        # a process that holds a lockstep clock master runs the lean executor, whatever
-        # LAB_EXECUTOR (the benchmarks' choice) says: rclpy 7.1.6's EventsExecutor fires
-        # ROS-time timers wrongly when /clock moves inside a callback (the nodes' 1 Hz
-        # diagnostics came ~35 times a simulated second, then stopped, and the teleop's
-        # heartbeat watchdogs with them)
-        master = any(n.lockstep and not n.sim_time for n in nodes)
-        executor = nodekit_node.make_executor('lean' if master else 'events',
-                                              from_env=not master)
-        for n in nodes:
-            executor.add_node(n)
-        comp.executor = executor
-        gc.collect()
-        gc.freeze()
-        if stop:
-            for n in nodes:
-                n.exit_code = 0
-        code = nodekit_node.spin_all(nodes, executor) or 0
-    except ParameterError as err:
-        print(f'[{getattr(err, "node_name", "container")}] {err}', file=sys.stderr, flush=True)
-        code = nodekit_node.EXIT_BAD_PARAMETER
-    except KeyboardInterrupt:
-        pass
-    finally:
-        for n in nodes:
-            try:
-                n.on_shutdown()
-            finally:
-                n.destroy_node()
-        rclpy.try_shutdown()
-    sys.exit(code)
+
+    def executor_for(nodes: Sequence[Any]) -> Any:
+        comp.executor = default_executor(nodes)
+        return comp.executor
+
+    run_nodes(build, [sys.argv[0]], executor_for)
 
 
 def main() -> None:

@@ -13,7 +13,7 @@ from typing import Any, Callable, Sequence
 
 import yaml
 
-from .bags.report import Report, RunRefused, emit
+from .bags.report import Report, emit, emit_report
 from .launcher import (Launcher, NodeSpec, compose_all, failure_lines, lockstep_master,
                        recorder)
 
@@ -190,20 +190,6 @@ def with_spread(d: dict, key: str, fmt: str = '.4f', unit: str = '') -> str:
     if f'{key}_sd' in d:
         text += f" +- {d[f'{key}_sd']:{fmt}}"
     return text + unit
-
-
-def emit_report(make: Callable[[], Report], out: str | Path, prefix: str = '[experiment]',
-                refusals: tuple[type[Exception], ...] = (RunRefused, FileNotFoundError)
-                ) -> int:
-    """Build a report and write it (``emit``); a refused run (or missing bags) is one line on
-    stderr and exit code 1, not a traceback. Returns the exit code."""
-    try:
-        rep = make()
-    except refusals as err:
-        print(f'{prefix} {err}; run the same command again', file=sys.stderr)
-        return 1
-    emit(rep, out)
-    return 0
 
 
 def add_run_arguments(ap: argparse.ArgumentParser, overrides: bool = True) -> None:

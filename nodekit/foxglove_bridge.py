@@ -37,7 +37,8 @@ import time
 from typing import Any
 
 from .bags.recorder import subscription_qos
-from .node import LabNode, run_node
+from .node import LabNode
+from .runtime import run_node
 from .params import Param
 
 PARAM_TTL_S = 5.0             # parameters fetched again after this long, when asked

@@ -9,21 +9,16 @@
   samples (``create_sample_loop``: one tick per sample, the period from the sample stamps),
   their period statistics, late ticks and overruns reported on ``/diagnostics``;
 - latency from the source sample's stamp, per named hop (``record_latency``);
-- input watchdogs on the node's clock, checked by ``run_node`` after every callback and at
-  their deadlines (no timer of their own), reported on ``/diagnostics`` and calling the
-  node's safe behaviour; a flapping input is logged once per 10 s with a count;
-- for device nodes, the CRTK ``operating_state`` / ``state_command`` pair.
-``run_node`` is the ``main()`` of every executable: it spins the node on rclpy's
-EventsExecutor with finite waits (the cheapest executor here: bench/bench_node_cost.py),
-turns a ParameterError into a message and exit code 2, and SIGINT/SIGTERM into a clean exit
-0 without traceback.
+- input watchdogs on the node's clock, checked by the spin loop (nodekit.runtime) after
+  every callback and at their deadlines (no timer of their own), reported on
+  ``/diagnostics`` and calling the node's safe behaviour; a flapping input is logged once
+  per 10 s with a count;
+- for device nodes, the CRTK ``operating_state`` / ``state_command`` pair and the devices
+  they follow (the logic in nodekit.safety).
+``nodekit.runtime.run_node`` is the ``main()`` of every executable.
 """
 from __future__ import annotations
 
-import gc
-import os
-import signal
-import sys
 import time
 from typing import Any, Callable, Sequence
 
@@ -32,32 +27,24 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from lab_robots_msgs.msg import OperatingState as OperatingStateMsg
 from lab_robots_msgs.msg import StringStamped
-from rclpy._rclpy_pybind11 import RCLError
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSCompatibility, qos_check_compatible
-from rclpy.signals import SignalHandlerOptions
 from rclpy.time import Time as RclTime
 
 from . import qos
-from .lifeline import bind_to_launcher, bound_shutdown
-from .operating_state import FAULT, OperatingState
+from .safety.follower import DeviceFollower
+from .safety.operating_state import FAULT, OperatingState
 from .params import Param, ParameterError, ParamSpec, declare_params
 from .period_stats import PeriodStats, SampleWindow
-from .realtime import apply_realtime
 from .report_throttle import ReportThrottle
-from .transport import close_by_default
-from .watchdog import OnStale, Watchdog
+from .safety.watchdog import OnStale, Watchdog
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 StatusFn = Callable[[], tuple[bytes, str, dict[str, Any]]]
 
-EXIT_BAD_PARAMETER = 2
+MAX_WAIT_S = 0.5       # the longest wait of the spin loop (an infinite one busy-spins)
 _NS = 1_000_000_000
-# a gap in a loop's own cycles longer than this (a hang, a starved process) puts the
-# hardware's state in doubt (LabNode.cycle_gap): half the mocks' 0.5 s quick stop
-RESYNC_GAP_S = 0.25
 
 # every node has these (read-only: they act at start-up, nodekit.realtime)
 BASE_PARAMS: ParamSpec = {
@@ -271,6 +258,7 @@ class LabNode(Node):
         self._watchdog_timer = None
         self._next_deadline, self._checked = 0.0, -1
         self.device_state: OperatingState | None = None
+        self.follower = DeviceFollower(())       # the devices it follows (setup_operating_state)
         self._state_pub = None
         self._busy, self._busy_ns = False, None    # CRTK is_busy: the actuators are driven
         self.traffic: dict[str, int] = {}
@@ -532,12 +520,18 @@ class LabNode(Node):
 
     # ----------------------------------------------------------------- device state
     def setup_operating_state(self, initial: str,
-                              on_change: Callable[[str, str], None] | None = None) -> None:
+                              on_change: Callable[[str, str], None] | None = None,
+                              devices: Sequence[str] = ()) -> None:
         """CRTK device state: ``~/state_command`` in (StringStamped), ``~/operating_state``
         out (latched, on change plus a 1 Hz heartbeat), both under the node's own name: the
         device nodes of a graph share its namespace, and each has a state of its own (e.g.
         /esd/servo_drive/operating_state). ``on_change(old, new)`` is where the node makes
-        the state act (brakes, valves, drives); it runs before the new state is published."""
+        the state act (brakes, valves, drives); it runs before the new state is published.
+
+        ``devices``: the device nodes of this namespace it commands (the mock or real
+        hardware, the drive below a controller): it is PAUSED while one of them reports
+        anything but ENABLED and resumes when they all do again
+        (nodekit.safety.follower.DeviceFollower)."""
         self.device_state = OperatingState(initial)
         self._state_change_cb = on_change
         self._state_pub = self.create_publisher(OperatingStateMsg, '~/operating_state',
@@ -548,71 +542,38 @@ class LabNode(Node):
         self.add_status('operating state', lambda: (
             ERROR if self.device_state.state == FAULT else OK, self.device_state.state,
             {'reason': self.device_state.reason}))
-        self.publish_operating_state()
-
-    def follow_devices(self, names: Sequence[str]) -> None:
-        """Pause while any node of ``names`` (device nodes of this namespace, e.g. the
-        mock or real hardware this node commands) reports anything but ENABLED on its
-        ``operating_state``, and resume when they all do again: a drive does not wind up
-        against hardware that takes no commands, and what watches this node (a teleop)
-        stops with it. A device never heard from counts as ENABLED (a graph without it, and
-        lockstep runs, go on as before). Needs ``setup_operating_state`` first."""
-        self._device_states = {n: 'ENABLED' for n in names}
-        self._heard: set[str] = set()
-        self._doubt: dict[str, int] = {}       # device -> a state must be stamped after this
-        self._paused_for = ''
-        for n in names:
+        self.follower = DeviceFollower(devices)
+        for n in devices:
             self.create_subscription(OperatingStateMsg, f'{n}/operating_state',
                                      lambda m, n=n: self._on_device_state(
                                          n, m.state, stamp_ns(m.header.stamp)), qos.STATE)
+        self.publish_operating_state()
 
-    def cycle_gap(self, t_ns: int, last_ns: int | None) -> bool:
-        """Whether this node's own cycles stopped for longer than ``RESYNC_GAP_S`` before the
-        sample stamped ``t_ns`` (the last one answered: ``last_ns``): the process hung or
-        was starved while the hardware's watchdog went on. Then the hardware may have
-        quick-stopped without this node having heard it yet (a reliable state message lost
-        while the process was stopped comes back only with the writer's next heartbeat),
-        so the node pauses until every device it has heard from reports again, in a message
-        stamped at or after ``t_ns`` (``doubt_devices``)."""
-        if last_ns is None or last_ns < 0 or t_ns - last_ns <= RESYNC_GAP_S * 1e9:
-            return False
-        self.doubt_devices(t_ns, f'{(t_ns - last_ns) * 1e-9:.2f} s without a cycle')
-        return True
+    def pause_after_gap(self, t_ns: int, last_ns: int | None) -> bool:
+        """Pause when this node's own cycles stopped for longer than ``RESYNC_GAP_S``
+        (nodekit.safety.follower) before the sample stamped ``t_ns`` (the last one
+        answered: ``last_ns``): the process hung or was starved while the hardware's
+        watchdog went on, so the hardware may have quick-stopped without this node having
+        heard it yet. PAUSED until every device it has heard from reports again, stamped at
+        or after ``t_ns`` (``doubt_devices``); returns whether it was such a gap."""
+        why = DeviceFollower.gap(t_ns, last_ns)
+        if why:
+            self.doubt_devices(t_ns, why)
+        return bool(why)
 
     def doubt_devices(self, since_ns: int, why: str) -> None:
         """Count the followed devices heard from so far as UNKNOWN (this node PAUSED) until
         each reports a state stamped at or after ``since_ns`` (device time)."""
-        heard = [n for n in self._device_states if n in self._heard]
-        if not heard:
-            return
-        for n in heard:
-            self._doubt[n] = since_ns
-            self._device_states[n] = f'UNKNOWN ({why})'
-        self._follow(None)
+        if self.follower.doubt(since_ns, why):
+            self._follow()
 
     def _on_device_state(self, name: str, state: str, t_ns: int = 0) -> None:
-        self._heard.add(name)
-        if name in self._doubt:
-            if t_ns < self._doubt[name]:
-                return                      # from before the gap: what it was, not what it is
-            del self._doubt[name]
-        elif self._device_states.get(name) == state:
-            return
-        self._device_states[name] = state
-        self._follow(name)
+        if self.follower.heard_state(name, state, t_ns):
+            self._follow()
 
-    def _follow(self, _name: str | None) -> None:
-        blocking = next((f'{n} {s}' for n, s in self._device_states.items()
-                         if s != 'ENABLED'), '')
+    def _follow(self) -> None:
         old = self.device_state.state
-        if blocking and old == 'ENABLED':
-            self.device_state.command('pause')
-            self.device_state.reason = self._paused_for = f'paused: {blocking}'
-        elif not blocking and self._paused_for and old == 'PAUSED':
-            self.device_state.command('resume')
-            self._paused_for = ''
-        elif blocking and self._paused_for:
-            self.device_state.reason = self._paused_for = f'paused: {blocking}'
+        self.follower.apply(self.device_state)
         self._state_changed(old)
 
     def _on_state_command(self, msg: StringStamped) -> None:
@@ -652,124 +613,3 @@ class LabNode(Node):
         msg.header.stamp = stamp_from_ns(t)
         self._busy_ns = None
         self._state_pub.publish(msg)
-
-
-def executor_kind(default: str = 'events') -> str:
-    """``LAB_EXECUTOR``, or ``default`` when it is not set."""
-    return os.environ.get('LAB_EXECUTOR', default)
-
-
-def make_executor(default: str = 'events', *, from_env: bool = True) -> Any:
-    """The executor every node spins on, chosen by ``LAB_EXECUTOR`` (else ``default``; only
-    ``default`` when not ``from_env``: a process that needs that one): ``events`` (rclpy's
-    EventsExecutor, always spun with a finite timeout, since an infinite wait busy-spins in
-    these wheels), ``lean`` (nodekit.lean_executor) or ``single`` (rclpy's
-    SingleThreadedExecutor). bench/bench_node_cost.py measures them side by side."""
-    kind = executor_kind(default) if from_env else default
-    if kind == 'single':
-        return SingleThreadedExecutor()
-    if kind == 'lean':
-        from .lean_executor import LeanExecutor
-        return LeanExecutor()
-    if kind != 'events':
-        raise ValueError(f"LAB_EXECUTOR={kind!r}: expected 'events', 'lean' or 'single'")
-    from rclpy.experimental import EventsExecutor
-    return EventsExecutor()
-
-
-MAX_WAIT_S = 0.5       # the longest wait of the spin loop (an infinite one busy-spins)
-
-
-def spin(node: LabNode, executor: Any) -> int | None:
-    """Spin until the context shuts down or the node asks to exit: one callback at a time,
-    the watchdogs checked after each and woken for at their deadlines."""
-    return spin_all([node], executor)
-
-
-def spin_all(nodes: Sequence[LabNode], executor: Any) -> int | None:
-    """``spin`` for the nodes of one process (nodekit.container): until one asks to exit."""
-    for n in nodes:
-        n.take_over_watchdogs()
-    wall = not any(n.sim_time for n in nodes)
-    if len(nodes) == 1:                         # the common case, without the loops
-        node = nodes[0]
-        while rclpy.ok() and node.exit_code is None:
-            nxt = node.check_watchdogs()
-            # a deadline on the wall clock can be waited for; a simulated one comes with /clock
-            executor.spin_once(timeout_sec=max(min(nxt, MAX_WAIT_S) if wall else MAX_WAIT_S,
-                                               1e-4))
-        return node.exit_code
-    watched = [n for n in nodes if n._watchdogs]      # noqa: SLF001
-    clock = nodes[0]._clock_handle                    # noqa: SLF001 (one clock per process)
-    while rclpy.ok():
-        for n in nodes:
-            if n.exit_code is not None:
-                return n.exit_code
-        now = clock.get_now().nanoseconds * 1e-9
-        nxt = MAX_WAIT_S
-        for n in watched:
-            d = n.check_watchdogs(now)
-            if d < nxt:
-                nxt = d
-        executor.spin_once(timeout_sec=max(nxt if wall else MAX_WAIT_S, 1e-4))
-    return None
-
-
-def run_node(node_cls: Callable[..., Node], args: Sequence[str] | None = None) -> None:
-    """``main()`` of an executable: build the node, spin it, exit cleanly on SIGINT/SIGTERM.
-
-    Exit codes: 0 after a signal or a normal end, 2 for an invalid parameter (the message on
-    stderr names parameter, value and allowed range), 1 for any other error, or the code
-    the node asked for (``LabNode.request_exit``). SIGINT and SIGTERM end the spin loop
-    after the callback under way (no exception inside a callback), then ``on_shutdown``
-    runs while the node can still publish (to leave its hardware safe). A node started by
-    the launcher ends with it, however the launcher ends (nodekit.lifeline).
-    """
-    bind_to_launcher()
-    close_by_default()
-    stop: list[int] = []
-
-    def on_signal(signum: int, _frame: object) -> None:
-        stop.append(signum)
-        bound_shutdown()
-        if node is not None and getattr(node, 'exit_code', None) is None:
-            node.exit_code = 0
-
-    node = None
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    rclpy.init(args=list(sys.argv if args is None else args),
-               signal_handler_options=SignalHandlerOptions.NO)
-    code = 0
-    try:
-        node = node_cls()
-        apply_realtime(node)
-        if getattr(node, 'sim_time', False):
-            from .lockstep import ReadyAnnouncer
-            node.ready_announcer = ReadyAnnouncer(node)
-        executor = make_executor()
-        executor.add_node(node)
-        gc.collect()
-        gc.freeze()            # start-up objects out of the collector's way
-        if stop:
-            node.exit_code = 0
-        code = spin(node, executor) or 0
-    except ParameterError as err:
-        name = getattr(err, 'node_name', getattr(node_cls, '__name__', 'node'))
-        print(f'[{name}] {err}', file=sys.stderr, flush=True)
-        code = EXIT_BAD_PARAMETER
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (RCLError, RuntimeError):
-        # the context shut down under a callback already running (it then fails to
-        # publish): the shutdown, not a crash; the same errors while it is valid propagate
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            try:
-                node.on_shutdown()
-            finally:
-                node.destroy_node()
-        rclpy.try_shutdown()
-    sys.exit(code)

@@ -4,7 +4,7 @@ A node lists its parameters once as ``{name: Param(...)}``; :func:`declare_param
 them with ROS descriptors (so ``ros2 param describe`` shows type, range and description),
 loads overrides from ``--params-file config/*.yaml`` (``ros__parameters``), checks them and
 returns a plain namespace. Any invalid value raises :class:`ParameterError` naming the
-parameter, the value and what is allowed; :func:`nodekit.node.run_node` turns that into a
+parameter, the value and what is allowed; :func:`nodekit.runtime.run_node` turns that into a
 message on stderr and a non-zero exit, before anything is commanded.
 
 Parameters act or refuse: a ``live`` parameter may be set while the node runs (``ros2 param

@@ -1,11 +1,14 @@
 """The three robots as the tools see them: where each one's launch script and topic table
 are, its namespace, its TF root, and the launch arguments that keep it moving in real time
 (the scripted console driving it for far longer than any run). One table for every bench,
-tool and test that launches a robot by name (``bench/soak.py --graph esd``, ...)."""
+tool and test that launches a robot by name (``bench/soak.py --graph esd``, ...); each robot
+package registers its own (``<robot>/robot.py``, an entry point in setup.py)."""
 from __future__ import annotations
 
 import importlib
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from importlib.metadata import entry_points
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -33,14 +36,27 @@ class Robot:
         return self.graph(*self.moving, *extra)
 
 
-ROBOTS: dict[str, Robot] = {r.name: r for r in (
-    Robot('esd', 'esd_robot.launch.esd', 'esd_robot.topics', '/esd', 'esd_base',
-          'ESD: lifter and dissector',
-          ('--clock', 'realtime', '--motion', 'circle', '--cycles', '1000')),
-    Robot('delta', 'delta_robot.launch.delta', 'delta_robot.topics', '/delta', 'delta_base',
-          'Delta: base, arms, links, platform',
-          ('--clock', 'realtime', '--mode', 'teleop')),
-    Robot('urchin', 'urchin_robot.launch.urchin', 'urchin_robot.topics', '/urchin', 'odom',
-          'sea urchin: shell, spikes, feet (green: on the ground)',
-          ('--clock', 'realtime', '--script', '2 0 0', '100000 0.004 0')),
-)}
+class _Registered(Mapping[str, Robot]):
+    """The robots installed, by name, from the ``lab_robots.robots`` entry points (each robot
+    package registers its ``Robot`` in setup.py): loaded on first use."""
+
+    def __init__(self) -> None:
+        self._robots: dict[str, Robot] | None = None
+
+    def _all(self) -> dict[str, Robot]:
+        if self._robots is None:
+            self._robots = {ep.name: ep.load() for ep in entry_points(group=GROUP)}
+        return self._robots
+
+    def __getitem__(self, name: str) -> Robot:
+        return self._all()[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._all())
+
+    def __len__(self) -> int:
+        return len(self._all())
+
+
+GROUP = 'lab_robots.robots'
+ROBOTS: Mapping[str, Robot] = _Registered()

@@ -1,4 +1,4 @@
-"""The teleop state machine (nodekit.teleop_state) wired into a teleop node.
+"""The teleop state machine (nodekit.safety.teleop_state) wired into a teleop node.
 
 In: ``<device>/operating_state`` of every device the teleop drives (lab_robots_msgs/
 OperatingState, latched), ``console/clutch`` and ``console/operator_present`` (Joy, the
@@ -17,11 +17,11 @@ from sensor_msgs.msg import Joy
 from . import qos
 from .conversions import pressed
 from .params import Param
-from .teleop_state import DISABLED, TeleopStateMachine
+from .safety.teleop_state import DISABLED, TeleopStateMachine
 
 if TYPE_CHECKING:
     from .node import LabNode
-    from .watchdog import Watchdog
+    from .safety.watchdog import Watchdog
 
 # the parameters every teleop declares
 TELEOP_PARAMS = {

@@ -28,7 +28,8 @@ from rclpy.qos import LivelinessPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Header, UInt64
 
 from nodekit import qos
-from nodekit.node import LabNode, run_node
+from nodekit.node import LabNode
+from nodekit.runtime import run_node
 
 BEST_EFFORT = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 RELIABLE = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)

@@ -73,11 +73,12 @@ def test_mock_urchin_disable_brakes_the_drives(rig, node):
     assert dev.braked and np.array_equal(dev.plant.q, q)    # commands not taken: nothing moves
     r.command('enable', 'ENABLED')
     m = JointState(name=JOINTS, effort=list(tau))       # stamped 1 ms before the enable,
-    m.header.stamp = stamp_from_ns(dev.watchdog.armed_ns - 1_000_000)   # fresh (< 20 ms)
+    armed = dev.drives.watchdogs['joints'].armed_ns
+    m.header.stamp = stamp_from_ns(armed - 1_000_000)     # fresh (< 20 ms)
     pub.publish(m)                                       # ... and delivered after it
     r.spin(0.05)
     assert dev.braked and np.array_equal(dev.plant.q, q)    # re-armed: braked until a command
-    assert dev.watchdog.refused >= 1                        # stamped before the enable
+    assert dev.drives.refused >= 1                        # stamped before the enable
     assert r.spin(5.0, lambda: (send(tau), not dev.braked)[1]), 'not re-armed'
 
 
@@ -138,16 +139,18 @@ def _command_for(kind):
         def fields(dev):
             m = dev.arms['lifter']
             return dict(name=m.names, position=m.motors.phi.tolist())
-        return MockArm, '/lifter/actuators/servo_jp', fields, lambda d: [d.watchdog[ARMS[0]]]
+        return (MockArm, '/lifter/actuators/servo_jp', fields,
+                lambda d: [d.drives.watchdogs[ARMS[0]]])
     if kind == 'delta':
         from delta_robot.nodes.mock_delta import MockDelta
         from delta_robot.parameters import MUSCLES
         return (MockDelta, '/valves/command',
-                lambda dev: dict(name=MUSCLES, effort=list(dev.u)), lambda d: [d.watchdog])
+                lambda dev: dict(name=MUSCLES, effort=list(dev.u)),
+                lambda d: [d.drives.watchdogs['valves']])
     from urchin_robot.nodes.mock_urchin import MockUrchin
     from urchin_robot.parameters import JOINTS
     return (MockUrchin, '/servo_jf', lambda dev: dict(name=JOINTS, effort=[0.0] * 36),
-            lambda d: [d.watchdog])
+            lambda d: [d.drives.watchdogs['joints']])
 
 
 @pytest.mark.parametrize('kind', ['esd', 'delta', 'urchin'])
@@ -251,7 +254,7 @@ def test_after_a_gap_in_its_cycles_the_servo_drive_waits_for_the_hardware_to_rep
     in a message stamped after the gap; a state from before the gap does not count."""
     from esd_robot.nodes.servo_drive import ServoDrive
     from esd_robot.joints import motor_names
-    from nodekit.node import RESYNC_GAP_S
+    from nodekit.safety.follower import RESYNC_GAP_S
     r = rig(ServoDrive)
     names = motor_names('lifter')
     answers = []
@@ -267,7 +270,7 @@ def test_after_a_gap_in_its_cycles_the_servo_drive_waits_for_the_hardware_to_rep
         pub.publish(m)
     t0 = r.dev.now_ns()
     report('ENABLED', t0)
-    assert r.spin(5.0, lambda: 'mock_arm' in r.dev._heard)
+    assert r.spin(5.0, lambda: 'mock_arm' in r.dev.follower.heard)
     assert r.spin(5.0, lambda: (sample(r.dev.now_ns()), r.spin(0.005), bool(answers))[2])
     assert r.dev.device_state.state == 'ENABLED'
     t_gap = r.dev.now_ns() + int((RESYNC_GAP_S + 0.2) * 1e9)    # the next cycle, after a hang
@@ -312,7 +315,7 @@ def test_a_loop_whose_hardware_went_silent_pauses_until_the_hardware_reports(rig
         m.header.stamp = stamp_from_ns(r.dev.now_ns())
         pub.publish(m)
     report('ENABLED', r.dev.now_ns())
-    assert r.spin(5.0, lambda: device in r.dev._heard)
+    assert r.spin(5.0, lambda: device in r.dev.follower.heard)
     for _ in range(int(2 * timeout / 0.01)):              # samples: it stays ENABLED
         sample()
         r.spin(0.01)

@@ -1,15 +1,12 @@
-"""Pure toolkit pieces: parameter checks, watchdog, operating state, the teleop state machine,
-period statistics."""
+"""Pure toolkit pieces: parameter checks, period statistics, composition, filters, tolerances
+(the safety layer's in test_safety.py)."""
 import math
 
 import numpy as np
 import pytest
 
-from nodekit.operating_state import DISABLED, ENABLED, FAULT, PAUSED, OperatingState
 from nodekit.params import Param, ParameterError
 from nodekit.period_stats import PeriodStats
-from nodekit import teleop_state as ts
-from nodekit.watchdog import DriveState, DriveWatchdog, Watchdog
 
 
 def test_param_range_and_message():
@@ -34,109 +31,6 @@ def test_param_arrays_and_choices():
     with pytest.raises(ParameterError) as e:
         mode.check('mode', 'feedback')
     assert 'one of open_loop, closed_loop' in str(e.value)
-
-
-def test_watchdog_transitions():
-    now = [0.0]
-    events = []
-    wd = Watchdog('cmd', 0.1, 'hold', lambda w: events.append('stale'),
-                  lambda w: events.append('fresh'), clock=lambda: now[0])
-    assert wd.check() and wd.stale           # never fed: stale, no transition event
-    wd.feed()
-    assert not wd.check() and events == ['fresh']
-    now[0] = 0.05
-    assert not wd.check()
-    now[0] = 0.2
-    assert wd.check() and events == ['fresh', 'stale'] and wd.trips == 1
-    assert wd.check() and events == ['fresh', 'stale']   # reported once
-    with pytest.raises(ValueError):
-        Watchdog('x', 0.0, 'stop')
-    with pytest.raises(ValueError):
-        Watchdog('x', 1.0, 'explode')
-
-
-def test_drive_watchdog_holds_then_quick_stops_and_refuses_stale_commands():
-    ms = 1_000_000
-    wd = DriveWatchdog(command_timeout_s=0.03, quick_stop_s=0.5)
-    assert wd.update(0) == DriveState.IDLE and not wd.live     # never commanded: not armed
-    assert wd.update(10_000 * ms) == DriveState.IDLE            # ... and never quick-stops
-    assert not wd.command(9_900 * ms, 10_000 * ms)             # a command 100 ms late
-    assert not wd.command(11_001 * ms, 10_000 * ms)            # stamped over 1 s ahead
-    assert wd.refused == 2 and wd.update(10_000 * ms) == DriveState.IDLE
-    assert wd.command(10_300 * ms, 10_000 * ms)                # ahead (device thread late)
-    assert wd.update(10_031 * ms) == DriveState.HOLD            # ... ages from now
-    assert wd.command(10_000 * ms, 10_002 * ms) and wd.live
-    assert wd.update(10_030 * ms) == DriveState.LIVE            # 30 ms: still the command
-    assert wd.update(10_031 * ms) == DriveState.HOLD and wd.holds == 2
-    assert wd.command(10_040 * ms, 10_041 * ms) and wd.live     # commands again: live
-    assert wd.update(10_500 * ms) == DriveState.HOLD and wd.holds == 3
-    assert wd.update(10_570 * ms) == DriveState.HOLD            # 530 ms: not yet
-    assert wd.update(10_571 * ms) == DriveState.QUICK_STOP and wd.quick_stops == 1
-    assert not wd.command(10_571 * ms, 10_571 * ms)            # until re-armed (enable)
-    assert wd.update(20_000 * ms) == DriveState.QUICK_STOP and wd.quick_stops == 1
-    wd.rearm(20_000 * ms)
-    assert wd.update(20_000 * ms) == DriveState.IDLE
-    assert wd.command(20_000 * ms, 20_000 * ms) and wd.live
-    # re-armed at 30 s: a command stamped before (sent to the disabled device, delivered
-    # after the enable) is refused though it is fresh; one stamped at the enable or later
-    # is taken
-    wd.rearm(30_000 * ms)
-    assert not wd.command(29_990 * ms, 30_005 * ms) and wd.update(30_005 * ms) == \
-        DriveState.IDLE
-    assert wd.command(30_000 * ms, 30_006 * ms) and wd.live
-    with pytest.raises(ValueError, match='command_timeout_s'):
-        DriveWatchdog(0.0, 0.5)
-
-
-def test_operating_state_machine():
-    s = OperatingState()
-    assert s.state == DISABLED and not s.enabled
-    assert s.command('pause') == (False, "'pause' is not allowed in state DISABLED")
-    assert s.command('enable')[0] and s.state == ENABLED and s.enabled
-    assert s.command('pause')[0] and s.state == PAUSED and not s.enabled
-    assert s.command('resume')[0] and s.state == ENABLED
-    assert s.fault('tracking error') and s.state == FAULT and s.reason == 'tracking error'
-    assert not s.fault('again')
-    assert not s.command('resume')[0] and s.state == FAULT
-    assert s.command('enable')[0] and s.state == ENABLED
-    assert not s.command('selfdestruct')[0]
-
-
-def test_teleop_state_machine():
-    sm = ts.TeleopStateMachine(['ctrl', 'drive'], state_timeout_s=3.0)
-    assert sm.state == ts.DISABLED
-    sm.operator(True, False, 0.0)
-    sm.console(True, 0.0)
-    assert sm.state == ts.DISABLED and sm.reason == 'no operating state from ctrl'
-    sm.device_state('ctrl', ENABLED, 0.0)
-    assert not sm.following and sm.reason == 'no operating state from drive'
-    assert not sm.hold_measured                          # never ready yet: nothing to resync
-    assert sm.device_state('drive', ENABLED, 0.1) and sm.following
-    assert sm.operator(True, True, 0.2) and sm.state == ts.ALIGNING    # clutch: hold
-    assert sm.operator(True, False, 0.3) and sm.following              # re-engage
-    assert sm.console(False, 0.4) and sm.state == ts.ALIGNING
-    assert sm.console(True, 0.5) and sm.following
-    assert sm.operator(False, False, 0.6) and sm.reason == 'operator not present'
-    sm.operator(True, False, 0.7)
-    assert sm.device_state('drive', FAULT, 0.8) and sm.state == ts.DISABLED
-    assert sm.reason == 'drive FAULT' and sm.hold_measured
-    assert sm.device_state('drive', ENABLED, 0.9) and sm.following     # the fault cleared
-    assert not sm.hold_measured
-    sm.device_state('ctrl', ENABLED, 1.0)
-    assert sm.next_deadline() == pytest.approx(3.9)
-    assert not sm.update(3.85) and sm.update(3.95) and sm.state == ts.DISABLED
-    assert 'drive operating state stale' in sm.reason
-    sm.device_state('drive', PAUSED, 4.0)
-    assert sm.state == ts.DISABLED and sm.reason == 'drive PAUSED'
-    sm.device_state('drive', ENABLED, 4.1)
-    sm.device_state('ctrl', ENABLED, 4.1)
-    assert sm.command('disable', 4.2) == (True, 'commanded disable')
-    assert sm.state == ts.DISABLED and not sm.update(4.3)
-    assert not sm.hold_measured                          # disabled, the devices still drive
-    assert sm.command('enable', 4.4)[0] and sm.following
-    assert not sm.command('home', 4.5)[0] and sm.following
-    with pytest.raises(ValueError):
-        ts.TeleopStateMachine([], 0.0)
 
 
 def test_period_stats():

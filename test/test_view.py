@@ -210,7 +210,7 @@ def test_a_foxglove_client_gets_the_shape_and_decodes_every_channel(esd_view, no
         # a state the device can be in, decoded from the bridge's CDR (which one is the
         # machine's: a VM too slow for the watched real-time graph quick-stops the drives,
         # as it should; the rates are bench/bench_foxglove_bridge.py's)
-        from nodekit.operating_state import STATES
+        from nodekit.safety.operating_state import STATES
         assert decoded['/esd/mock_arm/operating_state'].state in STATES
         frames = {ts.child_frame_id for ts in decoded['/tf'].transforms}
         assert {'lifter_tip', 'dissector_tip'} <= frames, frames

@@ -130,7 +130,7 @@ class Monitor:
         from sensor_msgs.msg import JointState
 
         from nodekit import qos
-        from nodekit.node import make_executor
+        from nodekit.runtime import make_executor
         self.spec, self.rec, self.lock = spec, Recording(), threading.Lock()
         self.ignore: set[str] = set()     # topics someone else writes into now (the fuzzer)
         self.node = rclpy.create_node(f'fault_monitor_{spec.name}')

@@ -18,12 +18,13 @@ encoder driver's decimation) has arrived.
 
 Non-finite commands are rejected (the last valid one holds); commands outside 0-10 V are
 clipped by the valves and counted. The valve controller's communication watchdog
-(nodekit.watchdog.DriveWatchdog, device time): when the last command answered a frame older
-than ``command_timeout_s``, both valves of each drive go to the mean of their pair (no net
+(nodekit.mock_device, device time): when the last command answered a frame older than
+``command_timeout_s``, both valves of each drive go to the mean of their pair (no net
 torque, the co-contraction kept; ``~/operating_state`` says ``is_busy: false``, stamped with
 that frame) until commands come again; ``quick_stop_s`` later the controller FAULTs (pairs
 kept at their means) and takes commands only after ``enable``. A command older than the
-timeout (late) or stamped over 1 s ahead is refused. The robot starts at the home pose with the
+timeout (late), stamped over 1 s ahead or before the last enable is refused; anything but
+ENABLED relaxes every pair likewise. The robot starts at the home pose with the
 voltages that hold it there. Every non-ideality is a parameter (config/delta.yaml).
 """
 from __future__ import annotations
@@ -45,10 +46,11 @@ from delta_robot.devices.valve import ValveParams
 from delta_robot.kinematics import ik
 from delta_robot.parameters import GEOMETRY, MUSCLES, STEPS_PER_FRAME, geometry
 from delta_robot.trajectories import NOMINAL
-from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
-from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
+from nodekit.lockstep import CLOCK_PARAMS
+from nodekit.mock_device import MockDevice
+from nodekit.node import stamp_from_ns, stamp_ns
+from nodekit.runtime import run_node
 from nodekit.params import Param
-from nodekit.watchdog import DriveWatchdog
 
 
 def default_serial_link() -> str:
@@ -58,7 +60,9 @@ def default_serial_link() -> str:
 _MU, _VA, _SC, _SU = MuscleParams(), ValveParams(), ScatterParams(), SupplyParams()
 
 
-class MockDelta(LabNode):
+class MockDelta(MockDevice):
+    CHANNELS = ('valves',)
+    LATENCY = 'frame_to_command'
     PARAMS = {
         **GEOMETRY,
         'muscle_rest_length_m': Param(_MU.rest_length_m, 'muscle rest length',
@@ -158,8 +162,6 @@ class MockDelta(LabNode):
         # (stamp, u) since the last frame (the executor's thread adds, the hardware thread
         # takes)
         self.pending: deque[tuple[int, np.ndarray]] = deque()
-        self.watchdog = DriveWatchdog(p.command_timeout_s, p.quick_stop_s)
-        self.frame_ns: int | None = None      # the present frame
         self.rejected = 0
         self._frames = 0
         self._force_block = np.zeros((p.force_every * p.force_samples, 12), dtype=np.float32)
@@ -172,15 +174,13 @@ class MockDelta(LabNode):
         self.force_msg = AnalogBlock(sample_rate_hz=p.rate_hz * p.force_samples, channels=12)
         self.create_subscription(JointState, 'valves/command', self.on_command,
                                  self.qos_stream)
-        self.setup_operating_state('ENABLED', self.on_state)
         self.period_ns = int(round(1e9 / p.rate_hz))
         self.last_ns: int | None = None
-        self.clock = ClockMaster.of(self, self.tick)
+        self.start_device()
         self.close_with(self.converter.close)   # after the hardware thread has ended
         self.add_status('hardware', lambda: (0, 'simulating', {
             'q_rad': np.array2string(self.plant.q, precision=4),
-            'rejected_commands': self.rejected, 'watchdog_relaxations': self.watchdog.holds,
-            'refused_commands': self.watchdog.refused,
+            'rejected_commands': self.rejected,
             'clipped_commands': self.plant.clipped_commands,
             'serial_link': str(self.converter.link),
             'frames_sent': self.converter.sent, 'frames_dropped': self.converter.dropped,
@@ -200,35 +200,26 @@ class MockDelta(LabNode):
             self.report_recurring('nan', 'non-finite valve command rejected')
             return
         t = stamp_ns(msg.header.stamp)
-        if not self.device_state.enabled:      # valves held at their pair means
-            self.clock.answer('valves/command', t)
-            return
-        if not self.lockstep:
-            self.record_latency(msg.header.stamp, 'frame_to_command')
-        if self.frame_ns is not None and self.watchdog.command(t, self.frame_ns):
-            # under the hardware's lock: a command never lands in the frame period it came in
-            # (without it the held Delta drifted to its stops in real time: test_delta_graph)
-            with self.clock.lock:
-                self.pending.append((t, u))  # the valves clip to 0-10 V (counted by the plant)
-        self.clock.answer('valves/command', t)
+        with self.command('valves', msg.header.stamp, 'valves/command') as take:
+            if take:         # the valves clip to 0-10 V (counted by the plant)
+                self.pending.append((t, u))
+
+    # the device's choices (nodekit.mock_device): without commands, and in any state but
+    # ENABLED, both valves of each drive go to the mean of their pair (no net torque, the
+    # co-contraction, i.e. the stiffness, kept); enabling keeps them there until the next
+    # command
+    HOLD_ACTION = 'every pair relaxed to its mean'
 
     def relax(self) -> None:
-        """Both valves of each drive at the mean of their pair: no net torque, the
-        co-contraction (stiffness) kept."""
         u = np.clip(self.u, 0.0, self.plant.p.valve.u_max_v)
         self.u = np.repeat(u.reshape(6, 2).mean(axis=1), 2)
         self.pending.clear()
 
-    def on_state(self, old: str, new: str) -> None:
-        """CRTK states act on the valves: anything but ENABLED relaxes every pair to its
-        mean (from the next frame) and ignores commands; enabling keeps them there until the
-        next command (the watchdog re-armed), so re-arming never jumps to a command from
-        before."""
-        with self.clock.lock:            # between two converter frames, not inside one
-            if new != 'ENABLED':
-                self.relax()
-            else:
-                self.watchdog.rearm(self.clock.device_now_ns())
+    def on_hold(self, channel: str) -> None:
+        self.relax()
+
+    def on_drives_off(self) -> None:
+        self.relax()
 
     def apply_commands(self, steps: int) -> None:
         """The physics of one frame period: the commands that came since the last frame,
@@ -244,27 +235,12 @@ class MockDelta(LabNode):
                                   for i, (_, u) in enumerate(cmds)])
         self.u = cmds[-1][1]
 
-    def _watchdog(self, t_ns: int) -> None:
-        """The valve controller's communication watchdog, on device time."""
-        wd = self.watchdog
-        was_live, stops = wd.live, wd.quick_stops
-        wd.update(t_ns)
-        if was_live and not wd.live:
-            self.relax()
-            self.report_recurring('watchdog', f'no valve command for '
-                                  f'{self.p.command_timeout_s:g} s of device time: every pair '
-                                  'relaxed to its mean')
-        if stops != wd.quick_stops:
-            self.fault(f'no valve command for {self.p.command_timeout_s + self.p.quick_stop_s:g}'
-                       ' s of device time: quick stop')
-        self.set_busy(self.device_state.enabled and wd.live, t_ns)
-
     def tick(self, t_ns: int) -> None:
         """One converter frame ending at t_ns: the frame out, physics, force samples."""
         if self.last_ns is None:
             self.last_ns = t_ns - self.period_ns
-        self.frame_ns = t_ns
-        self._watchdog(t_ns)
+        self.cycle_ns = t_ns
+        self.watch_drives(t_ns)
 
         # the frame carries the angles sampled at the start of the tick: the board's latency
         if self.lockstep:          # frame k, sent at k / rate_hz, carries k mod 256

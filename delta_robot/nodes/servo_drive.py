@@ -38,8 +38,9 @@ from delta_robot.parameters import ACTUATORS, MUSCLES, STEPS_PER_FRAME
 from nodekit.conversions import finite_joint_values
 from nodekit.filters import extrapolated
 from nodekit.lockstep import Gate, Join
-from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
-from nodekit.operating_state import ENABLED
+from nodekit.node import LabNode, stamp_from_ns, stamp_ns
+from nodekit.runtime import run_node
+from nodekit.safety.operating_state import ENABLED
 from nodekit.params import Param
 
 _SP = ServoParams()
@@ -151,8 +152,8 @@ class ServoDrive(LabNode):
                                            action='no control (the valves relax)')
         self.wd_force = self.create_watchdog('muscles/measured_force', p.force_timeout_s,
                                              'hold', action='tension feedback off')
-        self.setup_operating_state('ENABLED', self.on_state)
-        self.follow_devices(self.p.devices)
+        self.setup_operating_state('ENABLED', self.on_state,
+                                   devices=self.p.devices)
         self.add_status('servo', lambda: (0, 'running', {
             'rejected_setpoints': self.rejected, 'lockstep_waits': self.join.waits,
             'u_v': np.array2string(self.core.u, precision=2),
@@ -211,7 +212,7 @@ class ServoDrive(LabNode):
         """The frame stamped t (ns): its control steps, each answered with a valve command
         (every one of them, relaxed ones too: the valve controller expects them all)."""
         with self.loop.tick(t):
-            self.cycle_gap(t, self.t_last)     # after a hang: PAUSED until mock_delta reports
+            self.pause_after_gap(t, self.t_last)     # after a hang: PAUSED until mock_delta reports
             restart = self.t_last is None or t - self.t_last > self.p.encoder_timeout_s * 1e9
             self.t_last = t
             sp = self.sp_gate.at(t)

@@ -16,7 +16,7 @@ from delta_robot import shape
 from delta_robot.parameters import ACTUATORS, GEOMETRY, geometry
 from delta_robot.pose import pose_from_msg
 from nodekit.conversions import finite_joint_values
-from nodekit.node import run_node
+from nodekit.runtime import run_node
 from nodekit.shape_node import SHAPE_PARAMS, ShapeNode
 
 

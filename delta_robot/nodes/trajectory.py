@@ -8,7 +8,7 @@ eq. 24 (5 s linear moves, 5 s holds, ``cycles`` times); ``hold`` the nominal pos
 ``teleop`` follows one Omega.7 of the ESD master console (``console/<hand>/measured_cp``,
 ``console/clutch``, ``console/operator_present``; delta_robot.teleop_core: relative motion with
 scaling, tremor filter, unreachable poses not commanded), when the teleop state machine
-(nodekit.teleop_state, on ``teleop/current_state``) says ENABLED: the ``devices`` (the servo
+(nodekit.safety.teleop_state, on ``teleop/current_state``) says ENABLED: the ``devices`` (the servo
 drive) ENABLED and fresh, the operator present, the clutch released, the console fresh; else
 the platform holds where it is. While the devices that drove the platform are not ENABLED
 (the drive paused or its device faulted: ``hold_measured`` of the state machine) the held
@@ -31,7 +31,8 @@ from delta_robot.teleop_core import PlatformTeleop, PlatformTeleopConfig
 from nodekit import qos
 from nodekit.conversions import pose_to_np
 from nodekit.lockstep import Gate, Join, Sampler
-from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
+from nodekit.node import LabNode, stamp_from_ns, stamp_ns
+from nodekit.runtime import run_node
 from nodekit.params import Param, ParameterError
 from nodekit.teleop_watch import TELEOP_PARAMS, TeleopWatch
 

@@ -30,7 +30,8 @@ from esd_robot.controller import CLOSED_LOOP, OPEN_LOOP, FeedbackConfig, Kinemat
 from esd_robot.parameters import ARM_LENGTH, WIRE_OFFSET
 from nodekit.conversions import finite_joint_values, pose_parts, z_axis
 from nodekit.lockstep import ack, ack_publisher
-from nodekit.node import LabNode, run_node, stamp_ns
+from nodekit.node import LabNode, stamp_ns
+from nodekit.runtime import run_node
 from nodekit.params import Param
 
 MM = 1e-3
@@ -101,8 +102,8 @@ class FeedbackController(LabNode):
             self.tracker_wd[a] = self.create_watchdog(
                 f'{a}/measured_cp', p.measurement_timeout_s, 'hold',
                 action='tracker lost, open-loop fallback' if p.mode == CLOSED_LOOP else None)
-        self.setup_operating_state('ENABLED', self.on_state)
-        self.follow_devices(self.p.devices)
+        self.setup_operating_state('ENABLED', self.on_state,
+                                   devices=self.p.devices)
         self.add_status('control', lambda: (0, self.p.mode, {
             **{f'{a}_loop': ('closed' if self.p.mode == CLOSED_LOOP and
                              not self.tracker_wd[a].stale else 'open') for a in ARMS},

@@ -33,7 +33,8 @@ from nodekit import qos
 from nodekit.conversions import fill_pose, joint_state
 from nodekit.keyboard import KeyReader
 from nodekit.lockstep import Sampler
-from nodekit.node import LabNode, run_node, stamp_from_ns
+from nodekit.node import LabNode, stamp_from_ns
+from nodekit.runtime import run_node
 from nodekit.params import Param
 
 HANDS = ('left', 'right')

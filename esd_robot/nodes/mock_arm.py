@@ -26,14 +26,15 @@ both arms' commands answering this one have arrived and feedback_controller has
 acknowledged every tracker frame delivered; ``real_time_factor`` paces it (0: as fast as
 the graph goes); an answer missing for ``lockstep_timeout_s`` is a FAULT that names it.
 
-Commands are clamped to the motors' end stops; non-finite ones are rejected. The drives'
-communication watchdog (nodekit.watchdog.DriveWatchdog, on bus time): a command drives the
-motors for at most ``command_timeout_s`` after the bus cycle it answered, then the drives hold
-position with the brake (``~/operating_state`` says ``is_busy: false``, stamped with that
-cycle), and ``quick_stop_s`` later they quick-stop: FAULT, motors off, commands refused until
-``enable``. A command older than the timeout (late) or stamped over 1 s ahead is refused.
-DISABLED switches the drives off. Every non-ideality is a
-parameter (config/esd.yaml).
+Commands are clamped to the motors' end stops; non-finite ones are rejected. Each arm's
+drives have a communication watchdog on bus time (nodekit.mock_device): a command drives the
+motors for at most ``command_timeout_s`` after the bus cycle it answered, then that arm's
+drives hold where the motors are (``~/operating_state`` says ``is_busy: false`` once neither
+arm is driven, stamped with that cycle), and ``quick_stop_s`` later they quick-stop: FAULT,
+motors off, commands refused until ``enable``. A command older than the timeout (late),
+stamped over 1 s ahead or before the last enable is refused. Anything but ENABLED switches
+the drives off (dynamic braking); enabling holds the motors where they are until the next
+command. Every non-ideality is a parameter (config/esd.yaml).
 """
 from __future__ import annotations
 
@@ -54,10 +55,11 @@ from esd_robot.devices.tendon_sheath import TendonSheathParams
 from esd_robot.devices.tissue import GraspParams, TissueParams
 from esd_robot.parameters import ARM_LENGTH, DRUM_RADIUS, HOME_INSERTION, LEAD, WIRE_OFFSET
 from nodekit.conversions import finite_joint_values
-from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
-from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
+from nodekit.lockstep import CLOCK_PARAMS
+from nodekit.mock_device import MockDevice
+from nodekit.node import stamp_from_ns
+from nodekit.runtime import run_node
 from nodekit.params import Param
-from nodekit.watchdog import DriveWatchdog
 
 MM = 1e-3          # topics in m (REP 103), the core in mm (the seed's unit)
 
@@ -65,7 +67,8 @@ MM = 1e-3          # topics in m (REP 103), the core in mm (the seed's unit)
 # the device models' defaults are the node's (one source: the dataclasses)
 _MOT, _TEN, _CON, _TRK = MotorParams(), TendonSheathParams(), ContinuumParams(), TrackerParams()
 
-class MockArm(LabNode):
+class MockArm(MockDevice):
+    CHANNELS = ARMS
     PARAMS = {
         **CLOCK_PARAMS,
         'rate_hz': Param(200.0, 'motor bus rate (encoders out, commands in)',
@@ -174,8 +177,6 @@ class MockArm(LabNode):
             arm.step(1e-4, arm.motors.phi.copy(), np.zeros_like(arm.motors.phi), True)
         self.phi_cmd = {a: m.motors.phi.copy() for a, m in self.arms.items()}
         self.omega_cmd = {a: np.zeros_like(m.motors.phi) for a, m in self.arms.items()}
-        self.watchdog = {a: DriveWatchdog(p.command_timeout_s, p.quick_stop_s) for a in ARMS}
-        self.bus_ns: int | None = None                   # the present bus cycle
         self.rejected = 0
         self.enc_msg = {a: JointState(name=m.names) for a, m in self.arms.items()}
         self.enc_pub = {a: self.create_publisher(JointState, f'{a}/actuators/measured_js',
@@ -197,15 +198,12 @@ class MockArm(LabNode):
         for a in ARMS:
             self.create_subscription(JointState, f'{a}/actuators/servo_jp',
                                      lambda m, a=a: self.on_command(a, m), self.qos_stream)
-        self.setup_operating_state('ENABLED', self.on_state)
         self.period_ns = int(round(1e9 / p.rate_hz))
         self.t0_ns: int | None = None
         self.last_ns: int | None = None
-        self.clock = ClockMaster.of(self, self.tick)
+        self.start_device()
         self.add_status('hardware', lambda: (0, 'simulating', {
             'rejected_commands': self.rejected,
-            'watchdog_holds': sum(w.holds for w in self.watchdog.values()),
-            'refused_commands': sum(w.refused for w in self.watchdog.values()),
             **{f'{a}_theta_rad': np.array2string(m.theta, precision=4)
                for a, m in self.arms.items()}}))
 
@@ -240,47 +238,29 @@ class MockArm(LabNode):
             self.rejected += 1
             return
         self.count(f'{arm}/servo_jp')
-        t = stamp_ns(msg.header.stamp)
-        if not self.device_state.enabled:      # drives off: commands are not taken
-            self.clock.answer(f'{arm}/actuators/servo_jp', t)
-            return
-        if not self.lockstep:
-            self.record_latency(msg.header.stamp, 'sample_to_command')   # the drive's answer
-        if self.bus_ns is not None and self.watchdog[arm].command(t, self.bus_ns):
-            lim = self.p.motor_limit_rad
-            self.phi_cmd[arm] = np.clip(q, -lim, lim)
-            vel = np.array(msg.velocity) if len(msg.velocity) == len(q) else np.zeros_like(q)
-            self.omega_cmd[arm] = np.where(np.isfinite(vel), vel, 0.0)
-        self.clock.answer(f'{arm}/actuators/servo_jp', t)
+        with self.command(arm, msg.header.stamp, f'{arm}/actuators/servo_jp') as take:
+            if take:
+                lim = self.p.motor_limit_rad
+                self.phi_cmd[arm] = np.clip(q, -lim, lim)
+                vel = np.array(msg.velocity) if len(msg.velocity) == len(q) else np.zeros_like(q)
+                self.omega_cmd[arm] = np.where(np.isfinite(vel), vel, 0.0)
 
-    def on_state(self, old: str, new: str) -> None:
-        """CRTK states act on the drives: anything but ENABLED turns them off (dynamic
-        braking, from the next physics step); enabling holds the motors where they are now
-        and re-arms the watchdogs, so re-arming never jumps to a command from before."""
-        if new == 'ENABLED':
-            with self.clock.lock:        # between two bus cycles, not inside one
-                for a in self.arms:
-                    self._hold(a)
-                    self.watchdog[a].rearm(self.clock.device_now_ns())
+    # the device's choices (nodekit.mock_device): a drive without commands holds where its
+    # motors are; leaving ENABLED switches the drives off (dynamic braking: ArmModel.step
+    # with enabled False, from the next physics step); enabling holds the motors where they
+    # are until the next command
+    HOLD_ACTION = 'drives hold'
 
-    def _hold(self, arm: str) -> None:
+    def on_hold(self, arm: str) -> None:
         self.phi_cmd[arm] = self.arms[arm].motors.phi.copy()
         self.omega_cmd[arm][:] = 0.0
 
-    def _drive_watchdogs(self, t_ns: int) -> None:
-        """The drives' communication watchdogs, on bus time."""
-        for a, wd in self.watchdog.items():
-            was_live, stops = wd.live, wd.quick_stops
-            wd.update(t_ns)
-            if was_live and not wd.live:
-                self._hold(a)                                # hold where they are
-                self.report_recurring(f'{a} command', f'{a}: no command for '
-                                      f'{self.p.command_timeout_s:g} s of bus time: drives hold')
-            if stops != wd.quick_stops:
-                self.fault(f'{a}: no command for {self.p.command_timeout_s + self.p.quick_stop_s:g}'
-                           ' s of bus time: quick stop')
-        self.set_busy(self.device_state.enabled and
-                      any(w.live for w in self.watchdog.values()), t_ns)
+    def on_drives_off(self) -> None:
+        pass
+
+    def on_enable(self) -> None:
+        for a in self.arms:
+            self.on_hold(a)
 
     def tick(self, t_ns: int) -> None:
         """One bus cycle ending at t_ns: physics, encoders out, tracker frames out."""
@@ -295,8 +275,8 @@ class MockArm(LabNode):
         dt = elapsed / n_steps
         t = (t_ns - self.t0_ns) * 1e-9                 # device time since power-on
         stamp = stamp_from_ns(t_ns)
-        self.bus_ns = t_ns
-        self._drive_watchdogs(t_ns)
+        self.cycle_ns = t_ns
+        self.watch_drives(t_ns)
         enabled = self.device_state.enabled
         self._cycles += 1
         for a, model in self.arms.items():

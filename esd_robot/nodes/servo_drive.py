@@ -15,7 +15,7 @@ where they are commanded. Non-finite setpoints are rejected. While the hardware 
 ``devices`` is not ENABLED (its watchdog quick-stopped it, or it was disabled) the drive is
 PAUSED, so the teleop watching it stops too; when the hardware is enabled again the drive
 resumes from where the motors are. After a gap of its own bus cycles (the process hung) it is
-PAUSED until the hardware reports its state again (``LabNode.cycle_gap``): a quick stop it
+PAUSED until the hardware reports its state again (``LabNode.pause_after_gap``): a quick stop it
 has not heard of yet is not taken for a following error. So is a drive whose encoder samples
 stopped for ``encoder_timeout_s`` (the hardware froze): the teleop stops with it instead of
 running the setpoints on without the arm.
@@ -37,7 +37,8 @@ from esd_robot.parameters import DRUM_RADIUS, INSERTION_MAX, INSERTION_MIN, LEAD
 from nodekit.conversions import finite_joint_values
 from nodekit.filters import extrapolated
 from nodekit.lockstep import Gate, Join
-from nodekit.node import LabNode, run_node, stamp_ns
+from nodekit.node import LabNode, stamp_ns
+from nodekit.runtime import run_node
 from nodekit.params import Param
 
 MM = 1e-3
@@ -109,8 +110,8 @@ class ServoDrive(LabNode):
                                               p.setpoint_timeout_s, 'hold')
             self.enc_wd[a] = self.create_hardware_watchdog(
                 f'{a}/actuators/measured_js', p.encoder_timeout_s, 'hold', 'motors held')
-        self.setup_operating_state('ENABLED', self.on_state)
-        self.follow_devices(p.devices)
+        self.setup_operating_state('ENABLED', self.on_state,
+                                   devices=self.p.devices)
         self.add_status('servo', lambda: (0, 'servoing', {
             'rejected_setpoints': self.rejected,
             'lockstep_waits': sum(j.waits for j in self.join.values()),
@@ -187,7 +188,7 @@ class ServoDrive(LabNode):
         with self.loop[arm].tick(t_ns):
             p = self.p
             last = self.last_ns[arm]
-            self.cycle_gap(t_ns, last)                # after a hang: PAUSED until mock_arm
+            self.pause_after_gap(t_ns, last)                # after a hang: PAUSED until mock_arm
             dt = 0.0 if last < 0 else min((t_ns - last) * 1e-9, p.max_dt_s)  # says again
             self.last_ns[arm] = t_ns
             prev = self.cmd[arm]

@@ -17,7 +17,7 @@ from esd_robot import shape
 from esd_robot.parameters import ARM_LENGTH
 from esd_robot.joints import ARMS, CONFIG_NAMES, TOOLS, motor_names
 from nodekit.conversions import finite_joint_values, pose_to_np
-from nodekit.node import run_node
+from nodekit.runtime import run_node
 from nodekit.shape_node import SHAPE_PARAMS, ShapeNode
 
 MM = 1e-3

@@ -17,7 +17,7 @@ plus the boundary spring; scaled, filtered, saturated, zero while the arm is not
 its jaws hold a fold with, from the jaw motors' efforts on the nominal jaw length. The
 mapping itself (scaling of the position and the pitch, tremor filter, boundary, tool rate
 limits) is esd_robot.teleop_core; when it follows is the teleop state machine
-(nodekit.teleop_state: DISABLED -> ALIGNING -> ENABLED, on ``teleop/current_state``), which
+(nodekit.safety.teleop_state: DISABLED -> ALIGNING -> ENABLED, on ``teleop/current_state``), which
 watches the ``operating_state`` of the nodes in ``devices`` (default: the feedback
 controller and the servo drive): either leaving ENABLED, or its state going stale, stops
 following at once, in the callback that hears it. A console that goes silent, the clutch or
@@ -38,7 +38,8 @@ from esd_robot.statics import (friction_compensated, grip_force_from_efforts,
                                tip_force_from_efforts)
 from esd_robot.teleop_core import ArmTeleop, ForceFeedback, TeleopConfig, tool_setpoints
 from nodekit.conversions import fill_pose, joint_state, pitch, pose_parts
-from nodekit.node import LabNode, run_node
+from nodekit.node import LabNode
+from nodekit.runtime import run_node
 from nodekit.params import Param
 from nodekit.teleop_watch import TELEOP_PARAMS, TeleopWatch
 

@@ -22,7 +22,8 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSPro
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
 
-from nodekit.node import LabNode, run_node
+from nodekit.node import LabNode
+from nodekit.runtime import run_node
 from nodekit.params import Param, ParameterError
 
 from .types import message_class, typestore_for

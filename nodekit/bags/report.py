@@ -1,9 +1,9 @@
 """bag_report: experiment metrics computed from bags -> JSON, Markdown table, PNG plots.
 
 ``bag_report <experiment> <bag> [<bag> ...] [--out results]`` looks the experiment up in
-EXPERIMENTS (name -> ``module:function``), calls ``function(bags)`` which returns a
-:class:`Report`, and writes ``<out>/<name>.json``, ``<out>/<name>.md`` and one PNG per
-figure. The robots' experiment commands call the same function.
+``experiments()`` (name -> ``module:function``, registered by the robot packages), calls
+``function(bags)`` which returns a :class:`Report`, and writes ``<out>/<name>.json``,
+``<out>/<name>.md`` and one PNG per figure. The robots' experiment commands call the same function.
 """
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ import os
 import platform
 import sys
 from dataclasses import dataclass, field
+from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
@@ -22,13 +23,15 @@ import numpy as np
 
 from .reader import open_bag
 
-EXPERIMENTS = {
-    'demo_tracking': 'nodekit.demo.experiment:report',
-    'esd_circle': 'esd_robot.experiment:report',
-    'delta_tracking': 'delta_robot.experiment:tracking_report',
-    'delta_repeatability': 'delta_robot.experiment:repeatability_report',
-    'urchin_tracking': 'urchin_robot.experiment:report',
-}
+# the experiments by name: nodekit's own demo, and those the robot packages register
+# (``lab_robots.experiments`` entry points, setup.py)
+GROUP = 'lab_robots.experiments'
+
+
+def experiments() -> dict[str, str]:
+    """Name -> ``module:function`` of every experiment's report."""
+    return {'demo_tracking': 'nodekit.demo.experiment:report',
+            **{ep.name: ep.value for ep in entry_points(group=GROUP)}}
 
 
 @dataclass
@@ -152,22 +155,36 @@ def emit(report: Report, out: str | Path) -> None:
     print(report.markdown)
 
 
+def emit_report(make: Callable[[], Report], out: str | Path, prefix: str = '[experiment]',
+                refusals: tuple[type[Exception], ...] = (RunRefused, FileNotFoundError)
+                ) -> int:
+    """Build a report and write it (``emit``); a refused run (or missing bags) is one line on
+    stderr and exit code 1, not a traceback. Returns the exit code."""
+    try:
+        rep = make()
+    except refusals as err:
+        print(f'{prefix} {err}; run the same command again', file=sys.stderr)
+        return 1
+    emit(rep, out)
+    return 0
+
+
 def experiment(name: str) -> Callable[..., Report]:
-    if name not in EXPERIMENTS:
-        raise KeyError(f'unknown experiment {name!r}; known: {", ".join(sorted(EXPERIMENTS))}')
-    module, func = EXPERIMENTS[name].split(':')
+    known = experiments()
+    if name not in known:
+        raise KeyError(f'unknown experiment {name!r}; known: {", ".join(sorted(known))}')
+    module, func = known[name].split(':')
     return getattr(importlib.import_module(module), func)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('experiment', help=f'one of {", ".join(sorted(EXPERIMENTS))}')
+    parser.add_argument('experiment', help=f'one of {", ".join(sorted(experiments()))}')
     parser.add_argument('bags', nargs='+', type=Path)
     parser.add_argument('--out', type=Path, default=Path('results'))
     args = parser.parse_args(argv)
     import matplotlib
     matplotlib.use('Agg')
-    from ..experiment import emit_report
     return emit_report(lambda: experiment(args.experiment)(args.bags), args.out, 'bag_report:',
                        (KeyError, FileNotFoundError, ValueError))   # RunRefused included
 

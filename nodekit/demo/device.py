@@ -10,7 +10,8 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from nodekit import qos
-from nodekit.node import LabNode, run_node
+from nodekit.node import LabNode
+from nodekit.runtime import run_node
 from nodekit.params import Param
 
 

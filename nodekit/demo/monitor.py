@@ -11,7 +11,8 @@ from lab_robots_msgs.msg import OperatingState, StringStamped
 from sensor_msgs.msg import JointState
 
 from nodekit import qos
-from nodekit.node import LabNode, run_node
+from nodekit.node import LabNode
+from nodekit.runtime import run_node
 from nodekit.params import Param
 
 

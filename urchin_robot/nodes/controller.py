@@ -24,7 +24,8 @@ from sensor_msgs.msg import JointState
 from nodekit.conversions import finite_joint_values
 from nodekit.filters import extrapolated
 from nodekit.lockstep import Gate, Join
-from nodekit.node import LabNode, run_node, stamp_ns
+from nodekit.node import LabNode, stamp_ns
+from nodekit.runtime import run_node
 from nodekit.params import Param
 from urchin_robot.controller import Pid, PidGains, Stiffness, StiffnessGains
 from urchin_robot.parameters import GEOMETRY, JOINTS
@@ -92,8 +93,8 @@ class Controller(LabNode):
         self.wd_sp = self.create_watchdog('setpoint_js', p.setpoint_timeout_s, 'hold')
         self.wd_meas = self.create_hardware_watchdog(
             'measured_js', p.measured_timeout_s, 'stop', 'no commands (the brakes hold)')
-        self.setup_operating_state('ENABLED', lambda old, new: self.law.reset())
-        self.follow_devices(p.devices)
+        self.setup_operating_state('ENABLED', lambda old, new: self.law.reset(),
+                                   devices=self.p.devices)
         self.add_status('controller', lambda: (0, p.mode, {
             'rejected_setpoints': self.rejected, 'lockstep_waits': self.join.waits}))
 
@@ -136,7 +137,7 @@ class Controller(LabNode):
         with self.loop.tick(t):
             p = self.p
             # a gap in the measurements restarts the law (no integration over stale data)
-            if self.cycle_gap(t, self.t_last) or self.t_last is None:
+            if self.pause_after_gap(t, self.t_last) or self.t_last is None:
                 self.law.reset()            # (after a hang: PAUSED until mock_urchin reports)
                 dt = 0.0
             else:

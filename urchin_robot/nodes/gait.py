@@ -23,7 +23,8 @@ from lab_robots_msgs.msg import OperatingState
 
 from nodekit import qos
 from nodekit.lockstep import Gate, Join, Sampler
-from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
+from nodekit.node import LabNode, stamp_from_ns, stamp_ns
+from nodekit.runtime import run_node
 from nodekit.params import Param, ParameterError
 from urchin_robot.gait import FootCycle, GaitScheduler
 from urchin_robot.kinematics import spike_to_body

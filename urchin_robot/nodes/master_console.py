@@ -16,7 +16,8 @@ from geometry_msgs.msg import TwistStamped
 
 from nodekit.keyboard import KeyReader
 from nodekit.lockstep import Sampler
-from nodekit.node import LabNode, run_node, stamp_from_ns
+from nodekit.node import LabNode, stamp_from_ns
+from nodekit.runtime import run_node
 from nodekit.params import Param, ParameterError
 
 

@@ -13,7 +13,7 @@ master (nodekit.lockstep): /clock, and the next tick only once the controller's 
 answering this one have arrived. Non-finite commands are
 rejected (the last valid one holds); commands beyond the actuator limits are clipped (and
 counted); the joints' brakes hold them until the first command and whenever the command
-stream goes silent. The drives' communication watchdog (nodekit.watchdog.DriveWatchdog):
+stream goes silent. The drives' communication watchdog (nodekit.mock_device):
 a command drives the joints for at most ``command_timeout_s`` of simulated time after the
 sample it answered, counted physics step by physics step (a tick that runs late, the process
 not scheduled, does not integrate a stale torque through the whole stall), then the brakes
@@ -28,10 +28,11 @@ import numpy as np
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from nodekit.lockstep import CLOCK_PARAMS, ClockMaster
-from nodekit.node import LabNode, run_node, stamp_from_ns, stamp_ns
+from nodekit.lockstep import CLOCK_PARAMS
+from nodekit.mock_device import MockDevice
+from nodekit.node import stamp_from_ns
+from nodekit.runtime import run_node
 from nodekit.params import Param
-from nodekit.watchdog import DriveState, DriveWatchdog
 from urchin_robot.kinematics import ik
 from urchin_robot.parameters import GEOMETRY, JOINTS
 from urchin_robot.plant import PlantParams, SpikePlant
@@ -39,7 +40,8 @@ from urchin_robot.plant import PlantParams, SpikePlant
 POS = (0.0, 1e6)
 
 
-class MockUrchin(LabNode):
+class MockUrchin(MockDevice):
+    CHANNELS = ('joints',)
     PARAMS = {
         **GEOMETRY,
         **CLOCK_PARAMS,
@@ -93,28 +95,27 @@ class MockUrchin(LabNode):
         self.rng = np.random.default_rng(p.seed)
         self.tau = np.zeros((12, 3))
         self.braked = True               # the actuators' brakes hold until commands arrive
-        self.watchdog = DriveWatchdog(p.command_timeout_s, p.quick_stop_s)
-        self.sample_ns: int | None = None     # the present sensor sample
         self.brakings = 0
         self.rejected = 0
         self.raw_msg = JointState(name=list(JOINTS))
         self.raw_pub = self.create_publisher(JointState, 'joint_sensors/raw', self.qos_stream)
         self.odom_pub = self.create_publisher(Odometry, 'odom', self.qos_stream)
         self.create_subscription(JointState, 'servo_jf', self.on_command, self.qos_stream)
-        # diagnostics only (log, trips): the drives' timeout is counted per physics step in
-        # tick(), in simulated time
-        self.create_watchdog('servo_jf', max(p.command_timeout_s, 0.1), 'hold')
-        self.setup_operating_state('ENABLED', self.on_state)
         self.period_ns = int(round(1e9 / p.rate_hz))
         self.odom_period_ns = int(round(1e9 / p.odom_rate_hz))
         self.last_ns: int | None = None
-        self.clock = ClockMaster.of(self, self.tick)
+        self.start_device()
         self.add_status('hardware', lambda: (0, 'simulating', {
             'braked': self.braked, 'brakings': self.brakings,
             'rejected_commands': self.rejected, 'clipped_commands': self.plant.clipped,
-            'refused_commands': self.watchdog.refused,
             'odometry_m': np.array2string(self.plant.odometry, precision=4),
             'feet_on_ground': int(self.plant.in_contact[:6].sum())}))
+
+    # the device's choices (nodekit.mock_device): the joints' brakes hold them whenever no
+    # command drives them: until the first command, on a timeout, and in any state but
+    # ENABLED (the efforts zeroed); enabling leaves the brakes on until a command comes, so
+    # re-arming never moves a joint by itself
+    HOLD_ACTION = 'the brakes hold'
 
     def brake(self) -> None:
         if not self.braked:
@@ -122,16 +123,12 @@ class MockUrchin(LabNode):
         self.braked = True
         self.plant.qd[:] = 0.0
 
-    def on_state(self, old: str, new: str) -> None:
-        """CRTK states act on the drives: anything but ENABLED turns them off and the brakes
-        on (from the next physics step); enabling leaves the brakes on until a command comes,
-        so re-arming never moves a joint by itself."""
-        with self.clock.lock:            # between two physics ticks, not inside one
-            if new != 'ENABLED':
-                self.tau[:] = 0.0
-                self.brake()
-            else:
-                self.watchdog.rearm(self.clock.device_now_ns())
+    def on_hold(self, channel: str) -> None:
+        self.brake()
+
+    def on_drives_off(self) -> None:
+        self.tau[:] = 0.0
+        self.brake()
 
     def on_command(self, msg: JointState) -> None:
         self.count('servo_jf')
@@ -143,16 +140,10 @@ class MockUrchin(LabNode):
             self.rejected += 1
             self.report_recurring('nan', 'non-finite servo_jf rejected')
             return
-        if not self.device_state.enabled:      # drives off: commands are not taken
-            self.clock.answer('servo_jf', stamp_ns(msg.header.stamp))
-            return
-        if not self.lockstep:
-            self.record_latency(msg.header.stamp, 'sample_to_command')
-        t = stamp_ns(msg.header.stamp)
-        if self.sample_ns is not None and self.watchdog.command(t, self.sample_ns):
-            self.tau = tau.reshape(12, 3)
-            self.braked = False
-        self.clock.answer('servo_jf', t)
+        with self.command('joints', msg.header.stamp, 'servo_jf') as take:
+            if take:
+                self.tau = tau.reshape(12, 3)
+                self.braked = False
 
     def tick(self, t_ns: int) -> None:
         """One tick of the sensor bus ending at t_ns: physics, the sensors, the odometry."""
@@ -166,15 +157,12 @@ class MockUrchin(LabNode):
         crossed_odom = t_ns // self.odom_period_ns != self.last_ns // self.odom_period_ns
         dt_ns = int(round(self.dt * 1e9))
         for i in range(steps):
-            if self.braked:
-                break
-            t_step = self.last_ns + i * dt_ns
-            if not self._drives_live(t_step):
+            if self.braked or not self.watch_drives(self.last_ns + i * dt_ns):
                 break
             self.plant.step(self.tau)
         self.last_ns = t_ns
-        self.sample_ns = t_ns
-        self._drives_live(t_ns)
+        self.cycle_ns = t_ns
+        self.watch_drives(t_ns)
         q = self.plant.q
         ang = q[:, :2] + self.rng.normal(0.0, p.angle_noise_rad, (12, 2))
         lin = q[:, 2] + self.rng.normal(0.0, p.linear_noise_m, 12)
@@ -190,19 +178,6 @@ class MockUrchin(LabNode):
         self.clock.expect('servo_jf')
         if crossed_odom:
             self.publish_odom(stamp)
-
-    def _drives_live(self, t_ns: int) -> bool:
-        """The drives' communication watchdog at device time t_ns: brakes on a timeout,
-        FAULT on a quick stop; is_busy as it says."""
-        wd = self.watchdog
-        stops = wd.quick_stops
-        if wd.update(t_ns) != DriveState.LIVE:
-            self.brake()
-        if stops != wd.quick_stops:
-            self.fault(f'no servo_jf for {self.p.command_timeout_s + self.p.quick_stop_s:g} s '
-                       'of device time: quick stop')
-        self.set_busy(self.device_state.enabled and not self.braked, t_ns)
-        return not self.braked
 
     def publish_odom(self, stamp) -> None:
         msg = Odometry()

@@ -15,7 +15,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
 from nodekit.conversions import finite_joint_values
-from nodekit.node import run_node
+from nodekit.runtime import run_node
 from nodekit.shape_node import SHAPE_PARAMS, ShapeNode
 from urchin_robot import shape
 from urchin_robot.parameters import GEOMETRY, JOINTS

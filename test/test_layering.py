@@ -1,0 +1,68 @@
+"""The layering of the code: the robots build on nodekit, never the other way round; the
+safety layer is pure; the drives' safety lives in one place (nodekit.mock_device,
+nodekit.safety), not in each robot; no import cycle among nodekit's modules."""
+import ast
+import graphlib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+ROBOT_PACKAGES = ('esd_robot', 'delta_robot', 'urchin_robot')
+
+
+def _module(path: Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix('').parts
+    return '.'.join(parts[:-1] if parts[-1] == '__init__' else parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """Every module ``path`` imports, at module level or inside a function, absolute."""
+    mod = _module(path)
+    pkg = mod if path.name == '__init__.py' else mod.rpartition('.')[0]
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ''
+            if node.level:
+                up = pkg.split('.')[:len(pkg.split('.')) - (node.level - 1)]
+                base = '.'.join(up + ([base] if base else []))
+            out.add(base)
+            out.update(f'{base}.{a.name}' for a in node.names)
+        elif isinstance(node, ast.Call) and getattr(node.func, 'attr', '') == 'import_module' \
+                and node.args and isinstance(node.args[0], ast.Constant):
+            out.add(str(node.args[0].value))
+    return out
+
+
+def _sources(package: str) -> list[Path]:
+    return sorted((ROOT / package).rglob('*.py'))
+
+
+@pytest.mark.parametrize('name', ['DriveWatchdog', 'set_busy', 'follow_devices'])
+def test_no_robot_package_runs_its_own_drive_safety(name):
+    found = [str(p.relative_to(ROOT)) for pkg in ROBOT_PACKAGES for p in _sources(pkg)
+             if name in p.read_text()]
+    assert not found, f'{name} in {found}: the device base (nodekit.mock_device) owns it'
+
+
+def test_nodekit_imports_no_robot_package():
+    found = {str(p.relative_to(ROOT)): sorted(m for m in _imports(p)
+                                              if m.split('.')[0] in ROBOT_PACKAGES)
+             for p in _sources('nodekit')}
+    assert not {k: v for k, v in found.items() if v}
+
+
+def test_the_safety_layer_is_pure():
+    for p in _sources('nodekit/safety'):
+        roots = {m.split('.')[0] for m in _imports(p)}
+        assert not roots & {'rclpy', 'rosidl_runtime_py', 'lab_robots_msgs', 'numpy'}, p
+
+
+def test_no_import_cycle_in_nodekit():
+    files = {_module(p): p for p in _sources('nodekit')}
+    graph = {m: {i for i in _imports(p) if i in files and i != m} for m, p in files.items()}
+    graphlib.TopologicalSorter(graph).prepare()        # raises CycleError naming the cycle
+    assert len(graph) > 40 and graph['nodekit.runtime'] >= {'nodekit.node', 'nodekit.lockstep'}

@@ -3,14 +3,16 @@
 The ESD graph in lockstep (mock_arm the clock master), closed loop, a short circle: run
 twice on a quiet machine and once with two busy loops beside it, composed in one process
 (the experiments' default), and once as the graph deploys, a process per node or container
-over DDS (``--separate-processes``); every tracker measurement the feedback controller used
-(lifter/measured_cp) and every configuration setpoint is the same, bit for bit, at every
-common stamp, and the experiment's error is the same.
+over DDS (``--separate-processes``); every recorded topic (the console, the setpoints, the tracker
+measurements the feedback controller used, /clock) is the same, byte for byte, at every
+common stamp (nodekit.bags.compare, which tools/golden.py uses to hold a refactor to the
+same runs), and the experiment's error is the same.
 """
 import subprocess
 import sys
 
 from esd_robot.experiment import errors, run_mode
+from nodekit.bags.compare import compare
 from nodekit.bags.report import decoded
 from nodekit.node import stamp_ns
 
@@ -45,7 +47,16 @@ def test_a_lockstep_run_is_the_same_on_a_busy_machine(tmp_path):
         finally:
             for b in busy:
                 b.kill()
-    runs = [_series(b) for b in bags]
+    for other in bags[1:]:
+        result = compare(bags[0], other)
+        assert set(TOPICS) <= set(result), sorted(result)
+        for topic, c in result.items():
+            # (a state topic's heartbeats before the start are stamped by each run's wall
+            # clock: few in common; a stream is held whole)
+            assert c.same, (other.name, c)
+            assert c.common >= 0.9 * (c.common + c.only_a) or c.common + c.only_a < 20, \
+                (other.name, c)
+    runs = [_series(b) for b in bags]        # the same, decoded, for the two that matter most
     for t in TOPICS:
         common = set.intersection(*(set(r[t]) for r in runs))
         assert len(common) > 0.9 * len(runs[0][t]) > 100, t

@@ -22,7 +22,9 @@ running the setpoints on without the arm.
 
 Under sim time (lockstep) the bus cycle at t uses the actuator setpoint stamped at or before
 ``t - setpoint_delay_s`` and waits until the setpoint stream has reached that instant
-(nodekit.lockstep.Gate): the chain's delay is this designed value, whatever the CPU does.
+(nodekit.lockstep.Gate): the chain's delay is this designed value, whatever the CPU does;
+its tool setpoint is the last one stamped at or before that instant (not waited for: the
+tools come less often than the bus cycles).
 The latency from the console sample to the motor command is on /diagnostics
 (``console_to_command``), from the stamps.
 """
@@ -92,6 +94,7 @@ class ServoDrive(LabNode):
         self.on_parameters(set())                      # the limits
         self.zero = {a: np.zeros(n[a]) for a in ARMS}
         self.gate = {a: Gate(self.sim_time, p.setpoint_delay_s) for a in ARMS}
+        self.tool_gate = {a: Gate(self.sim_time, p.setpoint_delay_s) for a in ARMS}
         self.join = {a: Join([self.gate[a]], lambda t, stamp, a=a: self.answer(a, t, stamp))
                      for a in ARMS}
         self.loop = {a: self.create_sample_loop(f'servo {a}', p.bus_rate_hz) for a in ARMS}
@@ -168,7 +171,7 @@ class ServoDrive(LabNode):
         if q is None:
             self.rejected += 1
             return
-        self.tool[arm] = q
+        self.tool_gate[arm].put(stamp_ns(msg.header.stamp), q)
 
     def on_encoders(self, arm: str, msg: JointState) -> None:
         self.count(f'{arm}/measured_js')
@@ -201,6 +204,9 @@ class ServoDrive(LabNode):
                 t_sp, (target, vel, sp_stamp) = sp
                 goal = np.empty_like(prev)
                 goal[:3] = extrapolated(target, vel, t_ns, t_sp, p.max_extrapolation_s)
+                tool = self.tool_gate[arm].at(t_ns)
+                if tool is not None:
+                    self.tool[arm] = tool[1]
                 goal[3:] = self.tool[arm]
                 np.clip(goal, self.lo[arm], self.hi[arm], out=goal)
                 step = p.max_speed_rad_s * dt

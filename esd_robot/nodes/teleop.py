@@ -9,16 +9,18 @@ tremor filter is the anti-aliasing filter), ``<arm>/tool/setpoint_js`` (every
 jaws: dissector knife_hinge = pitch, lifter jaw_upper / jaw_lower = pitch +/- opening / 2,
 rad about the tip x axis; seed 000, Fig. 6), and the force the hand feels,
 ``console/<hand>/servo_cf`` (N, every ``tool_publish_every``-th): the tip force estimated
-from the motors' efforts on ``<arm>/actuators/measured_js`` (read at that rate: a sampled
-subscription) through the arm's statics on the teleop's nominal model (esd_robot.statics),
-plus the boundary spring; scaled, filtered, saturated, zero while the arm is not engaged
-(esd_robot.teleop_core.ForceFeedback); and the lifter's hand's gripper force,
-``console/left/gripper/servo_jf`` (JointState ``gripper``, effort N, as often): the force
-its jaws hold a fold with, from the jaw motors' efforts on the nominal jaw length. The
+from the motors' efforts on ``<arm>/actuators/measured_js`` (in real time the newest, read
+at that rate: a sampled subscription; under sim time the bus cycle stamped at or before the
+console sample's stamp less ``effort_delay_s``, waited for: the same in every run and
+deployment, nodekit.lockstep.Gate) through the arm's statics on the teleop's nominal model
+(esd_robot.statics), plus the boundary spring; scaled, filtered, saturated, zero while the
+arm is not engaged (esd_robot.teleop_core.ForceFeedback); and the lifter's hand's gripper
+force, ``console/left/gripper/servo_jf`` (JointState ``gripper``, effort N, as often): the
+force its jaws hold a fold with, from the jaw motors' efforts on the nominal jaw length. The
 mapping itself (scaling of the position and the pitch, tremor filter, boundary, tool rate
 limits) is esd_robot.teleop_core; when it follows is the teleop state machine
-(nodekit.safety.teleop_state: DISABLED -> ALIGNING -> ENABLED, on ``teleop/current_state``), which
-watches the ``operating_state`` of the nodes in ``devices`` (default: the feedback
+(nodekit.safety.teleop_state: DISABLED -> ALIGNING -> ENABLED, on ``teleop/current_state``),
+which watches the ``operating_state`` of the nodes in ``devices`` (default: the feedback
 controller and the servo drive): either leaving ENABLED, or its state going stale, stops
 following at once, in the callback that hears it. A console that goes silent, the clutch or
 the operator leaving hold both arms (ALIGNING); the next engagement re-centres, without a
@@ -38,13 +40,23 @@ from esd_robot.statics import (friction_compensated, grip_force_from_efforts,
                                tip_force_from_efforts)
 from esd_robot.teleop_core import ArmTeleop, ForceFeedback, TeleopConfig, tool_setpoints
 from nodekit.conversions import fill_pose, joint_state, pitch, pose_parts
-from nodekit.node import LabNode
+from nodekit.lockstep import Gate, Join
+from nodekit.node import LabNode, stamp_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param
 from nodekit.teleop_watch import TELEOP_PARAMS, TeleopWatch
 
 HAND_OF = {'lifter': 'left', 'dissector': 'right'}   # arm -> console hand
 MM = 1e-3
+Motors = tuple[tuple[str, ...], tuple[float, ...], tuple[float, ...]]   # name, effort, velocity
+
+
+def motor_values(msg: JointState | None) -> Motors | None:
+    """A motor sample's names, efforts and velocities, kept by value (a composed publisher
+    reassigns the fields of its message: nodekit.container), or None if they do not match."""
+    if msg is None or not len(msg.effort) == len(msg.velocity) == len(msg.name):
+        return None
+    return tuple(msg.name), tuple(msg.effort), tuple(msg.velocity)
 _TC = TeleopConfig()       # the mapping's defaults are the node's
 
 
@@ -89,6 +101,10 @@ class Teleop(LabNode):
         'tool_publish_every': Param(25, 'publish tool setpoints and forces every N samples',
                                     range=(1, 1000), live=True),
         'console_timeout_s': Param(0.1, 'console watchdog', range=(0.005, 10.0)),
+        'effort_delay_s': Param(0.005, 'under sim time: the force for a console sample comes '
+                                'from the bus cycle this much before it, or earlier (one bus '
+                                'cycle: in real time the newest is about that old)',
+                                range=(0.0, 1.0)),
         'devices': Param(['feedback_controller', 'servo_drive'], 'the nodes whose '
                          'operating_state must be ENABLED for the teleop to follow'),
         **TELEOP_PARAMS,
@@ -114,9 +130,21 @@ class Teleop(LabNode):
         self.tr = Transmission(p.drum_radius_mm, p.lead_mm_per_rev)
         self.effort_names = {a: motor_names(a)[:3] for a in HAND_OF}
         self.jaw_names = motor_names('lifter')[3:]
-        self.motors = {a: self.create_sampled_subscription(JointState,
-                                                           f'{a}/actuators/measured_js')
-                       for a in HAND_OF}
+        # the drives' efforts: in real time the newest when the force is due (no wake-up
+        # per bus cycle); under sim time every cycle, by stamp, and the force waits for it
+        self.effort_gate = {a: Gate(True, p.effort_delay_s) for a in HAND_OF}
+        if self.sim_time:
+            for a in HAND_OF:
+                self.create_subscription(JointState, f'{a}/actuators/measured_js',
+                                         lambda m, a=a: self.on_motors(a, m), self.qos_stream)
+            self.force_join = {a: Join([self.effort_gate[a]], lambda t, out, stamp, dt, a=a:
+                                       self.publish_force(a, out, stamp, dt)) for a in HAND_OF}
+            # a graph without the arms (a replayed console) renders the boundary spring only
+            self.optional_inputs = {self.resolve_topic_name(f'{a}/actuators/measured_js')
+                                    for a in HAND_OF}
+        else:
+            self.motors = {a: self.create_sampled_subscription(
+                JointState, f'{a}/actuators/measured_js') for a in HAND_OF}
         self.gripper = {h: 0.0 for h in HAND_OF.values()}
         self.samples = {a: 0 for a in HAND_OF}
         qs = self.qos_stream
@@ -196,44 +224,65 @@ class Teleop(LabNode):
             self.tool_pub[arm].publish(joint_state(TOOLS[arm], tool_setpoints(arm, out, self.cfg),
                                                    stamp))
             dt = self.p.tool_publish_every / self.p.rate_hz
-            f = self.feedback[arm].update(self.tip_force(arm, out.theta), out.force_n,
-                                          out.engaged, dt)
-            w = WrenchStamped()
-            w.header.stamp = stamp
-            w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(v) for v in f)
-            self.force_pub[hand].publish(w)
-            if arm == 'lifter':
-                g = self.grip_feedback.update([self.grip_force()], 0.0, out.engaged, dt)
-                self.grip_force_pub.publish(joint_state(['gripper'], [], stamp,
-                                                        effort=[float(g[0])]))
+            if self.sim_time and self.effort_gate[arm].watermark >= 0:
+                self.force_join[arm].trigger(stamp_ns(stamp), out, stamp, dt)
+            elif self.sim_time:                # no drive heard yet (none in this graph?)
+                self.publish_force(arm, out, stamp, dt)
+            else:
+                self.publish_force(arm, out, stamp, dt, motor_values(self.motors[arm].latest()))
 
-    def _efforts(self, arm: str, names: list[str],
+    def on_motors(self, arm: str, msg: JointState) -> None:
+        """Sim time: every bus cycle of the arm's drives, by stamp."""
+        self.effort_gate[arm].put(stamp_ns(msg.header.stamp), motor_values(msg))
+        self.force_join[arm].retry()
+
+    def publish_force(self, arm: str, out, stamp, dt: float, motors: Motors | None = None
+                      ) -> None:
+        """The force the hand feels (and, for the lifter, the gripper's), from ``motors``
+        (the drives' names, efforts and velocities; under sim time those of the bus cycle
+        the gate gives for the console sample's stamp)."""
+        if self.sim_time:
+            got = self.effort_gate[arm].at(stamp_ns(stamp))
+            motors = None if got is None else got[1]
+        f = self.feedback[arm].update(self.tip_force(arm, out.theta, motors), out.force_n,
+                                      out.engaged, dt)
+        w = WrenchStamped()
+        w.header.stamp = stamp
+        w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = (float(v) for v in f)
+        self.force_pub[HAND_OF[arm]].publish(w)
+        if arm == 'lifter':
+            g = self.grip_feedback.update([self.grip_force(motors)], 0.0, out.engaged, dt)
+            self.grip_force_pub.publish(joint_state(['gripper'], [], stamp,
+                                                    effort=[float(g[0])]))
+
+    @staticmethod
+    def _efforts(motors: Motors | None, names: list[str],
                  friction: list[float]) -> np.ndarray | None:
-        """The newest efforts (N m) of the arm's motors ``names``, their drives' friction
-        taken off; None without them."""
-        msg = self.motors[arm].latest()
-        if msg is None or not len(msg.effort) == len(msg.velocity) == len(msg.name):
+        """The efforts (N m) of the motors ``names``, their drives' friction taken off; None
+        without them."""
+        if motors is None:
             return None
+        name, effort, velocity = motors
         try:
-            idx = [msg.name.index(n) for n in names]
+            idx = [name.index(n) for n in names]
         except ValueError:                       # a motor missing from the message
             return None
-        return friction_compensated([msg.effort[i] for i in idx], [msg.velocity[i] for i in idx],
+        return friction_compensated([effort[i] for i in idx], [velocity[i] for i in idx],
                                     friction)
 
-    def tip_force(self, arm: str, theta: np.ndarray) -> np.ndarray:
-        """The tip force (N, arm base frame) the arm's drives hold against, from the newest
-        efforts of its insertion and pair motors, at the commanded bend; zero without them."""
+    def tip_force(self, arm: str, theta: np.ndarray, motors: Motors | None) -> np.ndarray:
+        """The tip force (N, arm base frame) the arm's drives hold against, from the efforts
+        of its insertion and pair motors, at the commanded bend; zero without them."""
         tau = None if self.p.force_scale == 0.0 else self._efforts(
-            arm, self.effort_names[arm], self.p.drive_friction_nm)
+            motors, self.effort_names[arm], self.p.drive_friction_nm)
         return np.zeros(3) if tau is None else tip_force_from_efforts(theta, self.geom,
                                                                       self.tr, tau)
 
-    def grip_force(self) -> float:
-        """The force (N) the lifter's jaws hold a fold with, from their drives' newest
-        efforts on the nominal jaw length; zero without them."""
+    def grip_force(self, motors: Motors | None) -> float:
+        """The force (N) the lifter's jaws hold a fold with, from their drives' efforts on
+        the nominal jaw length; zero without them."""
         tau = None if self.p.grip_force_scale == 0.0 else self._efforts(
-            'lifter', self.jaw_names, [self.p.jaw_friction_nm] * 2)
+            motors, self.jaw_names, [self.p.jaw_friction_nm] * 2)
         return 0.0 if tau is None else grip_force_from_efforts(tau, self.p.jaw_length_mm)
 
 

@@ -87,6 +87,7 @@ test: env
 
 lint: env
 	$(PY) -m ruff check .
+	$(PY) -m mypy
 
 # the docs' results tables from results/ (after an experiment rewrote them)
 docs: env

@@ -29,12 +29,13 @@ import sys
 import threading
 import time
 from collections import deque
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import rclpy
 from lab_robots_msgs.msg import StringStamped
 from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.time import Time as RclTime
+from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock
 
 from . import qos
@@ -155,7 +156,7 @@ class ClockMaster:
 
     def __init__(self, node: LabNode, rate_hz: float, tick: Callable[[int], None], *,
                  mode: str, real_time_factor: float, timeout_s: float,
-                 on_fault: Callable[[str], None], nodes: list[str] = (),
+                 on_fault: Callable[[str], None], nodes: Sequence[str] = (),
                  clock_publish_hz: float = 50.0, tick_publish_hz: float = 0.0) -> None:
         if mode not in CLOCK_MODES:
             raise ValueError(f'clock mode {mode!r}')
@@ -168,7 +169,8 @@ class ClockMaster:
         self.waiting: dict[str, int] = {}        # answer key -> stamp it must carry
         self.faulted = False
         self.ticks = 0
-        self.loop = None
+        # both modes: the device cycles' period statistics (before either branch returns)
+        self.loop = SampleLoop(node, 'hardware', rate_hz)
         self._wall0: float | None = None
         self._waited_since = 0.0
         self._early: dict[str, int] = {}         # answers that came before they were expected
@@ -180,7 +182,6 @@ class ClockMaster:
         if mode == REALTIME:
             # the device's own clock: a thread of its own on absolute deadlines (cheaper and
             # steadier than an executor timer at 500 Hz; rt_priority applies to it too)
-            self.loop = SampleLoop(node, 'hardware', rate_hz)
             sys.setswitchinterval(min(sys.getswitchinterval(), 2e-4))
             self._running = True
             self._thread = threading.Thread(target=self._hardware_thread, daemon=True,
@@ -192,10 +193,9 @@ class ClockMaster:
                 0.001, self._start_thread, clock=RclClock(clock_type=ClockType.STEADY_TIME))
             node.close_with(self._join)
             return
-        self.loop = SampleLoop(node, 'hardware', rate_hz)
         # the master's own clock is the simulated time it ticks (LabNode: one time base for
         # the graph); what waits on the wall clock (start-up, the timeout, pacing) says so
-        self._own_clock = node.get_clock()
+        self._own_clock: Any = node.get_clock()     # a ROSClock (rclpy 7.1's stubs: Clock)
         self._steady = steady = RclClock(clock_type=ClockType.STEADY_TIME)
         comp = getattr(node, '_composition', None)      # composed (nodekit.container):
         self._after_tick: list[Callable[[int], None]] = []   # members polling their devices
@@ -209,7 +209,7 @@ class ClockMaster:
             else 1
         self.round_trip = SampleWindow()         # wall time from a tick to its last answer
         node.create_subscription(StringStamped, ACK_TOPIC, self._on_ack, qos.STREAM_LOCKSTEP)
-        self._pace = None
+        self._pace: Timer | None = None
         self._in_loop = False
         self._watch = node.create_timer(0.05, self._check_timeout, clock=steady)
         self.expected_nodes = {n for n in nodes if n}
@@ -288,7 +288,7 @@ class ClockMaster:
 
     def _pace_delay(self) -> float:
         """Wall time to wait before the next tick (real_time_factor > 0), else 0."""
-        if self.rtf <= 0.0:
+        if self.rtf <= 0.0 or self._wall0 is None:
             return 0.0
         due = self._wall0 + (self.k + 1) * self.period_ns * 1e-9 / self.rtf
         delay = due - time.monotonic()
@@ -307,6 +307,7 @@ class ClockMaster:
         self._pace.reset()
 
     def _paced(self) -> None:
+        assert self._pace is not None          # it is what called this
         self._pace.cancel()
         if not self.faulted:
             self._loop()

@@ -81,7 +81,7 @@ class MockDevice(LabNode):
         hears the answer ``answers`` after the body, taken or not (lockstep)."""
         t = stamp_ns(stamp)
         try:
-            if not self.device_state.enabled:        # drives off: commands are not taken
+            if not self._state().enabled:           # drives off: commands are not taken
                 yield False
                 return
             if not self.lockstep:
@@ -106,7 +106,7 @@ class MockDevice(LabNode):
             self.fault(f'{c}: no command for {timeout + self.drives.quick_stop_s:g} s of '
                        'device time: quick stop')
         live = self.drives.live()
-        self.set_busy(self.device_state.enabled and live, t_ns)
+        self.set_busy(self._state().enabled and live, t_ns)
         return live
 
     def _on_state(self, old: str, new: str) -> None:

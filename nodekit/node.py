@@ -29,6 +29,8 @@ from lab_robots_msgs.msg import OperatingState as OperatingStateMsg
 from lab_robots_msgs.msg import StringStamped
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.timer import Timer
 from rclpy.qos import QoSCompatibility, qos_check_compatible
 from rclpy.time import Time as RclTime
 
@@ -41,7 +43,7 @@ from .report_throttle import ReportThrottle
 from .safety.watchdog import OnStale, Watchdog
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
-StatusFn = Callable[[], tuple[bytes, str, dict[str, Any]]]
+StatusFn = Callable[[], tuple[int | bytes, str, dict[str, Any]]]   # level: OK, WARN, ERROR or 0-2
 
 MAX_WAIT_S = 0.5       # the longest wait of the spin loop (an infinite one busy-spins)
 _NS = 1_000_000_000
@@ -247,20 +249,23 @@ class LabNode(Node):
             # the clock master: its own clock is the simulated time it ticks (set every tick
             # by nodekit.lockstep.ClockMaster), so the whole graph, the master's diagnostics
             # and operating state included, has one time base
-            self.get_clock()._set_ros_time_is_active(True)      # noqa: SLF001 (rclpy 7.1)
-            self.get_clock().set_ros_time_override(RclTime(nanoseconds=0))
+            clock: Any = self.get_clock()            # a ROSClock (rclpy 7.1's stubs: Clock)
+            clock._set_ros_time_is_active(True)      # noqa: SLF001 (rclpy 7.1)
+            clock.set_ros_time_override(RclTime(nanoseconds=0))
         # in lockstep nothing may be lost on a stream: reliable, a few deep
         self.qos_stream = qos.STREAM_LOCKSTEP if self.lockstep else qos.STREAM
         self._statuses: list[tuple[str, StatusFn]] = []
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', qos.DIAGNOSTICS)
         self._diag_timer = self.create_timer(self.DIAGNOSTICS_PERIOD_S, self.publish_diagnostics)
         self._watchdogs: list[Watchdog] = []
-        self._watchdog_timer = None
+        self._watchdog_timer: Timer | None = None
         self._next_deadline, self._checked = 0.0, -1
         self.device_state: OperatingState | None = None
         self.follower = DeviceFollower(())       # the devices it follows (setup_operating_state)
-        self._state_pub = None
-        self._busy, self._busy_ns = False, None    # CRTK is_busy: the actuators are driven
+        self._state_pub: Publisher | None = None
+        self.ready_announcer: Any = None         # under sim time (nodekit.runtime)
+        self._busy = False                       # CRTK is_busy: the actuators are driven
+        self._busy_ns: int | None = None
         self.traffic: dict[str, int] = {}
         self._latency: dict[str, SampleWindow] = {}
         self.reports = ReportThrottle(clock=self.now_s)   # recurring warnings, counted
@@ -532,7 +537,7 @@ class LabNode(Node):
         hardware, the drive below a controller): it is PAUSED while one of them reports
         anything but ENABLED and resumes when they all do again
         (nodekit.safety.follower.DeviceFollower)."""
-        self.device_state = OperatingState(initial)
+        state = self.device_state = OperatingState(initial)
         self._state_change_cb = on_change
         self._state_pub = self.create_publisher(OperatingStateMsg, '~/operating_state',
                                                 qos.STATE)
@@ -540,8 +545,7 @@ class LabNode(Node):
                                  qos.COMMAND)
         self.create_timer(1.0, self.publish_operating_state)
         self.add_status('operating state', lambda: (
-            ERROR if self.device_state.state == FAULT else OK, self.device_state.state,
-            {'reason': self.device_state.reason}))
+            ERROR if state.state == FAULT else OK, state.state, {'reason': state.reason}))
         self.follower = DeviceFollower(devices)
         for n in devices:
             self.create_subscription(OperatingStateMsg, f'{n}/operating_state',
@@ -572,27 +576,31 @@ class LabNode(Node):
             self._follow()
 
     def _follow(self) -> None:
-        old = self.device_state.state
-        self.follower.apply(self.device_state)
+        state = self._state()
+        old = state.state
+        self.follower.apply(state)
         self._state_changed(old)
 
     def _on_state_command(self, msg: StringStamped) -> None:
-        old = self.device_state.state
-        ok, why = self.device_state.command(msg.string)
+        state = self._state()
+        old = state.state
+        ok, why = state.command(msg.string)
         if not ok:
             self.get_logger().warning(f'state command refused: {why}')
         self._state_changed(old)
 
     def fault(self, reason: str) -> None:
-        old = self.device_state.state
-        if self.device_state.fault(reason):
+        state = self._state()
+        old = state.state
+        if state.fault(reason):
             self.get_logger().error(f'FAULT: {reason}')
         self._state_changed(old)
 
     def _state_changed(self, old: str) -> None:
-        new = self.device_state.state
+        state = self._state()
+        new = state.state
         if new != old:
-            self.get_logger().info(f'operating state {old} -> {new} ({self.device_state.reason})')
+            self.get_logger().info(f'operating state {old} -> {new} ({state.reason})')
             if self._state_change_cb:
                 self._state_change_cb(old, new)
         self.publish_operating_state()
@@ -606,10 +614,18 @@ class LabNode(Node):
             self.publish_operating_state()
 
     def publish_operating_state(self) -> None:
-        msg = OperatingStateMsg(state=self.device_state.state, reason=self.device_state.reason,
-                                is_homed=True, is_busy=self._busy)
+        state = self._state()
+        msg = OperatingStateMsg(state=state.state, reason=state.reason, is_homed=True,
+                                is_busy=self._busy)
         # a change of is_busy carries the cycle it happened at; the heartbeat the time now
         t = self._busy_ns if self._busy_ns is not None else self.now_ns()
         msg.header.stamp = stamp_from_ns(t)
         self._busy_ns = None
+        assert self._state_pub is not None      # created with the state
         self._state_pub.publish(msg)
+
+    def _state(self) -> OperatingState:
+        """The CRTK state (a device node: ``setup_operating_state`` first)."""
+        if self.device_state is None:
+            raise RuntimeError(f'{self.get_name()}: setup_operating_state() was not called')
+        return self.device_state

@@ -36,6 +36,7 @@ class ParameterError(ValueError):
 
     def __init__(self, name: str, value: Any, allowed: str) -> None:
         self.name, self.value, self.allowed = name, value, allowed
+        self.node_name = ''              # the node that refused it (LabNode sets it)
         super().__init__(f"invalid parameter '{name}': value {value!r} is not allowed "
                          f"(allowed: {allowed})")
 

@@ -48,7 +48,7 @@ class DemoDevice(LabNode):
 
     def step(self) -> None:
         dt = 1.0 / self.p.rate_hz
-        if self.device_state.enabled and not self.cmd_wd.stale:
+        if self._state().enabled and not self.cmd_wd.stale:
             self.q += (self.q_cmd - self.q) * (1.0 - math.exp(-dt / self.p.time_constant_s))
         meas = self.q + self.rng.normal(0.0, self.p.noise_rad)
         if self.p.resolution_rad > 0:

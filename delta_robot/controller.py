@@ -68,7 +68,7 @@ class ServoParams:
     valve_dead_zone_v: float = 0.1    # the valves' datasheet dead zone, compensated
 
 
-class ServoDrive:
+class MuscleServo:
     """The law of six drives and its state. ``step`` runs it compiled
     (delta_robot.servo_step); ``step_reference`` is the same law in numpy, its readable form
     (test_delta_kinematics holds the two to each other)."""

@@ -1,7 +1,7 @@
 """The muscle servo law of delta_robot.controller, compiled: one control step of the six
 drives (the servo runs it at 1 kHz, two steps per encoder frame).
 
-``controller.ServoDrive.step_reference`` is the same law in numpy, the readable form; numpy
+``controller.MuscleServo.step_reference`` is the same law in numpy, the readable form; numpy
 costs ~80 us a step on these 6- and 12-vectors (its per-call overhead), the compiled step a
 few microseconds. test_delta_kinematics holds the two to each other.
 """
@@ -12,7 +12,7 @@ import math
 import numba
 import numpy as np
 
-# the scalars of ``prm``, in this order (ServoDrive packs them from its ServoParams)
+# the scalars of ``prm``, in this order (MuscleServo packs them from its ServoParams)
 PARAMS = ('kp', 'ki', 'kd', 'derivative_filter_s', 'cocontraction_n', 'min_tension_n',
           'force_gain_pa_per_n', 'integral_limit', 'ki_hold', 'hold_speed_rad_s',
           'inertia_ff', 'viscous_ff', 'friction_ff', 'friction_ff_speed', 'friction_model',

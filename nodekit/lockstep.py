@@ -17,7 +17,7 @@ FAULT and says which input it waited for; it never steps on silently.
 
 Pieces:
 - :class:`ClockMaster` (in the mock): ticks, ``/clock``, answers, pacing (real_time_factor).
-- :class:`Sampler` (in a source): samples on the node's clock at a fixed rate; under sim
+- :class:`SamplingClock` (in a source): samples on the node's clock at a fixed rate; under sim
   time once per grid instant passed, even when two /clock updates arrive at once.
 - :class:`Gate` and :class:`Join` (in a node that joins inputs): watermarks and the pending
   work they release.
@@ -39,8 +39,8 @@ from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock
 
 from . import qos
-from .node import ERROR, OK, WARN, LabNode, RateLoop, SampleLoop, stamp_from_ns
-from .period_stats import SampleWindow
+from .node import ERROR, OK, WARN, LabNode, RateLoop, TriggeredLoop, stamp_from_ns
+from .period_stats import PercentileWindow
 from .params import Param
 
 REALTIME, LOCKSTEP = 'realtime', 'lockstep'
@@ -170,7 +170,7 @@ class ClockMaster:
         self.faulted = False
         self.ticks = 0
         # both modes: the device cycles' period statistics (before either branch returns)
-        self.loop = SampleLoop(node, 'hardware', rate_hz)
+        self.loop = TriggeredLoop(node, 'hardware', rate_hz)
         self._wall0: float | None = None
         self._waited_since = 0.0
         self._early: dict[str, int] = {}         # answers that came before they were expected
@@ -207,7 +207,7 @@ class ClockMaster:
         self.clock_every = max(1, int(round(rate_hz / clock_publish_hz)))
         self.tick_every = max(1, int(round(rate_hz / tick_publish_hz))) if tick_publish_hz \
             else 1
-        self.round_trip = SampleWindow()         # wall time from a tick to its last answer
+        self.round_trip = PercentileWindow()         # wall time from a tick to its last answer
         node.create_subscription(StringStamped, ACK_TOPIC, self._on_ack, qos.STREAM_LOCKSTEP)
         self._pace: Timer | None = None
         self._in_loop = False
@@ -437,7 +437,7 @@ class ClockMaster:
 
 
 # --------------------------------------------------------------------------- sources
-class Sampler:
+class SamplingClock:
     """A source's sampling clock: ``callback(t_ns)`` at ``rate_hz`` on the node's clock.
 
     Real time: a timer (t = now). Under sim time: on every tick of the clock master
@@ -453,7 +453,7 @@ class Sampler:
         if not node.sim_time:
             self.loop: Any = RateLoop(node, name, rate_hz, lambda: callback(node.now_ns()))
             return
-        self.loop = SampleLoop(node, name, rate_hz)
+        self.loop = TriggeredLoop(node, name, rate_hz)
         node.create_subscription(Clock, TICK_TOPIC, self._on_tick, qos.STREAM_LOCKSTEP)
 
     def _on_tick(self, msg: Clock) -> None:

@@ -6,7 +6,7 @@
 - one clock: the node's ROS clock (``now_ns``), which is the simulated one when the graph
   runs with ``use_sim_time`` (lockstep, a replayed bag's /clock);
 - loops: fixed-rate timers for the sources (``create_loop``) and loops clocked by a device's
-  samples (``create_sample_loop``: one tick per sample, the period from the sample stamps),
+  samples (``create_triggered_loop``: one tick per sample, the period from the sample stamps),
   their period statistics, late ticks and overruns reported on ``/diagnostics``;
 - latency from the source sample's stamp, per named hop (``record_latency``);
 - input watchdogs on the node's clock, checked by the spin loop (nodekit.runtime) after
@@ -38,7 +38,7 @@ from . import qos
 from .safety.follower import DeviceFollower
 from .safety.operating_state import FAULT, OperatingState
 from .params import Param, ParameterError, ParamSpec, declare_params
-from .period_stats import PeriodStats, SampleWindow
+from .period_stats import PeriodStats, PercentileWindow
 from .report_throttle import ReportThrottle
 from .safety.watchdog import OnStale, Watchdog
 
@@ -91,8 +91,8 @@ class _Loop:
             'overruns': s.overruns, 'late_ticks': s.late, 'ticks': s.count}
 
 
-class Sampled:
-    """A subscription read on demand (LabNode.create_sampled_subscription). ``close()``
+class PolledSubscription:
+    """A subscription read on demand (LabNode.create_polled_subscription). ``close()``
     removes its reader (the writers stop sending to it), ``open()`` makes it again."""
 
     def __init__(self, node: Node, msg_type: type, topic: str, qos_profile: Any,
@@ -164,7 +164,7 @@ class RateLoop(_Loop):
         self.stats.tick(t0, self._clock() - t0)
 
 
-class SampleLoop(_Loop):
+class TriggeredLoop(_Loop):
     """A loop clocked by a device's samples (a drive answering each encoder sample, as on an
     EtherCAT cyclic bus): one tick per sample, its period from the sample stamps (the
     device's clock: a missing sample is a late tick), the time taken to answer it measured
@@ -175,11 +175,11 @@ class SampleLoop(_Loop):
         self._t0 = 0.0
         self._stamp = 0
 
-    def tick(self, sample_stamp_ns: int) -> 'SampleLoop':
+    def tick(self, sample_stamp_ns: int) -> 'TriggeredLoop':
         self._stamp = sample_stamp_ns
         return self
 
-    def __enter__(self) -> 'SampleLoop':
+    def __enter__(self) -> 'TriggeredLoop':
         self._t0 = time.perf_counter()
         return self
 
@@ -225,7 +225,7 @@ class LabNode(Node):
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         self._closers: list[Callable[[], None]] = []    # run by destroy_node
-        self._sampler: Node | None = None               # create_sampled_subscription
+        self._sampler: Node | None = None               # create_polled_subscription
         composition = COMPOSE.get('composition')
         if composition is not None:
             kwargs.setdefault('cli_args', COMPOSE['cli_args'])
@@ -267,7 +267,7 @@ class LabNode(Node):
         self._busy = False                       # CRTK is_busy: the actuators are driven
         self._busy_ns: int | None = None
         self.traffic: dict[str, int] = {}
-        self._latency: dict[str, SampleWindow] = {}
+        self._latency: dict[str, PercentileWindow] = {}
         self.reports = ReportThrottle(clock=self.now_s)   # recurring warnings, counted
         self.exit_code: int | None = None
         self.qos_mismatches: list[str] = []
@@ -404,7 +404,7 @@ class LabNode(Node):
             return
         w = self._latency.get(name)
         if w is None:
-            w = self._latency[name] = SampleWindow()
+            w = self._latency[name] = PercentileWindow()
         w.add((self._clock_handle.get_now().nanoseconds - stamp.sec * _NS - stamp.nanosec)
               * 1e-9)
 
@@ -421,25 +421,25 @@ class LabNode(Node):
     def create_loop(self, name: str, rate_hz: float, callback: Callable[[], None]) -> RateLoop:
         return RateLoop(self, name, rate_hz, callback)
 
-    def create_sample_loop(self, name: str, rate_hz: float) -> SampleLoop:
-        return SampleLoop(self, name, rate_hz)
+    def create_triggered_loop(self, name: str, rate_hz: float) -> TriggeredLoop:
+        return TriggeredLoop(self, name, rate_hz)
 
-    def create_sampled_subscription(self, msg_type: type, topic: str,
-                                    qos_profile: Any = None) -> 'Sampled':
+    def create_polled_subscription(self, msg_type: type, topic: str,
+                                    qos_profile: Any = None) -> 'PolledSubscription':
         """A subscription this node reads when it wants to, not on every message: its
         executor never wakes for it (it lives on a helper node no executor spins), and
         ``latest()`` takes the newest sample from the middleware's keep-last queue. A
         viewer at 30 Hz then costs 30 takes a second on a 200 Hz topic, not 200."""
         comp = self._composition
         if comp is not None:       # composed: the newest in-process message, if one publishes it
-            return Sampled(self, msg_type, self.resolve_topic_name(topic),
+            return PolledSubscription(self, msg_type, self.resolve_topic_name(topic),
                            qos_profile or self.qos_stream, composition=comp)
         if self._sampler is None:
             self._sampler = rclpy.create_node(
                 f'{self.get_name()}_sampler', namespace=self.get_namespace(),
                 context=self.context, start_parameter_services=False, enable_rosout=False)
             self.close_with(self._sampler.destroy_node)
-        return Sampled(self._sampler, msg_type, topic, qos_profile or self.qos_stream)
+        return PolledSubscription(self._sampler, msg_type, topic, qos_profile or self.qos_stream)
 
     def create_hardware_watchdog(self, name: str, timeout_s: float, on_stale: OnStale | str,
                                  action: str) -> Watchdog:

@@ -18,7 +18,7 @@ class PeriodSummary:
     late: int              # periods longer than 1.5 x nominal (a missed tick)
 
 
-class SampleWindow:
+class PercentileWindow:
     """The last ``size`` samples of a quantity (a ring buffer), for percentiles."""
 
     def __init__(self, size: int = 4096) -> None:
@@ -45,7 +45,7 @@ class PeriodStats:
         if nominal_period_s <= 0.0:
             raise ValueError('nominal period must be positive')
         self.nominal = nominal_period_s
-        self._periods = SampleWindow(window)
+        self._periods = PercentileWindow(window)
         self._last: float | None = None
         self.count = 0
         self.overruns = 0

@@ -2,8 +2,8 @@
 /tf_static and the MarkerArray.
 
 A robot's shape node (esd_robot.nodes.shape, ...) declares its inputs with ``sample()``
-(read at the viewer rate, never on every message: nodekit.node.Sampled), its static frames,
-and ``compute()``: (frames, measured primitives, setpoint primitives) from the latest
+(read at the viewer rate, never on every message: nodekit.node.PolledSubscription), its
+static frames, and ``compute()``: (frames, measured primitives, setpoint primitives) from the latest
 samples, through its robot's shape module. This class publishes, at ``rate_hz`` on the
 node's clock (simulated time in lockstep), ``/tf`` (tf2_msgs/TFMessage) and ``markers``
 (visualization_msgs/MarkerArray: namespace ``measured/...``, and ``setpoint/...`` as a
@@ -21,7 +21,7 @@ from typing import Any, Sequence
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from . import qos
-from .node import LabNode, Sampled
+from .node import LabNode, PolledSubscription
 from .params import Param
 from .shape import Frame, MarkerCache, Primitive, ghost, tf_message
 
@@ -52,7 +52,7 @@ class ShapeNode(LabNode):
         self.static_pub = self.create_publisher(TFMessage, '/tf_static', TF_STATIC_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, 'markers', MARKER_QOS)
         self.cache = MarkerCache()
-        self._inputs: list[Sampled] = []
+        self._inputs: list[PolledSubscription] = []
         self.active = False
         self._watched_at = 0.0
         self.published = 0
@@ -61,8 +61,8 @@ class ShapeNode(LabNode):
         self.add_status('shape', lambda: (0, 'publishing' if self.active else 'idle', {
             'published': self.published, 'waiting_for_inputs': self.skipped}))
 
-    def sample(self, msg_type: type, topic: str) -> Sampled:
-        s = self.create_sampled_subscription(msg_type, topic, self.qos_stream)
+    def sample(self, msg_type: type, topic: str) -> PolledSubscription:
+        s = self.create_polled_subscription(msg_type, topic, self.qos_stream)
         s.close()                         # opened when someone looks (update)
         self._inputs.append(s)
         return s

@@ -12,7 +12,7 @@ from delta_robot.devices.sensors import counts_to_angle, encoder_counts, RAD_PER
 from delta_robot.kinematics import (Q1_LIMITS, Q3_LIMITS, FKError, ForwardKinematics, elbows, ik,
                                     platform_joints, rotation)
 from delta_robot.parameters import default_geometry
-from delta_robot.controller import ServoDrive, ServoParams
+from delta_robot.controller import MuscleServo, ServoParams
 from delta_robot.workspace import sample
 
 G = default_geometry()
@@ -231,7 +231,7 @@ def test_muscle_model_inverse():
 
 
 def test_servo_output_is_clamped_to_the_valve_range():
-    servo = ServoDrive(ServoParams())
+    servo = MuscleServo(ServoParams())
     q = np.zeros(6)
     for target in (np.full(6, 3.0), np.full(6, -3.0)):
         for _ in range(100):
@@ -244,8 +244,8 @@ def test_friction_model_asks_the_static_model_for_less_on_the_lengthening_muscle
     Coulomb level against that muscle's lengthening: the compensated servo asks the static
     muscle model for that much less tension on the lengthening muscle and that much more on
     the shortening one (muscle 1 lengthens as q falls), so the measured tensions match."""
-    plain = ServoDrive(ServoParams(friction_model=0.0, force_gain_pa_per_n=0.0))
-    comp = ServoDrive(ServoParams(friction_model=1.0, force_gain_pa_per_n=0.0))
+    plain = MuscleServo(ServoParams(friction_model=0.0, force_gain_pa_per_n=0.0))
+    comp = MuscleServo(ServoParams(friction_model=1.0, force_gain_pa_per_n=0.0))
     m = comp.muscle
     q, v = np.full(6, -0.5), np.full(6, -0.2)             # q falling: muscle 1 lengthens
     for k in range(200):
@@ -265,7 +265,7 @@ def run_loop(prog, load, servo_params=None, seconds=None):
     q0 = ik(G, tj.NOMINAL).q1
     pp = PlantParams(payload_kg=load)
     plant = DeltaPlant(G, pp, 0.001, q0, tj.NOMINAL)
-    servo = ServoDrive(servo_params or ServoParams())
+    servo = MuscleServo(servo_params or ServoParams())
     fk = ForwardKinematics(G, tj.NOMINAL)
     delayed = [(q0, np.zeros(6))] * 2
     prev = q0
@@ -324,7 +324,7 @@ def test_hold_integral_gain_removes_the_friction_offset_at_holds():
                                          ServoParams(ki_hold=ServoParams().ki))[:3])
     print(f'1d_x_alpha l {l_boost:.3f} mm with ki_hold, {l_plain:.3f} mm without')
     assert l_boost < 1.25 * l_plain
-    servo = ServoDrive(ServoParams())
+    servo = MuscleServo(ServoParams())
     q, qd = np.full(6, -0.5), np.full(6, -0.495)
     for _ in range(500):                                    # a hold with a standing error
         u_hold = servo.step(0.002, q, qd, np.full(12, 450.0), np.zeros(6), np.zeros(6)).copy()
@@ -443,17 +443,17 @@ def test_the_servo_steps_between_frames_on_linearly_extrapolated_angles():
 
 
 def test_the_compiled_servo_step_is_the_law_as_written():
-    """delta_robot.servo_step against ServoDrive.step_reference (numpy): the same voltages
+    """delta_robot.servo_step against MuscleServo.step_reference (numpy): the same voltages
     and the same state over a run with every branch (start, rate limit, a jump, holds,
     saturation, no velocities, a reset)."""
-    from delta_robot.controller import ServoDrive, ServoParams
+    from delta_robot.controller import MuscleServo, ServoParams
     from delta_robot.muscle_model import MuscleModel
     rng = np.random.default_rng(4)
     muscles = MuscleModel(c0=0.0028, c1=-0.0089, c2=-0.0017, friction_n=rng.uniform(3, 6, 12),
                           friction_per_bar=2.5, dahl_stiffness_n_per_m=3e5)
     saturated = 0
     for params in (ServoParams(), ServoParams(friction_model=0.0, force_gain_pa_per_n=0.0)):
-        a, b = ServoDrive(params, muscles), ServoDrive(params, muscles)
+        a, b = MuscleServo(params, muscles), MuscleServo(params, muscles)
         q = np.full(6, -0.5)
         for k in range(600):
             q = q + rng.normal(0.0, 0.002, 6) + (0.2 if k == 300 else 0.0)   # a jump at 300

@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 def main() -> int:
     t0 = time.monotonic()
     from delta_robot import trajectories as tj
-    from delta_robot.controller import ServoDrive, ServoParams
+    from delta_robot.controller import MuscleServo, ServoParams
     from delta_robot.plant import DeltaPlant, PlantParams
     from delta_robot.kinematics import ForwardKinematics, ik
     from delta_robot.parameters import default_geometry
@@ -29,7 +29,7 @@ def main() -> int:
     g = default_geometry()
     ForwardKinematics(g, tj.NOMINAL)
     DeltaPlant(g, PlantParams(), 1e-3, ik(g, tj.NOMINAL).q1, tj.NOMINAL)
-    ServoDrive(ServoParams()).step(1e-3, np.zeros(6), np.zeros(6), np.zeros(12), np.zeros(6),
+    MuscleServo(ServoParams()).step(1e-3, np.zeros(6), np.zeros(6), np.zeros(12), np.zeros(6),
                                    np.zeros(6))
     SpikePlant(SpikeParams(), np.tile([0.1, 0.05, 0.0], (12, 1)), 1e-3)
     print(f'numba kernels compiled or cached ({time.monotonic() - t0:.1f} s)')

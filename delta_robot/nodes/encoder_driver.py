@@ -77,7 +77,7 @@ class EncoderDriver(LabNode):
         self.stuck = np.zeros(6, dtype=bool)
         self.msg = JointState(name=list(ACTUATORS))
         self.pub = self.create_publisher(JointState, 'actuators/measured_js', self.qos_stream)
-        self.loop = self.create_sample_loop('frames', p.frame_rate_hz / p.publish_every)
+        self.loop = self.create_triggered_loop('frames', p.frame_rate_hz / p.publish_every)
         # the reader thread must get the interpreter within a fraction of a frame period when
         # a frame arrives, not after CPython's default 5 ms switch interval
         sys.setswitchinterval(min(sys.getswitchinterval(), 2e-4))

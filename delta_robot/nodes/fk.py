@@ -20,7 +20,7 @@ from nodekit.conversions import finite_joint_values
 from nodekit.node import WARN, LabNode, stamp_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param
-from nodekit.period_stats import SampleWindow
+from nodekit.period_stats import PercentileWindow
 
 
 class Fk(LabNode):
@@ -33,7 +33,7 @@ class Fk(LabNode):
         self.good = NOMINAL.copy()
         self.failures = 0
         self.rejected = 0
-        self.solve_time = SampleWindow()
+        self.solve_time = PercentileWindow()
         self.min_dt_ns = int(0.9e9 / self.p.rate_hz)
         self.last_t = -self.min_dt_ns
         self.pub = self.create_publisher(PoseStamped, 'measured_cp', self.qos_stream)

@@ -32,7 +32,7 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from delta_robot.controller import NOMINAL_MUSCLE, ServoParams, between_frames
-from delta_robot.controller import ServoDrive as ServoCore
+from delta_robot.controller import MuscleServo
 from delta_robot.muscle_model import MuscleModel
 from delta_robot.parameters import ACTUATORS, MUSCLES, STEPS_PER_FRAME
 from nodekit.conversions import finite_joint_values
@@ -129,7 +129,7 @@ class ServoDrive(LabNode):
                                   p_max_pa=p.supply_bar * 1e5)
         muscle = MuscleModel(p.model_c0, p.model_c1, p.model_c2, p.model_friction_n,
                              p.model_friction_per_bar, p.model_dahl_stiffness)
-        self.core = ServoCore(self.params, muscle)
+        self.core = MuscleServo(self.params, muscle)
         self.tension0 = np.full(12, 0.5 * p.cocontraction_n)
         self.t_last: int | None = None                 # the last frame answered, ns
         self.error_since: int | None = None
@@ -138,7 +138,7 @@ class ServoDrive(LabNode):
         self.sp_gate = Gate(self.sim_time, p.setpoint_delay_s)
         self.force_gate = Gate(self.sim_time, p.force_delay_s)
         self.join = Join([self.sp_gate, self.force_gate], self.answer)
-        self.loop = self.create_sample_loop('control', p.frame_rate_hz)
+        self.loop = self.create_triggered_loop('control', p.frame_rate_hz)
         self.period_ns = int(round(1e9 / p.frame_rate_hz))
         self.t_step: int | None = None                 # the last control step, ns
         self.pub = self.create_publisher(JointState, 'valves/command', self.qos_stream)

@@ -30,7 +30,7 @@ from delta_robot.pose import pose_from_msg, pose_msg
 from delta_robot.teleop_core import PlatformTeleop, PlatformTeleopConfig
 from nodekit import qos
 from nodekit.conversions import pose_to_np
-from nodekit.lockstep import Gate, Join, Sampler
+from nodekit.lockstep import Gate, Join, SamplingClock
 from nodekit.node import LabNode, stamp_from_ns, stamp_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param, ParameterError
@@ -92,7 +92,7 @@ class Trajectory(LabNode):
         self.segment = -1
         self.t0_ns: int | None = None
         self.done = False
-        self.sampler = Sampler(self, 'setpoint', p.rate_hz, self.sample)
+        self.sampler = SamplingClock(self, 'setpoint', p.rate_hz, self.sample)
         self.add_status('program', lambda: (0, self._segment_name(), {
             'duration_s': f'{self.program.duration:.1f}', 'segment': self.segment}))
 

@@ -32,7 +32,7 @@ from esd_robot.parameters import ARM_LENGTH
 from nodekit import qos
 from nodekit.conversions import fill_pose, joint_state
 from nodekit.keyboard import KeyReader
-from nodekit.lockstep import Sampler
+from nodekit.lockstep import SamplingClock
 from nodekit.node import LabNode, stamp_from_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param
@@ -135,7 +135,7 @@ class MasterConsole(LabNode):
         self.t0_ns: int | None = None
         self._ticks = 0
         self.clutch, self.present = None, None
-        self.sampler = Sampler(self, 'device', p.rate_hz, self.step)
+        self.sampler = SamplingClock(self, 'device', p.rate_hz, self.step)
         self.create_timer(1.0, self.publish_buttons)        # the heartbeat
         self.add_status('force rendering', lambda: (0, 'rendering', {
             **{f'{h}_force_n': np.array2string(self.rendered[h], precision=2) for h in HANDS},

@@ -5,28 +5,28 @@ the clock of this loop), ``<arm>/actuators/setpoint_js`` (insertion and the two 
 displacements, m, from feedback_controller), ``<arm>/tool/setpoint_js`` (rad). Out:
 ``<arm>/actuators/servo_jp`` (JointState: motor position and velocity commands, rad, rad/s),
 published at once for every encoder sample and stamped with that sample's stamp: the
-hardware's answer. Each answer converts the setpoint to motor angles (drum, lead screw),
-extrapolates it with its velocity from its own stamp to the sample's (at most
-``max_extrapolation_s``), clamps it to the motor ranges, limits the motor speed (the command
-moves toward its target at most max_speed * dt, dt from the sample stamps) and watches the
-following error (FAULT + hold past ``following_error_limit_rad`` for
-``following_error_time_s``). Silent setpoints, FAULT, PAUSED and DISABLED hold the motors
-where they are commanded. Non-finite setpoints are rejected. While the hardware in
-``devices`` is not ENABLED (its watchdog quick-stopped it, or it was disabled) the drive is
-PAUSED, so the teleop watching it stops too; when the hardware is enabled again the drive
-resumes from where the motors are. After a gap of its own bus cycles (the process hung) it is
-PAUSED until the hardware reports its state again (``LabNode.pause_after_gap``): a quick stop it
-has not heard of yet is not taken for a following error. So is a drive whose encoder samples
-stopped for ``encoder_timeout_s`` (the hardware froze): the teleop stops with it instead of
-running the setpoints on without the arm.
+hardware's answer. Each answer converts the setpoint to motor angles (drum, lead screw) and
+runs the servo law (esd_robot.servo_law): it extrapolates it with its velocity from its own
+stamp to the sample's (at most ``max_extrapolation_s``), clamps it to the motor ranges,
+limits the motor speed (the command moves toward its target at most max_speed * dt, dt from
+the sample stamps) and watches the following error (FAULT + hold past
+``following_error_limit_rad`` for ``following_error_time_s``). Silent setpoints, FAULT,
+PAUSED and DISABLED hold the motors where they are commanded. Non-finite setpoints are
+rejected. While the hardware in ``devices`` is not ENABLED (its watchdog quick-stopped it,
+or it was disabled) the drive is PAUSED, so the teleop watching it stops too; when the
+hardware is enabled again the drive resumes from where the motors are. After a gap of its
+own bus cycles (the process hung) it is PAUSED until the hardware reports its state again
+(``LabNode.pause_after_gap``): a quick stop it has not heard of yet is not taken for a
+following error. So is a drive whose encoder samples stopped for ``encoder_timeout_s`` (the
+hardware froze): the teleop stops with it instead of running the setpoints on without the
+arm.
 
 Under sim time (lockstep) the bus cycle at t uses the actuator setpoint stamped at or before
 ``t - setpoint_delay_s`` and waits until the setpoint stream has reached that instant
 (nodekit.lockstep.Gate): the chain's delay is this designed value, whatever the CPU does;
 its tool setpoint is the last one stamped at or before that instant (not waited for: the
-tools come less often than the bus cycles).
-The latency from the console sample to the motor command is on /diagnostics
-(``console_to_command``), from the stamps.
+tools come less often than the bus cycles). The latency from the console sample to the motor
+command is on /diagnostics (``console_to_command``), from the stamps.
 """
 from __future__ import annotations
 
@@ -36,8 +36,8 @@ from sensor_msgs.msg import JointState
 from esd_robot.actuation import Transmission, motor_limits
 from esd_robot.joints import ACTUATOR_NAMES, ARMS, TOOLS, motor_names
 from esd_robot.parameters import DRUM_RADIUS, INSERTION_MAX, INSERTION_MIN, LEAD
+from esd_robot.servo_law import FollowingError, servo_command
 from nodekit.conversions import finite_joint_values
-from nodekit.filters import extrapolated
 from nodekit.lockstep import Gate, Join
 from nodekit.node import LabNode, stamp_ns
 from nodekit.runtime import run_node
@@ -89,7 +89,8 @@ class ServoDrive(LabNode):
         self.enc: dict[str, np.ndarray | None] = {a: None for a in ARMS}
         self.last_ns = {a: -1 for a in ARMS}          # the last bus cycle answered
         self.used_sp = {a: -1 for a in ARMS}          # the stamp of the setpoint last used
-        self.over_since: dict[str, float | None] = {a: None for a in ARMS}
+        self.following = {a: FollowingError(p.following_error_limit_rad,
+                                            p.following_error_time_s) for a in ARMS}
         self.rejected = 0
         self.on_parameters(set())                      # the limits
         self.zero = {a: np.zeros(n[a]) for a in ARMS}
@@ -97,7 +98,7 @@ class ServoDrive(LabNode):
         self.tool_gate = {a: Gate(self.sim_time, p.setpoint_delay_s) for a in ARMS}
         self.join = {a: Join([self.gate[a]], lambda t, stamp, a=a: self.answer(a, t, stamp))
                      for a in ARMS}
-        self.loop = {a: self.create_sample_loop(f'servo {a}', p.bus_rate_hz) for a in ARMS}
+        self.loop = {a: self.create_triggered_loop(f'servo {a}', p.bus_rate_hz) for a in ARMS}
         self.out = {a: JointState(name=self.names[a]) for a in ARMS}
         self.pub = {a: self.create_publisher(JointState, f'{a}/actuators/servo_jp',
                                              self.qos_stream) for a in ARMS}
@@ -127,7 +128,7 @@ class ServoDrive(LabNode):
         """Every state change restarts the following-error timers; enabling starts from
         where the motors are (no jump to a command from before)."""
         for a in ARMS:
-            self.over_since[a] = None
+            self.following[a].reset()
             if new == 'ENABLED' and self.enc[a] is not None:
                 self.cmd[a] = self.held(a, self.enc[a])
 
@@ -148,6 +149,8 @@ class ServoDrive(LabNode):
                 p.tool_limit_rad, len(TOOLS[a]))
         for wd in getattr(self, 'wd', {}).values():
             wd.timeout_s = p.setpoint_timeout_s
+        for f in getattr(self, 'following', {}).values():
+            f.limit_rad, f.time_s = p.following_error_limit_rad, p.following_error_time_s
 
     def on_setpoint(self, arm: str, msg: JointState) -> None:
         self.count(f'{arm}/actuators/setpoint_js')
@@ -202,15 +205,11 @@ class ServoDrive(LabNode):
             if sp is not None and self.device_state.enabled and \
                     t_ns - sp[0] <= p.setpoint_timeout_s * 1e9:
                 t_sp, (target, vel, sp_stamp) = sp
-                goal = np.empty_like(prev)
-                goal[:3] = extrapolated(target, vel, t_ns, t_sp, p.max_extrapolation_s)
                 tool = self.tool_gate[arm].at(t_ns)
                 if tool is not None:
                     self.tool[arm] = tool[1]
-                goal[3:] = self.tool[arm]
-                np.clip(goal, self.lo[arm], self.hi[arm], out=goal)
-                step = p.max_speed_rad_s * dt
-                cmd = prev + np.clip(goal - prev, -step, step)
+                cmd = servo_command(prev, target, vel, self.tool[arm], t_ns, t_sp, self.lo[arm],
+                                    self.hi[arm], p.max_speed_rad_s, dt, p.max_extrapolation_s)
                 if t_sp != self.used_sp[arm]:
                     self.used_sp[arm] = t_sp
                     self.record_latency(sp_stamp, 'console_to_command')
@@ -226,13 +225,8 @@ class ServoDrive(LabNode):
     def check_following(self, arm: str, t_ns: int) -> None:
         if self.enc[arm] is None or not self.device_state.enabled:
             return
-        err = float(np.max(np.abs(self.cmd[arm] - self.enc[arm])))
-        now = t_ns * 1e-9
-        if err <= self.p.following_error_limit_rad:
-            self.over_since[arm] = None
-        elif self.over_since[arm] is None:
-            self.over_since[arm] = now
-        elif now - self.over_since[arm] > self.p.following_error_time_s:
+        if self.following[arm].check(self.cmd[arm], self.enc[arm], t_ns * 1e-9):
+            err = float(np.max(np.abs(self.cmd[arm] - self.enc[arm])))
             self.cmd[arm] = self.held(arm, self.enc[arm])  # hold where the motors are
             self.fault(f'{arm}: following error {err:.3f} rad')
 

@@ -10,7 +10,7 @@ jaws: dissector knife_hinge = pitch, lifter jaw_upper / jaw_lower = pitch +/- op
 rad about the tip x axis; seed 000, Fig. 6), and the force the hand feels,
 ``console/<hand>/servo_cf`` (N, every ``tool_publish_every``-th): the tip force estimated
 from the motors' efforts on ``<arm>/actuators/measured_js`` (in real time the newest, read
-at that rate: a sampled subscription; under sim time the bus cycle stamped at or before the
+at that rate: a polled subscription; under sim time the bus cycle stamped at or before the
 console sample's stamp less ``effort_delay_s``, waited for: the same in every run and
 deployment, nodekit.lockstep.Gate) through the arm's statics on the teleop's nominal model
 (esd_robot.statics), plus the boundary spring; scaled, filtered, saturated, zero while the
@@ -143,7 +143,7 @@ class Teleop(LabNode):
             self.optional_inputs = {self.resolve_topic_name(f'{a}/actuators/measured_js')
                                     for a in HAND_OF}
         else:
-            self.motors = {a: self.create_sampled_subscription(
+            self.motors = {a: self.create_polled_subscription(
                 JointState, f'{a}/actuators/measured_js') for a in HAND_OF}
         self.gripper = {h: 0.0 for h in HAND_OF.values()}
         self.samples = {a: 0 for a in HAND_OF}

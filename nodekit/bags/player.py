@@ -35,7 +35,7 @@ from std_srvs.srv import Trigger
 from nodekit.node import LabNode
 from nodekit.runtime import run_node
 from nodekit.params import Param, ParameterError
-from nodekit.period_stats import SampleWindow
+from nodekit.period_stats import PercentileWindow
 
 from .playback_clock import PlaybackClock, sleep_until
 from .reader import open_bag, raw_messages
@@ -134,7 +134,7 @@ class Player(LabNode):
         self._step = 0
         self.done = False
         self.published = 0
-        self._late = SampleWindow()                # publish time - deadline
+        self._late = PercentileWindow()                # publish time - deadline
         self._clock_pub = None
         if self.p.clock:
             self._clock_pub = self.create_publisher(Clock, '/clock', 10)

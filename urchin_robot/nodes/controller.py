@@ -84,7 +84,7 @@ class Controller(LabNode):
         self.rejected = 0
         self.gate = Gate(self.sim_time, p.setpoint_delay_s)
         self.join = Join([self.gate], self.answer)
-        self.loop = self.create_sample_loop('control', p.sensor_rate_hz)
+        self.loop = self.create_triggered_loop('control', p.sensor_rate_hz)
         self.out = JointState(name=list(JOINTS))
         self.zero = np.zeros((12, 3))
         self.pub = self.create_publisher(JointState, 'servo_jf', self.qos_stream)

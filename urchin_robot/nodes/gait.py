@@ -22,7 +22,7 @@ from geometry_msgs.msg import Pose, PoseArray, TwistStamped
 from lab_robots_msgs.msg import OperatingState
 
 from nodekit import qos
-from nodekit.lockstep import Gate, Join, Sampler
+from nodekit.lockstep import Gate, Join, SamplingClock
 from nodekit.node import LabNode, stamp_from_ns, stamp_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param, ParameterError
@@ -89,7 +89,7 @@ class Gait(LabNode):
             self.create_subscription(OperatingState, f'{n}/operating_state',
                                      lambda m, n=n: self.device_states.__setitem__(n, m.state),
                                      qos.STATE)
-        self.sampler = Sampler(self, 'targets', p.rate_hz, self.join.trigger)
+        self.sampler = SamplingClock(self, 'targets', p.rate_hz, self.join.trigger)
         self.add_status('gait', lambda: (0, 'walking' if self.speed > 0 else 'standing', {
             'speed_m_s': f'{self.speed:.4f}', 'heading_deg': f'{math.degrees(self.heading):.1f}',
             'in_stance': int(self.stance[:6].sum()) if hasattr(self, 'stance') else 6,

@@ -15,7 +15,7 @@ import math
 from geometry_msgs.msg import TwistStamped
 
 from nodekit.keyboard import KeyReader
-from nodekit.lockstep import Sampler
+from nodekit.lockstep import SamplingClock
 from nodekit.node import LabNode, stamp_from_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param, ParameterError
@@ -64,7 +64,7 @@ class MasterConsole(LabNode):
                 raise ParameterError('source', 'keyboard', 'a terminal on stdin (start the '
                                      'launch script from a terminal)')
             self.get_logger().info(f'keyboard: {KEY_HELP}')
-        self.sampler = Sampler(self, 'cmd_vel', self.p.rate_hz, self.tick)
+        self.sampler = SamplingClock(self, 'cmd_vel', self.p.rate_hz, self.tick)
 
     def scripted(self, t_ns: int) -> bool:
         if self.t0 is None:

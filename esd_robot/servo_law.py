@@ -1,0 +1,54 @@
+"""The ESD motors' position servo, one bus cycle at a time (pure; nodes/servo_drive.py wires
+it to the encoder samples and setpoints).
+
+Each cycle the command moves toward its goal (the setpoint extrapolated to the sample, the
+tool angles, within the motor limits) by at most ``max_speed * dt``: a step change of the
+setpoint never asks the motors for more than their speed. The following error (command
+against encoder) may exceed its limit for at most ``time_s``; past that the drive holds where
+the motors are and FAULTs (``FollowingError``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nodekit.filters import extrapolated
+
+
+def servo_command(prev: np.ndarray, target: np.ndarray, vel: np.ndarray, tool: np.ndarray,
+                  t_ns: int, t_sp_ns: int, lo: np.ndarray, hi: np.ndarray,
+                  max_speed_rad_s: float, dt: float, max_extrapolation_s: float) -> np.ndarray:
+    """The motor command of the bus cycle at ``t_ns`` after ``prev``: the insertion and pair
+    motors toward ``target`` (rad, stamped ``t_sp_ns``, moving at ``vel``) extrapolated to
+    ``t_ns`` (at most ``max_extrapolation_s``), the tool motors toward ``tool``, clamped to
+    [lo, hi], at most ``max_speed_rad_s * dt`` from ``prev``."""
+    goal = np.empty_like(prev)
+    goal[:3] = extrapolated(target, vel, t_ns, t_sp_ns, max_extrapolation_s)
+    goal[3:] = tool
+    np.clip(goal, lo, hi, out=goal)
+    step = max_speed_rad_s * dt
+    return prev + np.clip(goal - prev, -step, step)
+
+
+@dataclass
+class FollowingError:
+    """The following-error watch of one arm's motors: ``check`` returns True once the error
+    has stayed above ``limit_rad`` for longer than ``time_s`` (times in s)."""
+
+    limit_rad: float
+    time_s: float
+    over_since: float | None = None
+
+    def reset(self) -> None:
+        self.over_since = None
+
+    def check(self, cmd: np.ndarray, enc: np.ndarray, now_s: float) -> bool:
+        err = float(np.max(np.abs(cmd - enc)))
+        if err <= self.limit_rad:
+            self.over_since = None
+        elif self.over_since is None:
+            self.over_since = now_s
+        elif now_s - self.over_since > self.time_s:
+            return True
+        return False

@@ -23,7 +23,8 @@ OP_CLIENT_MESSAGE = 0x01        # client -> server: u8 op, u32 channel, payload
 class FoxgloveClient:
     def __init__(self, url: str, keep: int = 8, open_timeout: float = 10.0) -> None:
         from websockets.sync.client import connect
-        self.ws = connect(url, subprotocols=SUBPROTOCOLS, open_timeout=open_timeout,
+        self.ws = connect(url, subprotocols=SUBPROTOCOLS,  # type: ignore[arg-type]
+                          open_timeout=open_timeout,
                           max_size=None).__enter__()     # closed by close()
         self.lock = threading.Lock()
         self.channels: dict[int, dict] = {}          # id -> the advertisement

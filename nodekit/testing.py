@@ -148,7 +148,7 @@ class NodeRig:
     the test's node, on one executor: the test talks to it over DDS (its state command,
     its inputs) and may look at its attributes between spins."""
 
-    def __init__(self, node: Node, device: Node) -> None:
+    def __init__(self, node: Node, device: Any) -> None:    # a LabNode
         from lab_robots_msgs.msg import OperatingState, StringStamped
 
         from . import qos

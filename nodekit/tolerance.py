@@ -10,16 +10,15 @@ controller never sees the drawn values: it has its own nominal model.
 from __future__ import annotations
 
 import dataclasses
-from typing import Mapping, TypeVar
+from typing import Any, Mapping
 
 import numpy as np
 
-T = TypeVar('T')
 TRUNCATE = 2.0
 
 
-def drawn(nominal: T, spread: Mapping[str, float], rng: np.random.Generator,
-          scale: float = 1.0) -> T:
+def drawn(nominal: Any, spread: Mapping[str, float], rng: np.random.Generator,
+          scale: float = 1.0) -> Any:
     """One unit of ``nominal`` (a dataclass instance); ``scale`` 0 gives the nominal."""
     if scale < 0.0:
         raise ValueError(f'tolerance scale must be >= 0, got {scale}')

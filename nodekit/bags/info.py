@@ -5,6 +5,7 @@ import argparse
 import sys
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
 from .reader import open_bag
 
@@ -14,7 +15,7 @@ def _fmt_time(ns: int) -> str:
     return f'{dt:%b %d %Y %H:%M:%S}.{ns % 10**9:09d} ({ns // 10**9}.{ns % 10**9:09d})'
 
 
-def _fmt_size(n: int) -> str:
+def _fmt_size(n: float) -> str:
     for unit in ('B', 'KiB', 'MiB', 'GiB'):
         if n < 1024 or unit == 'GiB':
             return f'{n:.1f} {unit}' if unit != 'B' else f'{n} B'
@@ -29,7 +30,7 @@ def summary(path: str | Path) -> dict:
     path = Path(path)
     with open_bag(path) as reader:
         duration_ns = max(reader.end_time - reader.start_time, 0)
-        topics = {}
+        topics: dict[str, dict[str, Any]] = {}
         for c in reader.connections:
             t = topics.setdefault(c.topic, {'type': c.msgtype, 'count': 0,
                                             'serialization_format': 'cdr'})

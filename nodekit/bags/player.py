@@ -24,6 +24,7 @@ import os
 import sys
 import threading
 import time
+from typing import Any
 from pathlib import Path
 
 
@@ -104,11 +105,11 @@ class Player(LabNode):
         unknown = wanted - {c.topic for c in self.reader.connections}
         if unknown:
             raise ParameterError('topics', sorted(unknown), 'topics present in the bag')
-        self.pubs = {}
+        self.pubs: dict[str, Any] = {}
         for conn in self.reader.connections:
             if conn.topic not in self.topics or conn.topic in self.pubs:
                 continue
-            profiles = [c.ext.offered_qos_profiles for c in self.reader.connections
+            profiles = [getattr(c.ext, 'offered_qos_profiles', []) for c in self.reader.connections
                         if c.topic == conn.topic]
             qos, consistent = playback_qos([q for ps in profiles for q in ps])
             if self.p.reliable or self.sim_time:      # lockstep: nothing may be lost
@@ -319,6 +320,7 @@ class Player(LabNode):
         msg = Clock()
         t = self.clock.bag_now()
         msg.clock.sec, msg.clock.nanosec = t // 10**9, t % 10**9
+        assert self._clock_pub is not None      # made with the clock
         self._clock_pub.publish(msg)
 
     def check_done(self) -> None:

@@ -159,6 +159,7 @@ class Recorder(LabNode):
     def _make_cb(self, topic: str, conn):
         clock = self.get_clock()
         writer = self.writer
+        assert writer is not None               # opened before any subscription
         counts = self.counts
 
         def cb(data: bytes) -> None:

@@ -125,7 +125,7 @@ class CdrSerializer:
         if plan is not None:
             return plan
         msgdef = self.store.get_msgdef(name)
-        cls = msgdef.cls
+        cls: Any = msgdef.cls
         fields = [(f, self._field(desc)) for f, desc in msgdef.fields]
         if [f for f, _ in fields] == ['structure_needs_at_least_one_member']:
             def plan(msg: Any) -> Any:              # an empty message (std_msgs/Empty)
@@ -149,7 +149,8 @@ class CdrSerializer:
         kind, rest = desc
         kind = kind.name
         if kind == 'NAME':
-            return lambda v, n=rest: self._plan(n)(v)
+            name: str = rest
+            return lambda v: self._plan(name)(v)
         if kind == 'BASE':
             return _BASE.get(rest[0], _same)
         sub, _ = rest

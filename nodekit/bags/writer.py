@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 from rosbags.interfaces import Connection, Qos
 from rosbags.rosbag2 import StoragePlugin, Writer
@@ -57,7 +57,7 @@ class BagWriter:
         return True
 
     def flush(self) -> None:
-        storage = self._writer.storage          # rosbags' McapWriter (pinned version)
+        storage: Any = self._writer.storage     # rosbags' McapWriter (pinned version)
         if storage.chunk.msgs:                  # a chunk holding at least one message
             storage.close_chunk()
         storage.bio.flush()

@@ -40,8 +40,9 @@ def record_run(nodes: Sequence[NodeSpec], bag: Path, namespace: str, regex: str,
     master = lockstep_master(nodes)
     if master is not None:       # on the simulated clock, and waited for before t = 0
         rec.params['use_sim_time'] = True
-        rec.params['lockstep_nodes'] = [*master.params['lockstep_nodes'], master.fqn]
-        master.params['lockstep_nodes'] = [*master.params['lockstep_nodes'], rec.fqn]
+        waited: list[str] = list(master.params['lockstep_nodes'])   # type: ignore[call-overload]
+        rec.params['lockstep_nodes'] = [*waited, master.fqn]
+        master.params['lockstep_nodes'] = [*waited, rec.fqn]
     lines: list[str] = []
 
     def out(line: str) -> None:
@@ -87,7 +88,8 @@ def _checked(item: str, spec: NodeSpec, param: str, value: Any) -> Any:
     from .container import node_class
     from .node import BASE_PARAMS
     try:
-        declared = {**BASE_PARAMS, **node_class(spec.module).PARAMS}
+        cls: Any = node_class(spec.module)
+        declared = {**BASE_PARAMS, **cls.PARAMS}
     except (ImportError, LookupError):
         return value
     decl = declared.get(param)
@@ -122,7 +124,8 @@ def mismatch_params(nodes: Sequence[NodeSpec], nominal: dict[str, dict[str, floa
     for node, params in nominal.items():
         for param, default in params.items():
             spec = by_name[node]
-            spec.params[param] = float(spec.params.get(param, default)) * (1.0 + factor)
+            value: Any = spec.params.get(param, default)
+            spec.params[param] = float(value) * (1.0 + factor)
 
 
 def bag_sets(bags: Sequence) -> list[list[Path]]:
@@ -170,7 +173,7 @@ def _merged(datas: Sequence[dict]) -> dict:
     import numpy as np
     out: dict = {}
     for key, first in datas[0].items():
-        vals = [d.get(key) for d in datas]
+        vals: list[Any] = [d.get(key) for d in datas]
         if all(isinstance(v, dict) for v in vals):
             out[key] = _merged(vals)
         elif (all(isinstance(v, list) and len(v) == len(first) for v in vals)

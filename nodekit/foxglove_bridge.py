@@ -133,7 +133,7 @@ class FoxgloveBridge(LabNode):
         self.types: dict[str, str] = {}                    # topic -> ROS type
         self.by_id: dict[int, str] = {}                    # channel id -> topic
         self.subs: dict[str, Any] = {}                     # topic -> ROS subscription
-        self.client_pubs: dict[tuple[int, int], tuple[Any, type]] = {}  # accepted: pub, class
+        self.client_pubs: dict[tuple[int, int], tuple[Any, Any]] = {}  # accepted: pub, class
         self.refused: set[tuple[int, int]] = set()
         self.sent = self.dropped_client_messages = self.published = 0
         self.refused_parameter_sets = self.work_errors = 0
@@ -150,7 +150,9 @@ class FoxgloveBridge(LabNode):
         self.ctx = foxglove.Context()
         self.server = foxglove.start_server(
             name=f'lab_robots {self.get_namespace()}', host=p.address, port=p.port,
-            capabilities=caps, server_listener=_Listener(self), supported_encodings=['cdr'],
+            # (the SDK's Protocol types the callbacks' arguments; _Listener takes them as Any)
+            capabilities=caps, server_listener=_Listener(self),  # type: ignore[arg-type]
+            supported_encodings=['cdr'],
             context=self.ctx, message_backlog_size=p.message_backlog)
         self.get_logger().info(f'Foxglove WebSocket on ws://{p.address}:{self.server.port} '
                                f'(client publishing: {sorted(self.allowed) or "none"})')
@@ -310,7 +312,7 @@ class FoxgloveBridge(LabNode):
         elif cc.topic in self.types and self.types[cc.topic] != msgtype:
             why = f'the graph carries {self.types[cc.topic]} there, not {msgtype}'
         cls = None
-        if why is None:
+        if why is None and msgtype is not None:
             try:
                 cls = message_class(msgtype)
             except (ImportError, AttributeError, ValueError) as err:

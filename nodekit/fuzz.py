@@ -7,7 +7,7 @@ one stamp moved) so most of a message stays plausible and reaches deep into a no
 from __future__ import annotations
 
 import time
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from hypothesis import strategies as st
@@ -22,7 +22,7 @@ MAX_SEQUENCE = 64           # an oversized array: longer than any of the graphs'
 STAMP_OFFSETS = (-1e6, -10.0, -0.5, -0.05, -0.001, 0.0, 0.001, 0.05, 0.5, 10.0, 1e6)
 
 
-def _floats(width: int) -> st.SearchStrategy:
+def _floats(width: Literal[16, 32, 64]) -> st.SearchStrategy:
     big = 3.4e38 if width == 32 else 1e308
     return st.one_of(st.sampled_from([0.0, -0.0, float('nan'), float('inf'), -float('inf'),
                                       big, -big, 1e-300 if width == 64 else 1e-38]),
@@ -83,13 +83,13 @@ def field_strategy(t: str) -> st.SearchStrategy:
                                                              max_size=size)))
         return lists
     if t.endswith(']') and '[' in t:
-        inner, n = t[:-1].split('[')
-        n = int(n)
+        inner, count = t[:-1].split('[')
+        n = int(count)
         return st.lists(_element(inner), min_size=n, max_size=n)
     return _element(t)
 
 
-def strategy_for(cls: type) -> st.SearchStrategy:
+def strategy_for(cls: Any) -> st.SearchStrategy:
     """Whole messages of ``cls``, every field drawn."""
     fields = cls.get_fields_and_field_types()
     return st.builds(lambda **kw: _make(cls, kw),
@@ -113,7 +113,7 @@ def _set(msg: Any, field: str, value: Any) -> None:
     setattr(msg, field, value)
 
 
-def _paths(cls: type, prefix: tuple = ()) -> list[tuple[tuple, str]]:
+def _paths(cls: Any, prefix: tuple = ()) -> list[tuple[tuple, str]]:
     """Every field path of ``cls`` (nested messages included) with its type string."""
     out = []
     for f, t in cls.get_fields_and_field_types().items():

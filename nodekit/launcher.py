@@ -43,7 +43,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 from .lifeline import ENV as LAUNCHER_PID_ENV, SHUTDOWN_GRACE_S
 from .transport import dds_environment
@@ -131,10 +131,16 @@ class _Proc:
         self.reported = False
         self.stopped = False                    # not running without having died (SIGSTOP)
 
+    @property
+    def process(self) -> subprocess.Popen:
+        """The running process (``start`` first)."""
+        assert self.popen is not None, f'{self.spec.name} not started'
+        return self.popen
+
     def running_state(self) -> str:
         """The process's state letter in /proc (R, S, D, T stopped, t traced, Z ...)."""
         try:
-            with open(f'/proc/{self.popen.pid}/stat', 'rb') as f:
+            with open(f'/proc/{self.process.pid}/stat', 'rb') as f:
                 return f.read().rsplit(b')', 1)[1].split()[0].decode()
         except (OSError, IndexError):
             return '?'
@@ -240,7 +246,7 @@ class Launcher:
         return 0
 
     def _restore_terminal(self) -> None:
-        if self._tty_saved is not None:
+        if self._tty_saved is not None and self._tty_fd is not None:
             try:
                 termios.tcsetattr(self._tty_fd, termios.TCSADRAIN, self._tty_saved)
             except (OSError, termios.error):
@@ -266,7 +272,7 @@ class Launcher:
     def _run(self) -> int:
         for p in self.procs:
             p.start(self._terminal_for(p.spec))
-            self._out(f'[launch] started {p.spec.name} (pid {p.popen.pid})')
+            self._out(f'[launch] started {p.spec.name} (pid {p.process.pid})')
         code = 0
         t_end = None if self.duration_s is None else time.monotonic() + self.duration_s
         while not self._stop.is_set():
@@ -293,16 +299,16 @@ class Launcher:
         if p.died_at is not None:
             if now - p.died_at >= p.spec.respawn_delay_s:
                 p.start(self._terminal_for(p.spec))
-                self._out(f'[launch] respawned {p.spec.name} (pid {p.popen.pid})')
+                self._out(f'[launch] respawned {p.spec.name} (pid {p.process.pid})')
             return 0
-        rc = p.popen.poll()
+        rc = p.process.poll()
         if rc is None:
             stopped = p.running_state() in ('T', 't')
             if stopped != p.stopped:
                 p.stopped = stopped
-                self._out(f'[launch] WARNING: {p.spec.name} (pid {p.popen.pid}) is stopped: '
+                self._out(f'[launch] WARNING: {p.spec.name} (pid {p.process.pid}) is stopped: '
                           'not running, not dead' if stopped else
-                          f'[launch] {p.spec.name} (pid {p.popen.pid}) runs again')
+                          f'[launch] {p.spec.name} (pid {p.process.pid}) runs again')
             return 0
         how = exit_text(rc)
         if p.spec.exit_ends_graph and rc == 0:
@@ -335,11 +341,11 @@ class Launcher:
                 if p.stopped or p.running_state() in ('T', 't'):
                     p.signal(signal.SIGCONT)     # a stopped process cannot end by itself
             deadline = time.monotonic() + wait
-            while time.monotonic() < deadline and any(p.popen.poll() is None for p in alive):
+            while time.monotonic() < deadline and any(p.process.poll() is None for p in alive):
                 time.sleep(0.02)
             if sig != signal.SIGINT:
                 for p in alive:
-                    if p.popen.poll() is not None:
+                    if p.process.poll() is not None:
                         self._out(f'[launch] {p.spec.name} needed {signal.Signals(sig).name}')
         for p in self.procs:
             for t in p.threads:
@@ -470,7 +476,7 @@ def compose_all(nodes: Sequence[NodeSpec], name: str = 'graph') -> list[NodeSpec
                      terminal=any(leaf.terminal for leaf in leaves))]
 
 
-def container(name: str, members: Sequence[NodeSpec], **kw: object) -> NodeSpec:
+def container(name: str, members: Sequence[NodeSpec], **kw: Any) -> NodeSpec:
     """Run ``members`` in one process (nodekit.container): what they publish to each other
     is delivered in-process; each stays its own node, with its parameters and topics."""
     return NodeSpec(name, 'nodekit.container', namespace=members[0].namespace,
@@ -481,7 +487,7 @@ def node_factory(package: str, namespace: str, params_files: Sequence[str]
                  ) -> Callable[..., NodeSpec]:
     """``node(name, **kw)`` -> the NodeSpec of ``<package>.nodes.<name>`` in ``namespace``
     with the graph's parameter files: what every robot's launch script lists."""
-    def node(name: str, **kw: object) -> NodeSpec:
+    def node(name: str, **kw: Any) -> NodeSpec:
         return NodeSpec(name, f'{package}.nodes.{name}', namespace=namespace,
                         params_files=params_files, **kw)
     return node

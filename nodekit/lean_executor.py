@@ -41,7 +41,8 @@ class LeanExecutor(Executor):
     def __init__(self, *, context: Any = None) -> None:
         super().__init__(context=context)
         self._key: tuple | None = None
-        self._wait_set = self._fast_set = None
+        self._wait_set: Any = None
+        self._fast_set: Any = None
         self._next_slow = 0.0
 
     # ------------------------------------------------------------------ entities

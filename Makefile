@@ -94,9 +94,9 @@ docs: env
 	$(PY) tools/docs_tables.py
 
 # every process of the three graphs killed (SIGKILL) and hung (SIGSTOP) mid-motion, in real
-# time: docs/safety.md (about 8 minutes on a quiet two-core machine)
+# time, twice: docs/safety.md (about 16 minutes on a quiet two-core machine)
 experiment-faults: env
-	$(PY) tools/fault_injection.py --report results/fault_injection.json
+	$(PY) tools/fault_injection.py --runs 2 --report results/fault_injection.json
 
 # every input topic of the three graphs, 1,000 hypothesis-drawn messages each, while the
 # robot moves: docs/safety.md (about 20 minutes)

@@ -7,8 +7,6 @@ from pathlib import Path
 from nodekit.testing import tool_module
 
 ROOT = Path(__file__).resolve().parent.parent
-# run 1 and run 2 of the fault trials side by side, one table: docs/safety.md
-MERGED_BY_HAND = {'results/fault_injection.md'}
 
 
 def test_the_readme_is_short():
@@ -24,7 +22,7 @@ def test_every_results_table_in_the_docs_is_what_results_holds():
             f'{doc.relative_to(ROOT)}: a results table is stale (python tools/docs_tables.py)'
         included |= set(dt.sources(text))
     results = {str(p.relative_to(ROOT)) for p in (ROOT / 'results').glob('*.md')}
-    assert results - MERGED_BY_HAND <= included, results - MERGED_BY_HAND - included
+    assert results <= included, results - included
 
 
 def test_a_stale_block_is_rewritten_from_its_source(tmp_path):

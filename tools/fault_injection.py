@@ -40,6 +40,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from nodekit import faults  # noqa: E402
+from nodekit.bags.report import provenance  # noqa: E402
 from nodekit.robots import ROBOTS  # noqa: E402
 from nodekit.testing import isolate_dds  # noqa: E402
 
@@ -349,29 +350,53 @@ def trial(spec: GraphSpec, mon: Monitor, proc_name: str, sig_name: str,
         runner.join(timeout=60)
 
 
+def _key(r: dict) -> tuple[str, str, str]:
+    return r['graph'], r['process'], r['signal']
+
+
+def _checked(r: dict) -> str:
+    return f"{r['out_of_limits']} ({r['checked_commands']})"
+
+
 def markdown(results: list[dict]) -> str:
-    def f(v, fmt='{:.1f}'):
+    """One row per trial (graph, process, signal), each run's figures side by side."""
+    def f(v: float | None, fmt: str = '{:.1f}') -> str:
         return '-' if v is None else fmt.format(v)
-    rows = ['| graph | process | signal | safe after (ms) | how | out-of-limit / checked | '
-            'named | recovery | jump ratio |', '|---|---|---|---|---|---|---|---|---|']
+
+    trials: dict[tuple[str, str, str], list[dict]] = {}
     for r in results:
-        if 'error' in r:
-            rows.append(f"| {r['graph']} | {r['process']} | {r['signal']} | "
-                        f"{r['error']} | | | | | |")
+        trials.setdefault(_key(r), []).append(r)
+    runs = max(len(v) for v in trials.values()) if trials else 0
+    each = f', run {" / ".join(str(i + 1) for i in range(runs))}' if runs > 1 else ''
+    rows = [f'| graph | process | signal | safe after (ms){each} | how | out-of-limit '
+            f'(checked){each} | named | recovery | jump ratio{each} |',
+            '|---|---|---|---|---|---|---|---|---|']
+    for (graph, proc, sig), rs in trials.items():
+        if any('error' in r for r in rs):
+            rows.append(f"| {graph} | {proc} | {sig} | "
+                        f"{'; '.join(r.get('error', 'ok') for r in rs)} | | | | | |")
             continue
-        rows.append(f"| {r['graph']} | {r['process']} | {r['signal']} | {f(r.get('safe_ms'))} "
-                    f"| {r['safe_by']} | {r['out_of_limits']} / {r['checked_commands']} | "
-                    f"{'yes' if r['named'] else 'NO'} | {r['recovery']}"
-                    f"{', enable' if 'enabled' in r else ''} | "
-                    f"{f(r.get('jump_ratio'), '{:.2f}')} |")
+        first = rs[0]
+        rows.append(
+            f"| {graph} | {proc} | {sig} | {' / '.join(f(r.get('safe_ms')) for r in rs)} "
+            f"| {first['safe_by']} | "
+            f"{' / '.join(_checked(r) for r in rs)} | "
+            f"{' / '.join('yes' if r['named'] else 'NO' for r in rs)} | {first['recovery']}"
+            f"{', enable' if 'enabled' in first else ''} | "
+            f"{' / '.join(f(r.get('jump_ratio'), '{:.2f}') for r in rs)} |")
+    ok = [r for r in results if 'error' not in r]
+    rows += ['', f"{len(results)} trials ({len(trials)} in each of {runs} runs): "
+             f"{sum(r['out_of_limits'] for r in ok)} out-of-limit commands of "
+             f"{sum(r['checked_commands'] for r in ok):,} checked; the launcher named the "
+             f"process in {sum(bool(r['named']) for r in ok)} of {len(results)}."]
     return '\n'.join(rows)
 
 
 def merged(old: list[dict], new: list[dict]) -> list[dict]:
-    """``old`` with each trial that ``new`` ran again (same graph, process, signal) replaced in
-    place, and the trials ``new`` adds at the end."""
-    def key(r: dict) -> tuple[str, str, str]:
-        return r['graph'], r['process'], r['signal']
+    """``old`` with each trial that ``new`` ran again (same graph, process, signal and run)
+    replaced in place, and the trials ``new`` adds at the end."""
+    def key(r: dict) -> tuple[str, str, str, int]:
+        return (*_key(r), r.get('run', 1))
     fresh = {key(r): r for r in new}
     out = [fresh.pop(key(r), r) for r in old]
     return out + [r for r in new if key(r) in fresh]
@@ -388,6 +413,8 @@ def main(argv: list[str] | None = None) -> int:
                     help='save each trial\'s commands here (npz)')
     ap.add_argument('--verbose', action='store_true', help='the nodes\' state changes')
     ap.add_argument('--report', type=Path, default=None, help='JSON of every trial (+ .md)')
+    ap.add_argument('--runs', type=int, default=1, help='every trial this many times (the '
+                    'report puts the runs side by side)')
     ap.add_argument('--merge', action='store_true',
                     help='into an existing --report: replace its trials of the same graph, '
                     'process and signal, keep the others')
@@ -397,22 +424,25 @@ def main(argv: list[str] | None = None) -> int:
     rclpy.init()
     results = []
     try:
-        for g in args.graph:
-            spec = SPECS[g]()
-            mon = Monitor(spec)
-            try:
-                for proc in args.process or spec.processes:
-                    if proc not in spec.processes:
-                        continue
-                    for sig in args.signal:
-                        r = trial(spec, mon, proc, sig, args.warm_s, args.hang_s, args.dump)
-                        print(json.dumps({k: v for k, v in r.items() if k not in
-                                          ('launcher_lines', 'events')}), flush=True)
-                        if args.verbose:
-                            print('\n'.join(r.get('events', [])), flush=True)
-                        results.append(r)
-            finally:
-                mon.close()
+        for run in range(1, args.runs + 1):
+            for g in args.graph:
+                spec = SPECS[g]()
+                mon = Monitor(spec)
+                try:
+                    for proc in args.process or spec.processes:
+                        if proc not in spec.processes:
+                            continue
+                        for sig in args.signal:
+                            r = trial(spec, mon, proc, sig, args.warm_s, args.hang_s,
+                                      args.dump)
+                            r['run'] = run
+                            print(json.dumps({k: v for k, v in r.items() if k not in
+                                              ('launcher_lines', 'events')}), flush=True)
+                            if args.verbose:
+                                print('\n'.join(r.get('events', [])), flush=True)
+                            results.append(r)
+                finally:
+                    mon.close()
     finally:
         rclpy.try_shutdown()
     print(markdown(results))
@@ -421,7 +451,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.merge and args.report.exists() else results
         args.report.parent.mkdir(parents=True, exist_ok=True)
         args.report.write_text(json.dumps(report, indent=1) + '\n')
-        args.report.with_suffix('.md').write_text(markdown(report) + '\n')
+        args.report.with_suffix('.md').write_text(markdown(report) + '\n\n' + provenance()
+                                                  + '\n')
     bad = [r for r in results if 'error' in r or r['out_of_limits'] or not r['named']]
     return 1 if bad else 0
 

@@ -39,7 +39,8 @@ from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock
 
 from . import qos
-from .node import ERROR, OK, WARN, LabNode, RateLoop, TriggeredLoop, stamp_from_ns
+from .loops import RateLoop, TriggeredLoop
+from .node import ERROR, OK, WARN, LabNode, stamp_from_ns
 from .period_stats import PercentileWindow
 from .params import Param
 

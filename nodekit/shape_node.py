@@ -2,7 +2,7 @@
 /tf_static and the MarkerArray.
 
 A robot's shape node (esd_robot.nodes.shape, ...) declares its inputs with ``sample()``
-(read at the viewer rate, never on every message: nodekit.node.PolledSubscription), its
+(read at the viewer rate, never on every message: nodekit.loops.PolledSubscription), its
 static frames, and ``compute()``: (frames, measured primitives, setpoint primitives) from the latest
 samples, through its robot's shape module. This class publishes, at ``rate_hz`` on the
 node's clock (simulated time in lockstep), ``/tf`` (tf2_msgs/TFMessage) and ``markers``
@@ -21,7 +21,8 @@ from typing import Any, Sequence
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from . import qos
-from .node import LabNode, PolledSubscription
+from .loops import PolledSubscription
+from .node import LabNode
 from .params import Param
 from .shape import Frame, MarkerCache, Primitive, ghost, tf_message
 

@@ -104,12 +104,13 @@ def default_executor(nodes: Sequence[LabNode]) -> Any:
 
 
 def run_nodes(build: Callable[[], Iterable[LabNode]], args: Sequence[str],
-              executor_for: Callable[[Sequence[LabNode]], Any] = default_executor) -> None:
+              executor_for: Callable[[Sequence[LabNode]], Any] = default_executor,
+              name: str = 'container') -> None:
     """Build the process's nodes (``build``, which may yield them one by one: those built
     before one failed are shut down too), spin them until a signal, the context's end or
     a node's ``request_exit``; exit with 0, 2 for an invalid parameter (the message on
     stderr names parameter, value and allowed range), 1 for any other error, or the code a
-    node asked for."""
+    node asked for. ``name`` says who refused a parameter when the error does not."""
     bind_to_launcher()
     close_by_default()
     stop: list[int] = []
@@ -143,8 +144,7 @@ def run_nodes(build: Callable[[], Iterable[LabNode]], args: Sequence[str],
                 n.exit_code = 0
         code = spin_all(nodes, executor) or 0
     except ParameterError as err:
-        name = getattr(err, 'node_name', 'node')
-        print(f'[{name}] {err}', file=sys.stderr, flush=True)
+        print(f'[{err.node_name or name}] {err}', file=sys.stderr, flush=True)
         code = EXIT_BAD_PARAMETER
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -166,4 +166,4 @@ def run_nodes(build: Callable[[], Iterable[LabNode]], args: Sequence[str],
 def run_node(node_cls: Callable[[], LabNode], args: Sequence[str] | None = None) -> None:
     """``main()`` of a node's executable: ``node_cls()`` alone in its process."""
     run_nodes(lambda: [node_cls()], sys.argv if args is None else args,
-              lambda nodes: make_executor())
+              lambda nodes: make_executor(), getattr(node_cls, '__name__', 'node'))

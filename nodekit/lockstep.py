@@ -40,7 +40,8 @@ from rosgraph_msgs.msg import Clock
 
 from . import qos
 from .loops import RateLoop, TriggeredLoop
-from .node import ERROR, OK, WARN, LabNode, stamp_from_ns
+from .diagnostics import ERROR, OK, WARN
+from .node import LabNode, stamp_from_ns
 from .period_stats import PercentileWindow
 from .params import Param
 

@@ -12,16 +12,13 @@ from __future__ import annotations
 import time
 from typing import TYPE_CHECKING, Any, Callable
 
-from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.node import Node
 
+from .diagnostics import OK, WARN
 from .period_stats import PeriodStats
 
 if TYPE_CHECKING:
     from .node import LabNode
-
-OK, WARN = DiagnosticStatus.OK, DiagnosticStatus.WARN
-
 
 class _Loop:
     """Period statistics of a loop, reported on /diagnostics as ``loop <name>``."""

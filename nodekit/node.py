@@ -9,7 +9,8 @@
   samples (``create_triggered_loop``: one tick per sample, the period from the sample stamps),
   their period statistics, late ticks and overruns reported on ``/diagnostics``
   (nodekit.loops);
-- latency from the source sample's stamp, per named hop (``record_latency``);
+- diagnostics (nodekit.diagnostics): named statuses, traffic counters and the latency from
+  the source sample's stamp per named hop (``record_latency``), the QoS audit of its peers;
 - input watchdogs on the node's clock, checked by the spin loop (nodekit.runtime) after
   every callback and at their deadlines (no timer of their own), reported on
   ``/diagnostics`` and calling the node's safe behaviour; a flapping input is logged once
@@ -24,27 +25,24 @@ from typing import Any, Callable, Sequence
 
 import rclpy
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from lab_robots_msgs.msg import OperatingState as OperatingStateMsg
 from lab_robots_msgs.msg import StringStamped
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.timer import Timer
-from rclpy.qos import QoSCompatibility, qos_check_compatible
 from rclpy.time import Time as RclTime
 
 from . import qos
+from .diagnostics import ERROR, OK, WARN, StatusFn, Traffic, diagnostic_array, incompatible_peers
 from .safety.follower import DeviceFollower
 from .safety.operating_state import FAULT, OperatingState
 from .params import Param, ParameterError, ParamSpec, declare_params
 from .loops import PolledSubscription, RateLoop, TriggeredLoop
-from .period_stats import PercentileWindow
 from .report_throttle import ReportThrottle
 from .safety.watchdog import OnStale, Watchdog
 
-OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
-StatusFn = Callable[[], tuple[int | bytes, str, dict[str, Any]]]   # level: OK, WARN, ERROR or 0-2
 
 MAX_WAIT_S = 0.5       # the longest wait of the spin loop (an infinite one busy-spins)
 _NS = 1_000_000_000
@@ -67,11 +65,6 @@ def stamp_from_ns(ns: int) -> Time:
 
 def stamp_ns(stamp: Time) -> int:
     return stamp.sec * _NS + stamp.nanosec
-
-
-def _level(level: Any) -> bytes:
-    """diagnostic_msgs wants a byte for the level (an int fails ROS_PYTHON_CHECK_FIELDS)."""
-    return level if isinstance(level, bytes) else bytes([int(level)])
 
 
 # set by nodekit.container while it constructs one of its nodes: the composition (in-process
@@ -153,13 +146,13 @@ class LabNode(Node):
         self.ready_announcer: Any = None         # under sim time (nodekit.runtime)
         self._busy = False                       # CRTK is_busy: the actuators are driven
         self._busy_ns: int | None = None
-        self.traffic: dict[str, int] = {}
-        self._latency: dict[str, PercentileWindow] = {}
+        self._traffic = Traffic()
+        self.traffic = self._traffic.counts         # count() adds to it: one dict lookup
         self.reports = ReportThrottle(clock=self.now_s)   # recurring warnings, counted
         self.exit_code: int | None = None
         self.qos_mismatches: list[str] = []
         self._next_audit = 0.0
-        self.add_status('traffic', self._traffic_status)
+        self.add_status('traffic', self._traffic.status)
         self.add_status('qos', lambda: (WARN, f'{len(self.qos_mismatches)} incompatible peers', {
             f'mismatch_{i}': m for i, m in enumerate(self.qos_mismatches)}) if
             self.qos_mismatches else (OK, 'every peer compatible', {}))
@@ -236,46 +229,20 @@ class LabNode(Node):
         self._statuses.append((name, fn))
 
     def _audit_qos(self) -> None:
-        """Peers whose QoS does not match ours (they exchange nothing with this node), from
-        the graph's view of both ends (the profiles as the middleware reports them)."""
-        me = (self.get_name(), self.get_namespace())
-        found = []
-        topics = {s.topic_name for s in self.subscriptions} | {p.topic_name
-                                                                for p in self.publishers}
-        for topic in sorted(topics):
-            pubs = self.get_publishers_info_by_topic(topic)
-            subs = self.get_subscriptions_info_by_topic(topic)
-            mine_p = [i for i in pubs if (i.node_name, i.node_namespace) == me]
-            mine_s = [i for i in subs if (i.node_name, i.node_namespace) == me]
-            for ours, theirs, role in ((mine_s, pubs, 'publisher'), (mine_p, subs, 'subscription')):
-                for o in ours:
-                    for t in theirs:
-                        if (t.node_name, t.node_namespace) == me:
-                            continue
-                        pq, sq = (t.qos_profile, o.qos_profile) if role == 'publisher' else (
-                            o.qos_profile, t.qos_profile)
-                        if qos_check_compatible(pq, sq)[0] == QoSCompatibility.ERROR:
-                            found.append(f'{topic}: {role} {t.node_namespace.rstrip("/")}/'
-                                         f'{t.node_name} has incompatible QoS')
+        """Log each peer newly found with a QoS that does not match ours."""
+        found = incompatible_peers(self)
         for m in found:
             if m not in self.qos_mismatches:
                 self.get_logger().warning(f'{m}: no messages pass between them')
-        self.qos_mismatches = sorted(set(found))
+        self.qos_mismatches = found
 
     def publish_diagnostics(self) -> None:
         now = self.now_s()
         if now >= self._next_audit:
             self._next_audit = now + self.QOS_AUDIT_PERIOD_S
             self._audit_qos()
-        arr = DiagnosticArray()
-        arr.header.stamp = self.stamp_now()
-        fqn = self.get_fully_qualified_name()
-        for name, fn in self._statuses:
-            level, message, values = fn()
-            arr.status.append(DiagnosticStatus(
-                level=_level(level), name=f'{fqn}: {name}', message=message, hardware_id=fqn,
-                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()]))
-        self._diag_pub.publish(arr)
+        self._diag_pub.publish(diagnostic_array(self.get_fully_qualified_name(),
+                                                self._statuses, self.stamp_now()))
 
     def count(self, name: str) -> None:
         """Count one message on ``name`` (sent or received); reported on /diagnostics."""
@@ -289,20 +256,8 @@ class LabNode(Node):
             # than it ticks), so now - stamp is not a latency (it came out -5 ms); in
             # lockstep a hop's delay is the design's (nodekit.lockstep), not measured
             return
-        w = self._latency.get(name)
-        if w is None:
-            w = self._latency[name] = PercentileWindow()
-        w.add((self._clock_handle.get_now().nanoseconds - stamp.sec * _NS - stamp.nanosec)
-              * 1e-9)
-
-    def _traffic_status(self) -> tuple[bytes, str, dict[str, Any]]:
-        values: dict[str, Any] = dict(self.traffic)
-        for name, w in self._latency.items():
-            pct = w.percentiles([50.0, 99.0])
-            if pct is not None:
-                values.update({f'{name}_samples': w.count, f'{name}_p50_ms': f'{1e3 * pct[0]:.3f}',
-                               f'{name}_p99_ms': f'{1e3 * pct[1]:.3f}'})
-        return OK, f'{sum(self.traffic.values())} messages', values
+        self._traffic.latency(name, (self._clock_handle.get_now().nanoseconds
+                                     - stamp.sec * _NS - stamp.nanosec) * 1e-9)
 
     # ----------------------------------------------------------------- loops, inputs
     def create_loop(self, name: str, rate_hz: float, callback: Callable[[], None]) -> RateLoop:

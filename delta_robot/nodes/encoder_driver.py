@@ -26,7 +26,8 @@ from delta_robot import serial_frame
 from delta_robot.devices.sensors import counts_to_angle
 from delta_robot.nodes.mock_delta import default_serial_link
 from delta_robot.parameters import ACTUATORS
-from nodekit.node import ERROR, OK, WARN, LabNode, stamp_from_ns
+from nodekit.diagnostics import ERROR, OK, WARN
+from nodekit.node import LabNode, stamp_from_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param
 

@@ -17,7 +17,8 @@ from delta_robot.parameters import ACTUATORS, GEOMETRY, geometry
 from delta_robot.pose import pose_msg
 from delta_robot.trajectories import NOMINAL
 from nodekit.conversions import finite_joint_values
-from nodekit.node import WARN, LabNode, stamp_ns
+from nodekit.diagnostics import WARN
+from nodekit.node import LabNode, stamp_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param
 from nodekit.period_stats import PercentileWindow

@@ -14,7 +14,8 @@ from lab_robots_msgs.msg import AnalogBlock
 from delta_robot.devices.sensors import ForceSensorParams, volts_to_force
 from delta_robot.parameters import MUSCLES
 from nodekit.conversions import joint_state
-from nodekit.node import WARN, LabNode
+from nodekit.diagnostics import WARN
+from nodekit.node import LabNode
 from nodekit.runtime import run_node
 from nodekit.params import Param
 

@@ -16,7 +16,8 @@ from delta_robot.parameters import ACTUATORS, GEOMETRY, geometry
 from delta_robot.pose import pose_from_msg
 from nodekit.conversions import joint_state
 from nodekit.filters import VelocityEstimator
-from nodekit.node import WARN, LabNode
+from nodekit.diagnostics import WARN
+from nodekit.node import LabNode
 from nodekit.runtime import run_node
 from nodekit.params import Param
 from nodekit.stamps import stamp_to_s

@@ -18,7 +18,8 @@ from esd_robot import kinematics as kin
 from esd_robot.parameters import ARM_LENGTH, INSERTION_MAX, INSERTION_MIN
 from nodekit.conversions import pose_parts
 from nodekit.filters import VelocityEstimator
-from nodekit.node import WARN, LabNode, stamp_ns
+from nodekit.diagnostics import WARN
+from nodekit.node import LabNode, stamp_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param
 

@@ -14,7 +14,8 @@ from geometry_msgs.msg import PoseArray, PoseStamped
 from esd_robot.joints import ARMS
 from esd_robot import tracker as trk
 from nodekit.conversions import fill_pose
-from nodekit.node import WARN, LabNode
+from nodekit.diagnostics import WARN
+from nodekit.node import LabNode
 from nodekit.runtime import run_node
 from nodekit.params import Param
 

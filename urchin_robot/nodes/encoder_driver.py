@@ -12,7 +12,8 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from nodekit.filters import VelocityEstimator
-from nodekit.node import WARN, LabNode
+from nodekit.diagnostics import WARN
+from nodekit.node import LabNode
 from nodekit.runtime import run_node
 from nodekit.params import Param
 from nodekit.stamps import stamp_to_s

@@ -209,7 +209,7 @@ class ClockMaster:
         self.clock_every = max(1, int(round(rate_hz / clock_publish_hz)))
         self.tick_every = max(1, int(round(rate_hz / tick_publish_hz))) if tick_publish_hz \
             else 1
-        self.round_trip = PercentileWindow()         # wall time from a tick to its last answer
+        self.round_trip = PercentileWindow()     # wall time from a tick to its last answer
         node.create_subscription(StringStamped, ACK_TOPIC, self._on_ack, qos.STREAM_LOCKSTEP)
         self._pace: Timer | None = None
         self._in_loop = False

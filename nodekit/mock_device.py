@@ -4,8 +4,9 @@ mock holds only its physics, its messages and its explicit choice of what its ac
 when they are not driven.
 
 ``MockDevice`` owns:
-- the clock master (nodekit.lockstep.ClockMaster): ``tick(t_ns)``, one device cycle, on the
-  wall clock or in lockstep;
+- the clock master (nodekit.lockstep.ClockMaster), on the wall clock or in lockstep: it runs
+  ``cycle(t_ns)``, one device cycle: the cycle commands age from, then the robot's
+  ``tick(t_ns)``;
 - the drives' communication watchdogs (nodekit.safety.drives.DriveGroup, one per channel in
   ``CHANNELS``, device time): a command drives its channel for ``command_timeout_s`` after
   the cycle it answered; then the channel is held (``on_hold``), and ``quick_stop_s`` later
@@ -49,7 +50,7 @@ class MockDevice(LabNode):
         ticking ``tick``; last in the subclass's ``__init__``, once what they act on
         exists."""
         self.setup_operating_state(ENABLED, self._on_state)
-        self.clock = ClockMaster.of(self, self.tick)
+        self.clock = ClockMaster.of(self, self.cycle)
         self.add_status('drives', lambda: (0, ', '.join(
             f'{c} {self.drives.state(c).value}' for c in self.CHANNELS), {
             'holds': self.drives.holds, 'refused_commands': self.drives.refused,
@@ -84,8 +85,7 @@ class MockDevice(LabNode):
             if not self._state().enabled:           # drives off: commands are not taken
                 yield False
                 return
-            if not self.lockstep:
-                self.record_latency(stamp, self.LATENCY)
+            self.record_latency(stamp, self.LATENCY)    # (in real time only)
             with self.clock.lock:
                 yield self.cycle_ns is not None and self.drives.command(channel, t,
                                                                         self.cycle_ns)
@@ -108,6 +108,12 @@ class MockDevice(LabNode):
         live = self.drives.live()
         self.set_busy(self._state().enabled and live, t_ns)
         return live
+
+    def cycle(self, t_ns: int) -> None:
+        """One device cycle ending at ``t_ns`` (what the clock master runs, under its lock):
+        commands from now on age from it, then the robot's ``tick``."""
+        self.cycle_ns = t_ns
+        self.tick(t_ns)
 
     def _on_state(self, old: str, new: str) -> None:
         with self.clock.lock:                  # between two device cycles, not inside one

@@ -56,16 +56,10 @@ def make_executor(default: str = 'events', *, from_env: bool = True) -> Any:
     return EventsExecutor()
 
 
-
-
-def spin(node: LabNode, executor: Any) -> int | None:
-    """Spin until the context shuts down or the node asks to exit: one callback at a time,
-    the watchdogs checked after each and woken for at their deadlines."""
-    return spin_all([node], executor)
-
-
 def spin_all(nodes: Sequence[LabNode], executor: Any) -> int | None:
-    """``spin`` for the nodes of one process (nodekit.container): until one asks to exit."""
+    """Spin the nodes of one process until the context shuts down or one asks to exit: one
+    callback at a time, the watchdogs checked after each and woken for at their
+    deadlines."""
     for n in nodes:
         n.take_over_watchdogs()
     wall = not any(n.sim_time for n in nodes)

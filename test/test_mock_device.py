@@ -1,6 +1,6 @@
 """nodekit.mock_device: every robot's mock obeys one device contract (the conformance test).
 
-Each mock is built in this process and driven by hand, cycle by cycle (``tick``) and command
+Each mock is built in this process and driven by hand, cycle by cycle (``cycle``) and command
 by command (its subscription callback), never spun: the device's own clock is the test's.
 For each robot:
 - disable: the actuators are safe before the next cycle (ESD drives off, Delta every valve
@@ -19,30 +19,28 @@ import pytest
 from lab_robots_msgs.msg import StringStamped
 from sensor_msgs.msg import JointState
 
+from nodekit.container import node_class
 from nodekit.node import stamp_from_ns
 from nodekit.safety.operating_state import DISABLED, ENABLED, FAULT
 from nodekit.safety.watchdog import DriveState
 
 
+def _stamped(msg, t_ns):
+    msg.header.stamp = stamp_from_ns(t_ns)
+    return msg
+
+
 class Arm:
     """The ESD arms; commands to the lifter, whose drives are watched like the dissector's."""
 
-    @staticmethod
-    def make():
-        from esd_robot.nodes.mock_arm import MockArm
-        return MockArm()
-
-    @staticmethod
-    def channel(node):
-        return 'lifter'
+    MODULE, CHANNEL = 'esd_robot.nodes.mock_arm', 'lifter'
 
     @staticmethod
     def send(node, t_ns, shift):
         names = node.arms['lifter'].names
         q = node.arms['lifter'].motors.phi + shift
         msg = JointState(name=names, position=q.tolist(), velocity=[0.0] * len(names))
-        msg.header.stamp = stamp_from_ns(t_ns)
-        node.on_command('lifter', msg)
+        node.on_command('lifter', _stamped(msg, t_ns))
         return np.clip(q, -node.p.motor_limit_rad, node.p.motor_limit_rad)
 
     @staticmethod
@@ -60,22 +58,14 @@ class Arm:
 class Delta:
     """The Delta's valve block."""
 
-    @staticmethod
-    def make():
-        from delta_robot.nodes.mock_delta import MockDelta
-        return MockDelta()
-
-    @staticmethod
-    def channel(node):
-        return 'valves'
+    MODULE, CHANNEL = 'delta_robot.nodes.mock_delta', 'valves'
 
     @staticmethod
     def send(node, t_ns, shift):
         from delta_robot.parameters import MUSCLES
         u = np.clip(node.u + shift * np.tile([1.0, -1.0], 6), 0.0, 10.0)
         msg = JointState(name=list(MUSCLES), effort=u.tolist())
-        msg.header.stamp = stamp_from_ns(t_ns)
-        node.on_command(msg)
+        node.on_command(_stamped(msg, t_ns))
         return u
 
     @staticmethod
@@ -91,22 +81,14 @@ class Delta:
 class Urchin:
     """The urchin's 36 joint drives."""
 
-    @staticmethod
-    def make():
-        from urchin_robot.nodes.mock_urchin import MockUrchin
-        return MockUrchin()
-
-    @staticmethod
-    def channel(node):
-        return 'joints'
+    MODULE, CHANNEL = 'urchin_robot.nodes.mock_urchin', 'joints'
 
     @staticmethod
     def send(node, t_ns, shift):
         from urchin_robot.parameters import JOINTS
         tau = np.full(36, 0.1 * shift)
         msg = JointState(name=list(JOINTS), effort=tau.tolist())
-        msg.header.stamp = stamp_from_ns(t_ns)
-        node.on_command(msg)
+        node.on_command(_stamped(msg, t_ns))
         return tau.reshape(12, 3)
 
     @staticmethod
@@ -124,7 +106,7 @@ ROBOTS = {'esd': Arm, 'delta': Delta, 'urchin': Urchin}
 @pytest.fixture(params=sorted(ROBOTS))
 def device(request, ros):
     robot = ROBOTS[request.param]
-    node = robot.make()
+    node = node_class(robot.MODULE)()
     yield robot, node
     node.destroy_node()
 
@@ -138,11 +120,11 @@ def test_disable_enable_and_the_drive_watchdog_are_the_same_contract_on_every_ro
     p = node.p
     period = int(round(1e9 / p.rate_hz))
     t = node.now_ns() - 10**9 - 2000 * period     # device cycles in the past of the enable
-    node.tick(t)
+    node.cycle(t)
     cmd = robot.send(node, t, 0.3)
-    assert robot.driven_by(node, cmd) and node.drives.live(robot.channel(node))
+    assert robot.driven_by(node, cmd) and node.drives.live(robot.CHANNEL)
     t += period
-    node.tick(t)
+    node.cycle(t)
 
     # disable: safe at once, before the next cycle; commands refused while disabled
     _state(node, 'disable')
@@ -151,23 +133,23 @@ def test_disable_enable_and_the_drive_watchdog_are_the_same_contract_on_every_ro
     cmd2 = robot.send(node, t, -0.3)
     assert robot.safe(node, cmd2) and not robot.driven_by(node, cmd2)
     t += period
-    node.tick(t)
+    node.cycle(t)
     assert robot.safe(node, cmd2) and not node.device_state.enabled
     assert node.drives.refused == refused       # not the watchdog's: the drives are off
 
     # enable: nothing moves by itself; a command stamped before the enable is refused
     _state(node, 'enable')
     assert node.device_state.state == ENABLED
-    assert node.drives.state(robot.channel(node)) == DriveState.IDLE
+    assert node.drives.state(robot.CHANNEL) == DriveState.IDLE
     t += period
-    node.tick(t)
+    node.cycle(t)
     assert robot.safe(node, cmd2)
     late = robot.send(node, t, 0.2)               # stamped at a cycle before the enable
     assert not robot.driven_by(node, late) and node.drives.refused == refused + 1
 
     # the next cycles on the wall clock's side of the enable: commands drive again
     t = node.now_ns()
-    node.tick(t)
+    node.cycle(t)
     cmd3 = robot.send(node, t, 0.2)
     assert robot.driven_by(node, cmd3) and node.drives.live()
     last = t
@@ -177,7 +159,7 @@ def test_disable_enable_and_the_drive_watchdog_are_the_same_contract_on_every_ro
     held_at = fault_at = None
     while fault_at is None and t < last + timeout + quick + 10 * period:
         t += period
-        node.tick(t)
+        node.cycle(t)
         if held_at is None and not node.drives.live():
             held_at = t
             assert robot.safe(node, cmd3) and node.device_state.state == ENABLED

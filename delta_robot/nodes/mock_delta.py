@@ -239,7 +239,6 @@ class MockDelta(MockDevice):
         """One converter frame ending at t_ns: the frame out, physics, force samples."""
         if self.last_ns is None:
             self.last_ns = t_ns - self.period_ns
-        self.cycle_ns = t_ns
         self.watch_drives(t_ns)
 
         # the frame carries the angles sampled at the start of the tick: the board's latency

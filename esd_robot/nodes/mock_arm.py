@@ -275,7 +275,6 @@ class MockArm(MockDevice):
         dt = elapsed / n_steps
         t = (t_ns - self.t0_ns) * 1e-9                 # device time since power-on
         stamp = stamp_from_ns(t_ns)
-        self.cycle_ns = t_ns
         self.watch_drives(t_ns)
         enabled = self.device_state.enabled
         self._cycles += 1

@@ -194,7 +194,7 @@ class ServoDrive(LabNode):
         with self.loop[arm].tick(t_ns):
             p = self.p
             last = self.last_ns[arm]
-            self.pause_after_gap(t_ns, last)                # after a hang: PAUSED until mock_arm
+            self.pause_after_gap(t_ns, last)          # after a hang: PAUSED until mock_arm
             dt = 0.0 if last < 0 else min((t_ns - last) * 1e-9, p.max_dt_s)  # says again
             self.last_ns[arm] = t_ns
             prev = self.cmd[arm]

@@ -57,6 +57,8 @@ def motor_values(msg: JointState | None) -> Motors | None:
     if msg is None or not len(msg.effort) == len(msg.velocity) == len(msg.name):
         return None
     return tuple(msg.name), tuple(msg.effort), tuple(msg.velocity)
+
+
 _TC = TeleopConfig()       # the mapping's defaults are the node's
 
 
@@ -132,13 +134,14 @@ class Teleop(LabNode):
         self.jaw_names = motor_names('lifter')[3:]
         # the drives' efforts: in real time the newest when the force is due (no wake-up
         # per bus cycle); under sim time every cycle, by stamp, and the force waits for it
-        self.effort_gate = {a: Gate(True, p.effort_delay_s) for a in HAND_OF}
         if self.sim_time:
+            self.effort_gate = {a: Gate(True, p.effort_delay_s) for a in HAND_OF}
             for a in HAND_OF:
                 self.create_subscription(JointState, f'{a}/actuators/measured_js',
                                          lambda m, a=a: self.on_motors(a, m), self.qos_stream)
             self.force_join = {a: Join([self.effort_gate[a]], lambda t, out, stamp, dt, a=a:
-                                       self.publish_force(a, out, stamp, dt)) for a in HAND_OF}
+                                       self.publish_force(a, out, stamp, dt, self.efforts_at(a, t)))
+                               for a in HAND_OF}
             # a graph without the arms (a replayed console) renders the boundary spring only
             self.optional_inputs = {self.resolve_topic_name(f'{a}/actuators/measured_js')
                                     for a in HAND_OF}
@@ -224,26 +227,27 @@ class Teleop(LabNode):
             self.tool_pub[arm].publish(joint_state(TOOLS[arm], tool_setpoints(arm, out, self.cfg),
                                                    stamp))
             dt = self.p.tool_publish_every / self.p.rate_hz
-            if self.sim_time and self.effort_gate[arm].watermark >= 0:
-                self.force_join[arm].trigger(stamp_ns(stamp), out, stamp, dt)
-            elif self.sim_time:                # no drive heard yet (none in this graph?)
-                self.publish_force(arm, out, stamp, dt)
-            else:
+            if not self.sim_time:
                 self.publish_force(arm, out, stamp, dt, motor_values(self.motors[arm].latest()))
+            elif self.effort_gate[arm].watermark < 0:     # no drive heard yet (none here?)
+                self.publish_force(arm, out, stamp, dt, None)
+            else:
+                self.force_join[arm].trigger(stamp_ns(stamp), out, stamp, dt)
 
     def on_motors(self, arm: str, msg: JointState) -> None:
         """Sim time: every bus cycle of the arm's drives, by stamp."""
         self.effort_gate[arm].put(stamp_ns(msg.header.stamp), motor_values(msg))
         self.force_join[arm].retry()
 
-    def publish_force(self, arm: str, out, stamp, dt: float, motors: Motors | None = None
-                      ) -> None:
+    def efforts_at(self, arm: str, t_ns: int) -> Motors | None:
+        """Sim time: the arm's drives at the bus cycle the gate gives for a console sample
+        stamped ``t_ns``."""
+        got = self.effort_gate[arm].at(t_ns)
+        return None if got is None else got[1]
+
+    def publish_force(self, arm: str, out, stamp, dt: float, motors: Motors | None) -> None:
         """The force the hand feels (and, for the lifter, the gripper's), from ``motors``
-        (the drives' names, efforts and velocities; under sim time those of the bus cycle
-        the gate gives for the console sample's stamp)."""
-        if self.sim_time:
-            got = self.effort_gate[arm].at(stamp_ns(stamp))
-            motors = None if got is None else got[1]
+        (the drives' names, efforts and velocities)."""
         f = self.feedback[arm].update(self.tip_force(arm, out.theta, motors), out.force_n,
                                       out.engaged, dt)
         w = WrenchStamped()

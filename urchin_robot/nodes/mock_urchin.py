@@ -161,7 +161,6 @@ class MockUrchin(MockDevice):
                 break
             self.plant.step(self.tau)
         self.last_ns = t_ns
-        self.cycle_ns = t_ns
         self.watch_drives(t_ns)
         q = self.plant.q
         ang = q[:, :2] + self.rng.normal(0.0, p.angle_noise_rad, (12, 2))

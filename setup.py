@@ -20,7 +20,7 @@ EXECUTABLES = {
     # the live view (shared by all robots)
     'foxglove_bridge': 'nodekit.foxglove_bridge:main',
     # ESD robot
-    'esd_master_console': 'esd_robot.nodes.master_console:main',
+    'esd_master_console': 'console.nodes.master_console:main',
     'esd_teleop': 'esd_robot.nodes.teleop:main',
     'esd_ik': 'esd_robot.nodes.ik:main',
     'esd_feedback_controller': 'esd_robot.nodes.feedback_controller:main',
@@ -67,7 +67,8 @@ PLUGINS = {
 setup(
     name=PACKAGE,
     version='0.1.0',
-    packages=find_packages(include=['nodekit*', 'esd_robot*', 'urchin_robot*', 'delta_robot*']),
+    packages=find_packages(include=['nodekit*', 'console*', 'esd_robot*', 'urchin_robot*',
+                                    'delta_robot*']),
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),

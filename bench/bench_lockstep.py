@@ -71,7 +71,8 @@ def reference_loop_s() -> float:
     return round(time.perf_counter() - t0, 3)
 
 
-def run(graph: str, placement: str, rtf: float) -> dict:
+def run_json(graph: str, placement: str, rtf: float) -> dict:
+    """One short experiment of ``graph``: its JSON (``doc``) and wall time, or its error."""
     cmd, name, rate = GRAPHS[graph]
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.monotonic()
@@ -82,8 +83,17 @@ def run(graph: str, placement: str, rtf: float) -> dict:
         wall = time.monotonic() - t0
         if p.returncode != 0:
             return {'error': (p.stdout + p.stderr)[-2000:], 'wall_s': wall}
-        f = factors(json.loads((Path(tmp) / 'results' / name).read_text()))
-    return {'achieved_real_time_factor': f, 'command_wall_s': round(wall, 1),
+        doc = json.loads((Path(tmp) / 'results' / name).read_text())
+    return {'doc': doc, 'command_wall_s': round(wall, 1)}
+
+
+def run(graph: str, placement: str, rtf: float) -> dict:
+    r = run_json(graph, placement, rtf)
+    if 'error' in r:
+        return r
+    rate = GRAPHS[graph][2]
+    f = factors(r['doc'])
+    return {'achieved_real_time_factor': f, 'command_wall_s': r['command_wall_s'],
             'tick_us': {k: round(1e6 / (rate * v), 1) for k, v in f.items() if v > 0}}
 
 

@@ -88,7 +88,7 @@ def run(seconds: float, warmup: float) -> dict:
         for placement, (host, extra) in PLACEMENTS.items():
             crossed0 = veth_bytes(b)
             console = in_namespace(hosts[host], [
-                '-m', 'esd_robot.nodes.master_console', '--ros-args', '-r', f'__ns:={NS}',
+                '-m', 'console.nodes.master_console', '--ros-args', '-r', f'__ns:={NS}',
                 '--params-file', config_path('esd.yaml'), '-p', 'cycles:=1000.0'],
                 env + extra, unset=('ROS_STATIC_PEERS',))
             side = in_namespace(a, [str(Path(__file__).resolve()), '--graph-side',

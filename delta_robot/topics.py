@@ -1,6 +1,6 @@
 """The Delta graph's topics (namespace /delta): the table its README prints and
 test/test_topics.py checks every running topic against (nodekit.topic_table)."""
-from esd_robot.topics import console_topics
+from console.topics import console_topics
 from nodekit.topic_table import COMMON, VIEW, J, P, S, Table, Topic, device_state_topics, \
     teleop_state_topics
 
@@ -16,7 +16,7 @@ TABLE = Table('/delta', [
     Topic('valves/command', J, 'effort: V (valve input, 0-10)', '1 kHz (2 per frame)',
           'servo_drive'),
     Topic('measured_cp', P, 'm, quaternion (base frame U0)', '250 Hz', 'fk'),
-    # teleop mode: one Omega.7 of the ESD console (esd_robot.nodes.master_console)
+    # teleop mode: one Omega.7 of the ESD console (console.nodes.master_console)
     *console_topics('100 Hz', '20 Hz', 'master_console (teleop)',
                     ('-', '(none: the Delta renders no force)'), ('-', '(none)')),
     *device_state_topics('servo_drive, mock_delta, master_console (teleop)'),

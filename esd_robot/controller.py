@@ -102,7 +102,7 @@ class KinematicFeedback:
             v = v + self.cfg.gain * self.theta_e
         u_dot = self.d * v                                   # J_q^-1 (...)
         lim = self.cfg.rate_limit_mm_s
-        u_dot = np.clip(u_dot, -lim, lim)
+        u_dot = np.minimum(np.maximum(u_dot, -lim), lim)
         self.u = self.u + dt * u_dot
         if self.cfg.backlash_comp_mm > 0.0:
             # take up the tendon-sheath slack ahead of a reversal: +/- delta in the

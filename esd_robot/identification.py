@@ -27,7 +27,7 @@ from scipy.spatial.transform import Rotation
 from esd_robot import kinematics as kin
 from esd_robot import tracker as trk
 from esd_robot.actuation import Transmission
-from esd_robot.console_script import ScriptConfig, theta_path
+from console.script import ScriptConfig, theta_path
 from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
 from esd_robot.devices.tendon_sheath import TendonSheathParams
 from esd_robot.plant import ArmModel, ArmParams, arm_unit

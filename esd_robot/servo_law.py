@@ -26,9 +26,9 @@ def servo_command(prev: np.ndarray, target: np.ndarray, vel: np.ndarray, tool: n
     goal = np.empty_like(prev)
     goal[:3] = extrapolated(target, vel, t_ns, t_sp_ns, max_extrapolation_s)
     goal[3:] = tool
-    np.clip(goal, lo, hi, out=goal)
+    np.minimum(np.maximum(goal, lo, out=goal), hi, out=goal)    # np.clip, without its wrappers
     step = max_speed_rad_s * dt
-    return prev + np.clip(goal - prev, -step, step)
+    return prev + np.minimum(np.maximum(goal - prev, -step), step)
 
 
 @dataclass

@@ -1,23 +1,8 @@
 """The ESD graph's topics (namespace /esd): the table its README prints and
 test/test_topics.py checks every running topic against (nodekit.topic_table)."""
+from console.topics import console_topics
 from nodekit.topic_table import COMMON, VIEW, J, P, Table, Topic, device_state_topics, \
     teleop_state_topics
-
-
-
-def console_topics(rate: str, gripper_rate: str, writer: str, force: tuple[str, str],
-                   grip_force: tuple[str, str]) -> list[Topic]:
-    """The master console's topics (esd_robot.nodes.master_console; the Delta's teleop
-    uses it too); ``force``, ``grip_force``: (rate, writer) of the forces to render."""
-    return [
-        Topic('console/<hand>/measured_cp', P, 'm, quaternion (device frame)', rate, writer),
-        Topic('console/<hand>/gripper/measured_js', J, 'rad', gripper_rate, writer),
-        Topic('console/<hand>/servo_cf', 'geometry_msgs/msg/WrenchStamped', 'N', *force),
-        Topic('console/<hand>/gripper/servo_jf', J, 'effort: N', *grip_force),
-        Topic('console/clutch', 'sensor_msgs/msg/Joy', 'buttons[0]: pressed',
-              'on change + 1 Hz, latched', writer),
-        Topic('console/operator_present', 'sensor_msgs/msg/Joy', 'buttons[0]: present',
-              'on change + 1 Hz, latched', writer)]
 
 
 TABLE = Table('/esd', [

@@ -61,6 +61,9 @@ class IntraPublisher:
         if self._always:
             self.last = obj
         comp = self._comp
+        if comp is not None:
+            comp.messages += 1
+            comp.deliveries += len(self._routes)
         if comp is not None and comp.executor is not None and \
                 threading.get_ident() != comp.owner:
             comp.post(self._routes, obj)          # a thread of a member's own: as DDS would
@@ -106,6 +109,9 @@ class Composition:
         self.executor: Any = None
         self._posted: collections.deque = collections.deque()
         self._scheduled = False
+        # what the members published, and to how many in-process subscribers (the clock
+        # master reports both per tick: bench/bench_tick_floor.py)
+        self.messages = self.deliveries = 0
 
     def publisher(self, node: Any, pub: Any) -> IntraPublisher:
         topic = pub.topic_name

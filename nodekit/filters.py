@@ -1,15 +1,33 @@
 """Signal filters shared by the robots' teleoperation cores."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from scipy.signal import butter
+
+
+def butter2(cutoff_hz: float, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """(b, a) of the 2nd-order Butterworth low-pass: ``scipy.signal.butter(2, cutoff_hz,
+    fs=rate_hz)`` to the bit (a test holds them equal), by its own steps for N = 2 (the
+    analogue prototype's poles, prewarped to the cutoff, the bilinear transform, the
+    polynomials), without importing scipy.signal: ~0.5 s of every teleop process's start."""
+    if not 0.0 < cutoff_hz < rate_hz / 2.0:
+        raise ValueError(f'cutoff {cutoff_hz} Hz must lie in (0, {rate_hz / 2.0}) Hz')
+    fs = 2.0                                              # normalised: Nyquist = 1
+    warped = 2.0 * fs * math.tan(math.pi * (2.0 * cutoff_hz / rate_hz) / fs)
+    poles = warped * -np.exp(1j * np.pi * np.arange(-1, 2, 2) / 4.0)     # buttap(2), lp2lp
+    gain = warped ** 2
+    fs2 = 2.0 * fs                                        # bilinear_zpk
+    poles_z = (fs2 + poles) / (fs2 - poles)
+    gain_z = gain * np.real(1.0 / np.prod(fs2 - poles))
+    return gain_z * np.poly(-np.ones(2)), np.poly(poles_z).real.copy()
 
 
 class LowPass3:
     """2nd-order Butterworth on a 3-vector (transposed direct form II, allocation-free)."""
 
     def __init__(self, cutoff_hz: float, rate_hz: float) -> None:
-        b, a = butter(2, cutoff_hz, fs=rate_hz)
+        b, a = butter2(cutoff_hz, rate_hz)
         self.b, self.a = b, a
         self.z = np.zeros((2, 3))
         self.y = np.zeros(3)

@@ -379,6 +379,10 @@ class ClockMaster:
                 'real_time_factor': self.rtf,
                 'achieved_real_time_factor': f'{self.achieved_factor():.3f}',
                 'waiting_for': ', '.join(self.waiting) or '-'}
+        comp = getattr(self.node, '_composition', None)
+        if comp is not None and self.ticks:   # composed: the traffic a tick carries
+            vals.update(messages_per_tick=f'{comp.messages / self.ticks:.2f}',
+                        deliveries_per_tick=f'{comp.deliveries / self.ticks:.2f}')
         pct = self.round_trip.percentiles([50.0, 99.0])
         if pct is not None:
             vals.update(round_trip_p50_ms=f'{1e3 * pct[0]:.3f}',

@@ -15,6 +15,7 @@ middleware's reason ("read-only") instead of being accepted and ignored.
 """
 from __future__ import annotations
 
+import importlib
 import math
 from dataclasses import dataclass
 from types import SimpleNamespace
@@ -169,3 +170,16 @@ def _override_value(node: Node, name: str) -> Any:
         ParameterType.PARAMETER_DOUBLE_ARRAY: list(msg.double_array_value),
         ParameterType.PARAMETER_STRING_ARRAY: list(msg.string_array_value),
     }.get(msg.type)
+
+
+def plugin(spec: str, name: str) -> Any:
+    """The object a ``module:attribute`` parameter names (a plug-in, as pluginlib's class
+    names are parameters in ros2_control); a ParameterError naming ``name`` if it is not
+    importable."""
+    module, _, attr = str(spec).partition(':')
+    if module and attr:
+        try:
+            return getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError):
+            pass
+    raise ParameterError(name, spec, 'module:attribute of an installed module')

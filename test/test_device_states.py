@@ -110,7 +110,7 @@ def test_mock_arm_disable_turns_the_drives_off(rig, node):
 
 
 def test_master_console_disable_renders_no_force(rig, node):
-    from esd_robot.nodes.master_console import MasterConsole
+    from console.nodes.master_console import MasterConsole
     r = rig(MasterConsole)
     dev = r.dev
     pub = node.create_publisher(WrenchStamped, '/console/left/servo_cf', qos.STREAM)
@@ -334,7 +334,7 @@ def test_a_loop_whose_hardware_went_silent_pauses_until_the_hardware_reports(rig
 
 
 DEVICES = ['esd_robot.nodes.mock_arm:MockArm', 'esd_robot.nodes.servo_drive:ServoDrive',
-           'esd_robot.nodes.master_console:MasterConsole',
+           'console.nodes.master_console:MasterConsole',
            'esd_robot.nodes.feedback_controller:FeedbackController',
            'delta_robot.nodes.mock_delta:MockDelta', 'delta_robot.nodes.servo_drive:ServoDrive',
            'urchin_robot.nodes.mock_urchin:MockUrchin',

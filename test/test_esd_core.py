@@ -9,13 +9,11 @@ from scipy.spatial.transform import Rotation
 from esd_robot import kinematics as kin
 from esd_robot import tracker as trk
 from esd_robot.actuation import WireGeometry
-from esd_robot.console_script import ScriptConfig, master_sample, theta_path, wrist_path
+from console.script import ScriptConfig, master_sample, theta_path
 from esd_robot.controller import CLOSED_LOOP, OPEN_LOOP, FeedbackConfig, KinematicFeedback
-from esd_robot.devices.omega7 import WRIST_RANGE_RAD, Omega7, Omega7Params
 from esd_robot.devices.optical_tracker import OpticalTracker, TrackerParams
 from esd_robot.devices.tendon_sheath import TendonSheath, TendonSheathParams
 from esd_robot.teleop_core import ArmTeleop, ForceFeedback, TeleopConfig, tool_setpoints
-from nodekit.conversions import pitch
 
 D = 2.5
 
@@ -231,31 +229,6 @@ def test_the_lifters_jaws_turn_with_the_pitch_and_open_about_it():
         [np.deg2rad(60.0), np.deg2rad(60.0 - 45.0)])
 
 
-def test_the_scripted_wrist_is_level_at_the_start_and_every_whole_period_and_swings_between():
-    cfg = ScriptConfig(period_s=8.0, cycles=2.0, wrist_rad=0.3)
-    t0 = cfg.start_s + cfg.ramp_s
-    for t in (0.0, t0 - 1e-6, t0, t0 + 8.0, t0 + 16.0, t0 + 30.0):
-        np.testing.assert_allclose(wrist_path(cfg, t), 0.0, atol=1e-12)
-    pitches = [wrist_path(cfg, t0 + u)[1] for u in np.linspace(0.0, 8.0, 801)]
-    assert max(pitches) == pytest.approx(0.3) and min(pitches) == pytest.approx(-0.3)
-    assert np.abs(np.diff(pitches)).max() < 0.3 * 2 * np.pi / 800 + 1e-9     # no step
-    assert not wrist_path(ScriptConfig(motion='hold'), t0 + 2.0).any()
-
-
-def test_the_omega7_wrist_reports_its_pitch_within_its_range_and_resolution():
-    dev = Omega7(Omega7Params(wrist_noise_rad=0.0))
-    q = dev.sense_wrist(np.array([0.1, 0.4, -0.2]))
-    np.testing.assert_allclose(Rotation.from_quat(q).as_euler('xyz'), [0.1, 0.4, -0.2],
-                               atol=dev.p.wrist_resolution_rad)
-    assert abs(pitch(q) - 0.4) <= 0.5 * dev.p.wrist_resolution_rad + 1e-12
-    assert pitch(dev.sense_wrist(np.array([0.0, 3.0, 0.0]))) == pytest.approx(
-        WRIST_RANGE_RAD, abs=dev.p.wrist_resolution_rad)
-    # its noise its own stream: the position's draws are a wristless device's
-    a, b = Omega7(Omega7Params()), Omega7(Omega7Params())
-    a.sense_wrist(np.zeros(3))
-    np.testing.assert_array_equal(a.sense(np.ones(3)), b.sense(np.ones(3)))
-
-
 def test_the_statics_estimate_inverts_the_load_a_tip_force_puts_on_the_motors():
     from esd_robot.actuation import Transmission
     from esd_robot.statics import friction_compensated, motor_loads, tip_force_from_efforts
@@ -356,19 +329,6 @@ def test_the_gripper_force_is_zero_when_not_engaged_and_saturates_at_its_own_lim
         f = ff.update([3.0], 0.0, True, 0.025)
     assert f[0] == pytest.approx(2.0)                           # its limit, not the hand's
     assert ff.update([1.0], 0.0, False, 0.025).tolist() == [0.0]
-    dev = Omega7(Omega7Params())
-    assert dev.render_grip_force(9.0) == 8.0 and dev.render_grip_force(-9.0) == -8.0
-    assert dev.render_grip_force(float('nan')) == 0.0
-
-
-def test_the_scripted_left_hand_closes_its_gripper_once_per_period():
-    from esd_robot.console_script import grip_path
-    cfg = ScriptConfig(period_s=8.0, gripper_rad=0.2, grasp_rad=0.18)
-    t0 = cfg.start_s + cfg.ramp_s
-    assert grip_path(cfg, t0 - 0.5) == pytest.approx(0.2)       # open until the ramp ends
-    assert grip_path(cfg, t0 + 4.0) == pytest.approx(0.02)      # closed half a period on
-    assert grip_path(cfg, t0 + 8.0) == pytest.approx(0.2)
-    assert master_sample(cfg, t0 + 4.0)[1] == pytest.approx(0.02)
 
 
 def test_the_rendered_force_is_zero_when_not_engaged_never_steps_and_saturates():
@@ -392,19 +352,12 @@ def test_the_rendered_force_is_zero_when_not_engaged_never_steps_and_saturates()
 def test_console_circle_traces_theta_circle_through_the_mapping():
     cfg = ScriptConfig(amplitude_rad=0.6, period_s=8.0, scale=0.25)
     for t in (3.5, 5.0, 7.25, 9.0):
-        pos, _, present, clutch = master_sample(cfg, t)
+        pos, _, present, clutch = master_sample(cfg, t, lambda th: kin.tip_position(th, 30.0))
         tip = kin.tip_position(np.zeros(2), 30.0, 20.0) + cfg.scale * pos
         theta, _, ok = kin.solve_tip_target(tip, 30.0)
         assert ok and present and not clutch
         np.testing.assert_allclose(theta, theta_path(cfg, t), atol=1e-9)
         assert np.hypot(*theta) == pytest.approx(0.6)
-
-
-def test_omega7_workspace_and_force_saturation():
-    dev = Omega7(Omega7Params(noise_mm=0.0, resolution_mm=0.01))
-    assert np.hypot(*dev.sense(np.array([200.0, 0, 0]))[:2]) == pytest.approx(80.0)
-    np.testing.assert_allclose(dev.render_force(np.array([30.0, 0, 40.0])), [7.2, 0, 9.6])
-    np.testing.assert_allclose(dev.render_force(np.array([np.nan, 0, 0])), 0.0)
 
 
 def test_the_setpoint_circle_check_holds_for_any_window_and_catches_a_re_engagement():

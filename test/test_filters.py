@@ -25,3 +25,20 @@ def test_extrapolated_setpoint_goes_forward_at_most_max_s():
     np.testing.assert_allclose(extrapolated(q, v, 1_010_000_000, 1_000_000_000, 0.05), [1.02])
     np.testing.assert_allclose(extrapolated(q, v, 2_000_000_000, 1_000_000_000, 0.05), [1.1])
     np.testing.assert_allclose(extrapolated(q, v, 900_000_000, 1_000_000_000, 0.05), [1.0])
+
+
+@pytest.mark.parametrize('rate_hz', [100.0, 200.0, 500.0, 1000.0])
+def test_butter2_is_scipys_second_order_butterworth_to_the_bit(rate_hz):
+    from scipy.signal import butter
+    from nodekit.filters import butter2
+    for cutoff_hz in np.linspace(0.5, rate_hz / 2.0 - 1.0, 37):
+        b, a = butter2(cutoff_hz, rate_hz)
+        b_ref, a_ref = butter(2, cutoff_hz, fs=rate_hz)
+        assert np.array_equal(b, b_ref) and np.array_equal(a, a_ref), cutoff_hz
+
+
+@pytest.mark.parametrize('cutoff_hz', [0.0, -1.0, 50.0, 80.0])
+def test_butter2_refuses_a_cutoff_outside_zero_to_nyquist(cutoff_hz):
+    from nodekit.filters import butter2
+    with pytest.raises(ValueError, match='cutoff'):
+        butter2(cutoff_hz, 100.0)

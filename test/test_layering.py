@@ -1,5 +1,5 @@
-"""The layering of the code: the robots build on nodekit, never the other way round; the
-safety layer is pure; the drives' safety lives in one place (nodekit.mock_device,
+"""The layering of the code: the robots build on nodekit and the console, never the other way
+round; the safety layer is pure; the drives' safety lives in one place (nodekit.mock_device,
 nodekit.safety), not in each robot; no import cycle among nodekit's modules."""
 import ast
 import graphlib
@@ -59,11 +59,14 @@ def test_no_robot_package_runs_its_own_drive_safety(name):
     assert not found, f'{name} in {found}: the device base (nodekit.mock_device) owns it'
 
 
-def test_nodekit_imports_no_robot_package():
+@pytest.mark.parametrize('package', ['nodekit', 'console'])
+def test_the_toolkit_and_the_console_import_no_robot_package(package):
+    """nodekit is every robot's; the console serves the ESD and the Delta teleops alike
+    (the arm its script is computed for is a parameter, console.script)."""
     found = {str(p.relative_to(ROOT)): sorted(m for m in _imports(p)
                                               if m.split('.')[0] in ROBOT_PACKAGES)
-             for p in _sources('nodekit')}
-    assert not {k: v for k, v in found.items() if v}
+             for p in _sources(package)}
+    assert _sources(package) and not {k: v for k, v in found.items() if v}
 
 
 def test_the_safety_layer_is_pure():

@@ -15,7 +15,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 NODES = {
-    'esd_robot.nodes.master_console': 'MasterConsole',
+    'console.nodes.master_console': 'MasterConsole',
     'esd_robot.nodes.teleop': 'Teleop',
     'esd_robot.nodes.ik': 'Ik',
     'esd_robot.nodes.feedback_controller': 'FeedbackController',

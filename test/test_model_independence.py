@@ -5,7 +5,7 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ('esd_robot', 'delta_robot', 'urchin_robot', 'nodekit')
+PACKAGES = ('esd_robot', 'delta_robot', 'urchin_robot', 'nodekit', 'console')
 # every module that computes a command from a model of the plant
 CONTROLLERS = ('esd_robot.controller', 'esd_robot.nodes.feedback_controller',
                'esd_robot.nodes.servo_drive', 'esd_robot.nodes.ik', 'esd_robot.nodes.teleop',
@@ -16,7 +16,7 @@ CONTROLLERS = ('esd_robot.controller', 'esd_robot.nodes.feedback_controller',
 
 # the master console is the operator's input, not the plant: the teleop reads its published
 # range (the gripper's), as a driver reads a sensor's datasheet
-INPUT_DEVICES = ('esd_robot.devices.omega7',)
+INPUT_DEVICES = ('console.omega7',)
 
 
 def is_plant(module: str) -> bool:

@@ -29,3 +29,12 @@ def test_param_arrays_and_choices():
     with pytest.raises(ParameterError) as e:
         mode.check('mode', 'feedback')
     assert 'one of open_loop, closed_loop' in str(e.value)
+
+
+def test_a_plugin_parameter_names_an_importable_attribute_or_is_refused_by_name():
+    import math
+    from nodekit.params import ParameterError, plugin
+    assert plugin('math:hypot', 'script_arm') is math.hypot
+    for bad in ('math', 'math:', ':hypot', 'math:no_such', 'no_such_module:f', ''):
+        with pytest.raises(ParameterError, match="'script_arm'"):
+            plugin(bad, 'script_arm')

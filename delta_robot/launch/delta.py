@@ -56,7 +56,7 @@ def graph(args) -> list[NodeSpec]:
         # the console's devices sampled at the trajectory's 100 Hz: a 500 Hz console would
         # take the CPU the drives' loop needs on a two-core machine (README)
         keyboard = args.console == 'keyboard'    # its q ends the session
-        nodes.append(NodeSpec('master_console', 'esd_robot.nodes.master_console', namespace=NS,
+        nodes.append(NodeSpec('master_console', 'console.nodes.master_console', namespace=NS,
                               params={'source': args.console, 'rate_hz': 100.0,
                                       'motion': args.motion, 'cycles': 1000.0,
                                       'frame_parent': 'delta_base'},

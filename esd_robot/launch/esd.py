@@ -31,6 +31,7 @@ GRASP_N_PER_RAD = 20.0      # the fold of it the lifter's jaws hold
 
 def graph(args) -> list[NodeSpec]:
     node = node_factory('esd_robot', NS, [config_path('esd.yaml')])
+    console = node_factory('console', NS, [config_path('esd.yaml')])     # the Omega.7 pair
 
     control = [node('tracker_driver'), node('teleop'), node('ik'),
                node('feedback_controller', params={'mode': args.mode}), node('servo_drive')]
@@ -56,9 +57,10 @@ def graph(args) -> list[NodeSpec]:
         keyboard = args.console == 'keyboard'        # its q ends the session
         # the console respawns (the teleop re-engages only with the operator: README,
         # Faults), but not an experiment's script (its death fails the experiment)
-        nodes.append(node('master_console', params=console_params, terminal=keyboard,
-                          exit_ends_graph=args.until_console_done or keyboard,
-                          required=args.until_console_done, respawn=not args.until_console_done))
+        nodes.append(console('master_console', params=console_params, terminal=keyboard,
+                             exit_ends_graph=args.until_console_done or keyboard,
+                             required=args.until_console_done,
+                             respawn=not args.until_console_done))
     nodes += viewer(NS, node, args)
     if args.record:
         nodes.append(recorder(NS, args.record, f'^({NS}/.*|/clock|/tf|/tf_static)$'))

@@ -66,7 +66,7 @@ class Ik(LabNode):
             return
         theta, d_ins, ok = kin.solve_tip_target(parsed[0] / MM, self.p.arm_length_mm,
                                                 self.p.bend_limit_rad)
-        d_c = float(np.clip(d_ins, self.p.insertion_min_mm, self.p.insertion_max_mm))
+        d_c = min(max(float(d_ins), self.p.insertion_min_mm), self.p.insertion_max_mm)
         if not ok or d_c != d_ins:
             self.clamped[arm] += 1
             self.report_recurring(f'{arm} boundary', f'{arm}: target outside the workspace, '

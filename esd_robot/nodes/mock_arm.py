@@ -241,7 +241,7 @@ class MockArm(MockDevice):
         with self.command(arm, msg.header.stamp, f'{arm}/actuators/servo_jp') as take:
             if take:
                 lim = self.p.motor_limit_rad
-                self.phi_cmd[arm] = np.clip(q, -lim, lim)
+                self.phi_cmd[arm] = np.minimum(np.maximum(q, -lim), lim)
                 vel = np.array(msg.velocity) if len(msg.velocity) == len(q) else np.zeros_like(q)
                 self.omega_cmd[arm] = np.where(np.isfinite(vel), vel, 0.0)
 

@@ -78,6 +78,9 @@ def run_health(bag: str | Path) -> dict[str, Any]:
                                'real_time_factor': float(vals['real_time_factor']),
                                'achieved_real_time_factor':
                                    float(vals['achieved_real_time_factor'])}
+            for k in ('messages_per_tick', 'deliveries_per_tick'):   # composed only
+                if k in vals:
+                    out['lockstep'][k] = float(vals[k])
         elif what == 'traffic':
             for k, v in vals.items():
                 if k.endswith('_p99_ms') or k.endswith('_p50_ms'):

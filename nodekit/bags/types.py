@@ -161,6 +161,8 @@ class CdrSerializer:
                                                bytes(v), dtype)
             return lambda v: np.asarray(v, dtype)
         conv = self._field(sub)
+        if conv is _same:                      # strings: the list as it is
+            return list
         return lambda v: [conv(x) for x in v]
 
 

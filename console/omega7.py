@@ -44,8 +44,8 @@ class Omega7:
         pos = np.array(pos_mm, dtype=float)
         if r > self.p.workspace_radius_mm:
             pos[:2] *= self.p.workspace_radius_mm / r
-        pos[2] = np.clip(pos[2], -self.p.workspace_half_height_mm,
-                         self.p.workspace_half_height_mm)
+        h = self.p.workspace_half_height_mm
+        pos[2] = min(max(float(pos[2]), -h), h)
         pos = pos + self.rng.normal(0.0, self.p.noise_mm, 3)
         q = self.p.resolution_mm
         return np.round(pos / q) * q if q > 0 else pos
@@ -54,7 +54,8 @@ class Omega7:
         """The handle's orientation (x, y, z, w) the device reports for a wrist at
         (roll, pitch, yaw) rad: each angle clipped to its range, with noise and resolution."""
         p = self.p
-        a = np.clip(np.asarray(rpy_rad, dtype=float), -WRIST_RANGE_RAD, WRIST_RANGE_RAD)
+        a = np.minimum(np.maximum(np.asarray(rpy_rad, dtype=float), -WRIST_RANGE_RAD),
+                       WRIST_RANGE_RAD)
         a = a + self.wrist_rng.normal(0.0, p.wrist_noise_rad, 3)
         q = p.wrist_resolution_rad
         a = np.round(a / q) * q if q > 0 else a

@@ -9,19 +9,23 @@ The wrist moves with the motion (seed 000, Fig. 6: the pitch drives the distal t
 circle and the figure-eight the pitch swings by +/- ``wrist_rad`` once per period (a sine),
 the roll by half of that, the yaw out to half of it and back (1 - cos); all are zero at
 every whole period, so the ramp and the end of the script hold the wrist level. The master
-console's right hand mirrors the left's wrist (esd_robot.nodes.master_console.MIRROR), and
+console's right hand mirrors the left's wrist (console.nodes.master_console.MIRROR), and
 presses forward once per period (``press_mm`` at the tip, through the teleop scaling: the
 dissector's knife pushed into the tissue ahead of it and back).
+
+The arm is a plug-in: the hand follows ``tip(theta)``, the tip (mm) of the arm the script is
+computed for at the bending ``theta`` (the master console names it by a parameter,
+``script_arm``: the ESD's continuum section, esd_robot.kinematics.tip_position).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
-from . import kinematics as kin
-
 MOTIONS = ('circle', 'figure8', 'hold')
+TipOf = Callable[[np.ndarray], np.ndarray]     # bending theta (rad, 2) -> the arm's tip (mm)
 
 
 @dataclass
@@ -33,7 +37,6 @@ class ScriptConfig:
     ramp_s: float = 2.0
     start_s: float = 1.0          # operator present at 0.5 s, motion from start_s
     scale: float = 0.25           # teleop scaling the script is computed for
-    s_mm: float = 30.0
     gripper_rad: float = 0.2
     wrist_rad: float = 0.3        # pitch amplitude of the wrist
     press_mm: float = 3.0         # the right hand's forward press, at the tip
@@ -95,8 +98,9 @@ def duration(cfg: ScriptConfig) -> float:
     return cfg.start_s + cfg.ramp_s + cfg.cycles * cfg.period_s + 1.0
 
 
-def master_sample(cfg: ScriptConfig, t: float) -> tuple[np.ndarray, float, bool, bool]:
-    """(master position mm, gripper rad, operator present, clutch) at script time t."""
-    theta = theta_path(cfg, t)
-    tip = kin.tip_position(theta, cfg.s_mm) - kin.tip_position(np.zeros(2), cfg.s_mm)
+def master_sample(cfg: ScriptConfig, t: float, tip_of: TipOf
+                  ) -> tuple[np.ndarray, float, bool, bool]:
+    """(master position mm, gripper rad, operator present, clutch) at script time t: the hand
+    where the arm's tip (``tip_of``) goes, from the straight arm, through the scaling."""
+    tip = tip_of(theta_path(cfg, t)) - tip_of(np.zeros(2))
     return tip / cfg.scale, grip_path(cfg, t), t >= 0.5, False

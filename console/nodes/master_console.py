@@ -13,11 +13,13 @@ change, plus a 1 Hz heartbeat. Accepts ``console/<hand>/servo_cf`` (WrenchStampe
 ``source: scripted`` plays ``motion`` (circle | figure8 | hold) on the left hand, the
 wrists of both hands swinging with it by ``wrist_amplitude_rad``, the right hand pressing
 forward by ``press_mm`` at the tip and the left hand's gripper closing by ``grasp_rad`` once
-per period (esd_robot.console_script); ``exit_when_done`` ends the node when the script
-ends. ``source: keyboard`` reads the terminal the launch script was started from
-(nodekit.keyboard): w/s a/d r/f move the selected hand in x/y/z, i/k j/l u/o turn its wrist
-in pitch/roll/yaw, 1/2 select the hand, g/h close/open its gripper, c toggles
-the clutch, p toggles operator presence, q ends the session (and the graph).
+per period (console.script), the hand where the tip of the arm named by ``script_arm``
+goes (``module:function``, called as function(theta, arm_length_mm) -> tip mm; the ESD's
+continuum section by default); ``exit_when_done`` ends the node when the script ends.
+``source: keyboard`` reads the terminal the launch script was started from
+(nodekit.keyboard): w/s a/d r/f move the selected hand in x/y/z, i/k j/l u/o turn its wrist in
+pitch/roll/yaw, 1/2 select the hand, g/h close/open its gripper, c toggles the clutch, p
+toggles operator presence, q ends the session (and the graph).
 """
 from __future__ import annotations
 
@@ -25,17 +27,16 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState, Joy
 
-from esd_robot.console_script import (MOTIONS, ScriptConfig, duration, master_sample, press_path,
+from console.script import (MOTIONS, ScriptConfig, duration, master_sample, press_path,
                                       wrist_path)
-from esd_robot.devices.omega7 import GRIPPER_MAX_RAD, WRIST_RANGE_RAD, Omega7, Omega7Params
-from esd_robot.parameters import ARM_LENGTH
+from console.omega7 import GRIPPER_MAX_RAD, WRIST_RANGE_RAD, Omega7, Omega7Params
 from nodekit import qos
 from nodekit.conversions import fill_pose, joint_state
 from nodekit.keyboard import KeyReader
 from nodekit.lockstep import SamplingClock
 from nodekit.node import LabNode, stamp_from_ns
 from nodekit.runtime import run_node
-from nodekit.params import Param
+from nodekit.params import Param, plugin
 
 HANDS = ('left', 'right')
 MM = 1e-3
@@ -72,7 +73,11 @@ class MasterConsole(LabNode):
                            range=(0.0, float(GRIPPER_MAX_RAD))),
         'teleop_scale': Param(0.25, 'teleop scaling the script is computed for',
                               range=(0.01, 10.0)),
-        'arm_length_mm': ARM_LENGTH,
+        'script_arm': Param('esd_robot.kinematics:tip_position',
+                            "the scripted hand's arm, module:function (theta rad, length "
+                            'mm) -> tip mm'),
+        'arm_length_mm': Param(30.0, 'the scripted arm\'s section length, mm',
+                               range=(1.0, 500.0)),
         'exit_when_done': Param(False, 'end the node when the script ends'),
         'noise_mm': Param(0.005, 'device position noise (1 sigma)', range=(0.0, 1.0)),
         'resolution_mm': Param(0.01, 'device position resolution', range=(0.0, 1.0)),
@@ -94,9 +99,11 @@ class MasterConsole(LabNode):
         super().__init__('master_console')
         p = self.p
         self.script = ScriptConfig(p.motion, p.amplitude_rad, p.period_s, p.cycles, p.ramp_s,
-                                   p.start_s, p.teleop_scale, p.arm_length_mm,
+                                   p.start_s, p.teleop_scale,
                                    wrist_rad=p.wrist_amplitude_rad, press_mm=p.press_mm,
                                    grasp_rad=p.grasp_rad)
+        tip = plugin(p.script_arm, 'script_arm')
+        self.tip_of = lambda theta: tip(theta, p.arm_length_mm)
         self.devices = {h: Omega7(Omega7Params(
             noise_mm=p.noise_mm, resolution_mm=p.resolution_mm, wrist_noise_rad=p.wrist_noise_rad,
             wrist_resolution_rad=p.wrist_resolution_rad), seed=i) for i, h in enumerate(HANDS)}
@@ -148,7 +155,7 @@ class MasterConsole(LabNode):
     # ------------------------------------------------------------------ sources
     def sample(self, t: float) -> dict:
         if self.p.source == 'scripted':
-            pos, grip, present, clutch = master_sample(self.script, t)
+            pos, grip, present, clutch = master_sample(self.script, t, self.tip_of)
             wrist = wrist_path(self.script, t)
             return {'left': (pos, grip, wrist),
                     'right': (press_path(self.script, t), self.script.gripper_rad,
@@ -253,13 +260,13 @@ class MasterConsole(LabNode):
             self.stamp_now()))
 
     def on_force(self, hand: str, msg: WrenchStamped) -> None:
-        if not self.device_state.enabled:
+        if self.device_state is None or not self.device_state.enabled:
             return
         f = np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z])
         self.rendered[hand] = self.devices[hand].render_force(f)
 
     def on_grip_force(self, hand: str, msg: JointState) -> None:
-        if not self.device_state.enabled:
+        if self.device_state is None or not self.device_state.enabled:
             return
         self.rendered_grip[hand] = self.devices[hand].render_grip_force(
             msg.effort[0] if len(msg.effort) == 1 else float('nan'))

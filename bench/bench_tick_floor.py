@@ -1,0 +1,181 @@
+#!/usr/bin/env python3
+"""The floor of a composed lockstep tick: what the messages of one tick cost with no robot in
+them, against the tick a real-time factor of 10 leaves.
+
+In one process (nodekit.container) a message costs no DDS hop, but each node still builds
+a real rosidl message, publishes it, and each subscriber takes its values out and checks
+them. This measures that alone, composed exactly as the graphs are (two LabNodes in a
+``Composition``, in-process delivery):
+
+- ``build_publish_us``: a LabNode builds a ``sensor_msgs/JointState`` of ``--joints``
+  joints stamped from its clock (``nodekit.conversions.joint_state``, as the nodes build
+  theirs) and publishes it, no subscriber;
+- ``delivery_us``: the extra cost of one composed subscriber that takes the positions
+  (``finite_joint_values``, the check every node makes) and counts the message;
+- ``least_*``: the least a rosidl message allows, for comparison: built field by field and
+  checked with ``math.isfinite`` over its positions, nothing counted.
+
+Then it runs each graph's short lockstep experiment in one process (bench_lockstep.py's runs)
+and reads from its JSON the achieved factor and the traffic of a tick, counted by the
+composition (``messages_per_tick``, ``deliveries_per_tick``). The floor of a tick is
+messages x build_publish_us + deliveries x delivery_us (``floor_us``; ``least_floor_us``
+with the least costs); a factor of 10 leaves a tenth of the bus period. Writes
+bench/results/tick_floor.json.
+
+    python bench/bench_tick_floor.py [--graphs esd delta urchin] [--rounds 5]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / 'bench'))
+
+N_MESSAGES = 20_000
+
+
+def per_message_us(joints: int, rounds: int) -> dict[str, float]:
+    """Median over ``rounds`` of the wall time of one message without and with one composed
+    subscriber (the process does nothing else)."""
+    import rclpy
+    from sensor_msgs.msg import JointState
+    from nodekit import node as nodekit_node
+    from nodekit.container import Composition
+    from nodekit.conversions import finite_joint_values, joint_state
+    names = [f'j{i}' for i in range(joints)]
+    rclpy.init(args=[])
+    comp = Composition()
+    built = []
+    for name in ('floor_source', 'floor_sink', 'floor_idle'):
+        nodekit_node.COMPOSE.update(composition=comp, cli_args=['--ros-args'])
+        try:
+            built.append(nodekit_node.LabNode(name))
+        finally:
+            nodekit_node.COMPOSE.clear()
+    src, sink, idle = built
+    taken = []
+
+    def take(msg: JointState) -> None:
+        sink.count('in')
+        taken.append(finite_joint_values(msg, names) is not None)
+
+    def take_least(msg: JointState) -> None:
+        taken.append(all(map(math.isfinite, msg.position)))
+    topics = {}
+    for topic, cb in (('nodes', take), ('least', take_least), ('alone', None)):
+        topics[topic] = src.create_publisher(JointState, f'/floor/{topic}', src.qos_stream)
+        if cb is not None:
+            sink.create_subscription(JointState, f'/floor/{topic}', cb, sink.qos_stream)
+    comp.finalize()
+    position = [0.1 * i for i in range(joints)]
+
+    def as_the_nodes() -> JointState:
+        return joint_state(names, position, src.stamp_now())
+
+    def least() -> JointState:
+        m = JointState()
+        m.name, m.position = names, position
+        m.header.stamp = src.stamp_now()
+        return m
+
+    def timed(topic: str, build: object) -> float:
+        p = topics[topic]
+        t0 = time.perf_counter()
+        for _ in range(N_MESSAGES):
+            p.publish(build())                                 # type: ignore[operator]
+        return (time.perf_counter() - t0) / N_MESSAGES * 1e6
+    runs: dict[str, list[float]] = {k: [] for k in ('alone', 'nodes', 'least_alone', 'least')}
+    for _ in range(rounds):                 # interleaved: the VM's drift hits them all
+        runs['alone'].append(timed('alone', as_the_nodes))
+        runs['nodes'].append(timed('nodes', as_the_nodes))
+        runs['least_alone'].append(timed('alone', least))
+        runs['least'].append(timed('least', least))
+    assert taken and all(taken)
+    for n in (src, sink, idle):
+        n.destroy_node()
+    rclpy.shutdown()
+    med = {k: statistics.median(v) for k, v in runs.items()}
+    return {'build_publish_us': round(med['alone'], 2),
+            'delivery_us': round(med['nodes'] - med['alone'], 2),
+            'least_build_publish_us': round(med['least_alone'], 2),
+            'least_delivery_us': round(med['least'] - med['least_alone'], 2),
+            'runs_us': {k: [round(x, 2) for x in v] for k, v in runs.items()}}
+
+
+def traffic(doc: dict) -> dict[str, dict]:
+    """run label -> the clock master's lockstep figures, wherever the JSON keeps them."""
+    out: dict[str, dict] = {}
+
+    def walk(d: object, path: str) -> None:
+        if isinstance(d, dict):
+            if 'achieved_real_time_factor' in d and 'sim_time_s' in d:
+                out[path] = d
+                return
+            for k, v in d.items():
+                walk(v, f'{path}/{k}' if path else k)
+    walk(doc, '')
+    return out
+
+
+def main() -> int:
+    import bench_lockstep as bl
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--graphs', nargs='+', choices=list(bl.GRAPHS), default=list(bl.GRAPHS))
+    ap.add_argument('--joints', type=int, default=6)
+    ap.add_argument('--rounds', type=int, default=5)
+    ap.add_argument('--factor', type=float, default=10.0, help='the factor to budget for')
+    ap.add_argument('--out', type=Path, default=ROOT / 'bench' / 'results' / 'tick_floor.json')
+    args = ap.parse_args()
+    os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 100 + 120))
+    ref = bl.reference_loop_s()
+    cost = per_message_us(args.joints, args.rounds)
+    print(f'one message: build + publish {cost["build_publish_us"]} us, a composed '
+          f'delivery {cost["delivery_us"]} us (the least: {cost["least_build_publish_us"]} / '
+          f'{cost["least_delivery_us"]} us); reference loop {ref} s', flush=True)
+    results: dict = {'date': time.strftime('%Y-%m-%d %H:%M'), 'cores': os.cpu_count(),
+                     'reference_loop_s': ref, 'joints': args.joints, 'factor': args.factor,
+                     'per_message': cost, 'graphs': {}}
+    for graph in args.graphs:
+        cmd, name, rate = bl.GRAPHS[graph]
+        r = bl.run_json(graph, 'one', 0.0)
+        if 'error' in r:
+            print(f'{graph}: {r["error"][-300:]}', file=sys.stderr)
+            results['graphs'][graph] = r
+            continue
+        runs = {}
+        for path, v in traffic(r['doc']).items():
+            if 'messages_per_tick' not in v:
+                continue
+            m, d = v['messages_per_tick'], v['deliveries_per_tick']
+            floor = m * cost['build_publish_us'] + d * cost['delivery_us']
+            least = m * cost['least_build_publish_us'] + d * cost['least_delivery_us']
+            tick = 1e6 / (rate * v['achieved_real_time_factor'])
+            budget = 1e6 / (rate * args.factor)
+            runs[bl.label(path)] = {
+                'achieved_real_time_factor': v['achieved_real_time_factor'],
+                'tick_us': round(tick, 1), 'messages_per_tick': m, 'deliveries_per_tick': d,
+                'floor_us': round(floor, 1), 'least_floor_us': round(least, 1),
+                'budget_us': round(budget, 1),
+                'floor_share_of_budget': round(floor / budget, 2),
+                'floor_share_of_tick': round(floor / tick, 2)}
+            print(f'{graph:6s} {bl.label(path):12s} x{v["achieved_real_time_factor"]:.2f}: '
+                  f'tick {tick:.0f} us, {m:.1f} messages / {d:.1f} deliveries a tick, '
+                  f'floor {floor:.0f} us (the least {least:.0f}); x{args.factor:g} leaves '
+                  f'{budget:.0f} us', flush=True)
+        results['graphs'][graph] = {'bus_rate_hz': rate, 'runs': runs,
+                                    'command_wall_s': r['command_wall_s']}
+    args.out.write_text(json.dumps(results, indent=1) + '\n')
+    print(args.out)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""The console's node: master_console."""

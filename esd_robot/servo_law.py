@@ -3,13 +3,10 @@ it to the encoder samples and setpoints).
 
 Each cycle the command moves toward its goal (the setpoint extrapolated to the sample, the
 tool angles, within the motor limits) by at most ``max_speed * dt``: a step change of the
-setpoint never asks the motors for more than their speed. The following error (command
-against encoder) may exceed its limit for at most ``time_s``; past that the drive holds where
-the motors are and FAULTs (``FollowingError``).
+setpoint never asks the motors for more than their speed. (The following error's watch is
+every drive's: nodekit.safety.following.)
 """
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -29,26 +26,3 @@ def servo_command(prev: np.ndarray, target: np.ndarray, vel: np.ndarray, tool: n
     np.minimum(np.maximum(goal, lo, out=goal), hi, out=goal)    # np.clip, without its wrappers
     step = max_speed_rad_s * dt
     return prev + np.minimum(np.maximum(goal - prev, -step), step)
-
-
-@dataclass
-class FollowingError:
-    """The following-error watch of one arm's motors: ``check`` returns True once the error
-    has stayed above ``limit_rad`` for longer than ``time_s`` (times in s)."""
-
-    limit_rad: float
-    time_s: float
-    over_since: float | None = None
-
-    def reset(self) -> None:
-        self.over_since = None
-
-    def check(self, cmd: np.ndarray, enc: np.ndarray, now_s: float) -> bool:
-        err = float(np.max(np.abs(cmd - enc)))
-        if err <= self.limit_rad:
-            self.over_since = None
-        elif self.over_since is None:
-            self.over_since = now_s
-        elif now_s - self.over_since > self.time_s:
-            return True
-        return False

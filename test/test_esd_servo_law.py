@@ -1,7 +1,7 @@
 """esd_robot.servo_law: the ESD motors' servo, one bus cycle at a time, without ROS."""
 import numpy as np
 
-from esd_robot.servo_law import FollowingError, servo_command
+from esd_robot.servo_law import servo_command
 
 LO, HI = np.full(5, -2.0), np.full(5, 2.0)
 
@@ -27,15 +27,3 @@ def test_the_setpoint_is_extrapolated_to_the_sample_for_at_most_max_extrapolatio
     far = servo_command(prev, target, vel, tool, 110_000_000, 10_000_000, LO, HI, 1e3, 0.005,
                         0.02)
     assert np.isclose(ahead[0], 0.005) and np.isclose(far[0], 0.02)
-
-
-def test_a_following_error_faults_only_after_its_time_above_the_limit():
-    f = FollowingError(limit_rad=0.1, time_s=0.3)
-    cmd, enc = np.zeros(5), np.zeros(5)
-    over = enc + np.array([0.0, 0.2, 0.0, 0.0, 0.0])
-    table = [(enc, 0.0, False), (over, 1.0, False), (over, 1.29, False), (enc, 1.35, False),
-             (over, 1.4, False), (over, 1.69, False), (over, 1.71, True)]
-    for measured, t, faults in table:
-        assert f.check(cmd, measured, t) == faults, t
-    f.reset()
-    assert not f.check(cmd, over, 2.0) and f.over_since == 2.0

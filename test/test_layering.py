@@ -1,6 +1,6 @@
 """The layering of the code: the robots build on nodekit and the console, never the other way
 round; the safety layer is pure; the drives' safety lives in one place (nodekit.mock_device,
-nodekit.safety), not in each robot; no import cycle among nodekit's modules."""
+nodekit.drive_node, nodekit.safety), not in each robot; no import cycle among nodekit's modules."""
 import ast
 import graphlib
 from pathlib import Path
@@ -52,11 +52,23 @@ def _sources(package: str) -> list[Path]:
     return sorted((ROOT / package).rglob('*.py'))
 
 
-@pytest.mark.parametrize('name', ['DriveWatchdog', 'set_busy', 'follow_devices'])
-def test_no_robot_package_runs_its_own_drive_safety(name):
+@pytest.mark.parametrize('name, base', [
+    ('DriveWatchdog', 'nodekit.mock_device'), ('set_busy', 'nodekit.mock_device'),
+    ('follow_devices', 'nodekit.mock_device'), ('stamp_plausible', 'nodekit.drive_node'),
+    ('pause_after_gap', 'nodekit.drive_node'), ('FollowingError', 'nodekit.drive_node')])
+def test_no_robot_package_runs_its_own_drive_safety(name, base):
     found = [str(p.relative_to(ROOT)) for pkg in ROBOT_PACKAGES for p in _sources(pkg)
              if name in p.read_text()]
-    assert not found, f'{name} in {found}: the device base (nodekit.mock_device) owns it'
+    assert not found, f'{name} in {found}: the device and drive bases ({base}) own it'
+
+
+@pytest.mark.parametrize('module, cls', [('esd_robot.nodes.servo_drive', 'ServoDrive'),
+                                         ('delta_robot.nodes.servo_drive', 'ServoDrive'),
+                                         ('urchin_robot.nodes.controller', 'Controller')])
+def test_every_robots_drive_is_built_on_the_drive_base(module, cls):
+    import importlib
+    from nodekit.drive_node import DriveNode
+    assert issubclass(getattr(importlib.import_module(module), cls), DriveNode)
 
 
 @pytest.mark.parametrize('package', ['nodekit', 'console'])

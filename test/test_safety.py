@@ -232,3 +232,18 @@ def test_after_a_gap_a_follower_waits_for_states_stamped_after_it():
     assert f.heard_state('mock', ENABLED, 100)             # stamped at the gap: it is
     f.apply(s)
     assert s.state == ENABLED and f.states == {'mock': ENABLED, 'never': ENABLED}
+
+
+def test_a_following_error_faults_once_it_stayed_above_its_limit_for_its_time():
+    from nodekit.safety.following import FollowingError
+    f = FollowingError(limit=0.1, time_s=0.3)
+    ms = 1_000_000
+    # (error, t ns, fault): below the limit resets the time; NaN counts as above it
+    table = [(0.0, 0, False), (0.2, 1000 * ms, False), (0.2, 1299 * ms, False),
+             (0.05, 1350 * ms, False), (0.2, 1400 * ms, False), (0.2, 1699 * ms, False),
+             (0.2, 1700 * ms, True), (float('nan'), 1800 * ms, True)]
+    for error, t, faults in table:
+        assert f.check(error, t) == faults, t
+    f.reset()
+    assert not f.check(0.2, 2000 * ms) and f.over_since_ns == 2000 * ms
+    assert FollowingError(limit=0.1, time_s=0.0).check(0.2, 0)      # no time: at once

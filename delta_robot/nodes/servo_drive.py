@@ -37,8 +37,9 @@ from delta_robot.muscle_model import MuscleModel
 from delta_robot.parameters import ACTUATORS, MUSCLES, STEPS_PER_FRAME
 from nodekit.conversions import finite_joint_values
 from nodekit.filters import extrapolated
+from nodekit.drive_node import DriveNode
 from nodekit.lockstep import Gate, Join
-from nodekit.node import LabNode, stamp_from_ns, stamp_ns
+from nodekit.node import stamp_from_ns, stamp_ns
 from nodekit.runtime import run_node
 from nodekit.safety.operating_state import ENABLED
 from nodekit.params import Param
@@ -47,7 +48,8 @@ _SP = ServoParams()
 _MM = NOMINAL_MUSCLE
 
 
-class ServoDrive(LabNode):
+class ServoDrive(DriveNode):
+    CHANNELS = ('valves',)
     PARAMS = {
         'pulley_diameter_mm': Param(_SP.pulley_diameter_m * 1e3, 'belt pulley pitch diameter '
                                     '(the design)', range=(1.0, 500.0)),
@@ -131,8 +133,7 @@ class ServoDrive(LabNode):
                              p.model_friction_per_bar, p.model_dahl_stiffness)
         self.core = MuscleServo(self.params, muscle)
         self.tension0 = np.full(12, 0.5 * p.cocontraction_n)
-        self.t_last: int | None = None                 # the last frame answered, ns
-        self.error_since: int | None = None
+        self.setup_drive(p.fault_error_rad, p.fault_time_s)
         self.sp_used: int | None = None
         self.rejected = 0
         self.sp_gate = Gate(self.sim_time, p.setpoint_delay_s)
@@ -171,6 +172,7 @@ class ServoDrive(LabNode):
         for wd, t in ((self.wd_sp, p.setpoint_timeout_s), (self.wd_enc, p.encoder_timeout_s),
                       (self.wd_force, p.force_timeout_s)):
             wd.timeout_s = t
+        self.set_following_limits(p.fault_error_rad, p.fault_time_s)
 
     # ------------------------------------------------------------------ inputs
     def on_setpoint(self, msg: JointState) -> None:
@@ -196,11 +198,10 @@ class ServoDrive(LabNode):
     def on_measured(self, msg: JointState) -> None:
         self.count('actuators/measured_js')
         self.record_latency(msg.header.stamp, 'frame_to_servo')
-        q = finite_joint_values(msg, ACTUATORS)
-        t = stamp_ns(msg.header.stamp)
-        if q is None or (self.t_last is not None and t <= self.t_last) or \
-                not self.stamp_plausible(t):
+        sample = self.take_sample('valves', msg, ACTUATORS)
+        if sample is None:
             return
+        q, t = sample
         self.wd_enc.feed()
         q_dot = np.array(msg.velocity) if len(msg.velocity) == 6 else None
         if q_dot is not None and not np.all(np.isfinite(q_dot)):
@@ -212,9 +213,8 @@ class ServoDrive(LabNode):
         """The frame stamped t (ns): its control steps, each answered with a valve command
         (every one of them, relaxed ones too: the valve controller expects them all)."""
         with self.loop.tick(t):
-            self.pause_after_gap(t, self.t_last)     # after a hang: PAUSED until mock_delta reports
-            restart = self.t_last is None or t - self.t_last > self.p.encoder_timeout_s * 1e9
-            self.t_last = t
+            since, _ = self.begin_cycle('valves', t)   # after a hang: PAUSED until mock_delta
+            restart = since is None or since > self.p.encoder_timeout_s * 1e9    # reports
             sp = self.sp_gate.at(t)
             force = self.force_gate.at(t)
             driving = True
@@ -241,7 +241,7 @@ class ServoDrive(LabNode):
             dt = min(max(t - self.t_step, 0) * 1e-9, p.max_dt_s)
         self.t_step = t
         t_sp, (q_sp, v_sp, sp_stamp) = sp
-        if t - t_sp > p.setpoint_timeout_s * 1e9:
+        if not self.setpoint_live(t, t_sp, p.setpoint_timeout_s):
             v_sp = np.zeros(6)                          # a silent setpoint stream: hold
         fresh = force is not None and t - force[0] <= p.force_timeout_s * 1e9
         self.core.p.force_gain_pa_per_n = p.force_gain_pa_per_n if fresh else 0.0
@@ -251,13 +251,9 @@ class ServoDrive(LabNode):
         u = self.core.step(dt, q, extrapolated(q_sp, v_sp, t, t_sp, p.max_extrapolation_s),
                            tension, v_sp, q_dot)
         err = float(np.abs(self.core.q_cmd - q).max())  # against the rate-limited command
-        if err > p.fault_error_rad:
-            self.error_since = self.error_since if self.error_since is not None else t
-            if t - self.error_since >= p.fault_time_s * 1e9:
-                self.fault(f'tracking error {err:.3f} rad for {p.fault_time_s:g} s')
-                return None
-        else:
-            self.error_since = None
+        if self.following_exceeded('valves', err, t):
+            self.fault(f'tracking error {err:.3f} rad for {p.fault_time_s:g} s')
+            return None
         if t_sp != self.sp_used:
             self.sp_used = t_sp
             self.record_latency(sp_stamp, 'setpoint_to_command')
@@ -273,7 +269,7 @@ class ServoDrive(LabNode):
 
     def on_state(self, old: str, new: str) -> None:
         self.core.reset()
-        self.error_since = None
+        self.restart_following()
 
     def publish(self, u: np.ndarray, stamp) -> None:
         """One valve command (a message of its own: an in-process valve controller may keep

@@ -16,8 +16,9 @@ rejected. While the hardware in ``devices`` is not ENABLED (its watchdog quick-s
 or it was disabled) the drive is PAUSED, so the teleop watching it stops too; when the
 hardware is enabled again the drive resumes from where the motors are. After a gap of its
 own bus cycles (the process hung) it is PAUSED until the hardware reports its state again
-(``LabNode.pause_after_gap``): a quick stop it has not heard of yet is not taken for a
-following error. So is a drive whose encoder samples stopped for ``encoder_timeout_s`` (the
+(nodekit.drive_node.DriveNode, the base of every drive: its samples, cycles and
+following-error watch): a quick stop it has not heard of yet is not taken for a following
+error. So is a drive whose encoder samples stopped for ``encoder_timeout_s`` (the
 hardware froze): the teleop stops with it instead of running the setpoints on without the
 arm.
 
@@ -36,17 +37,19 @@ from sensor_msgs.msg import JointState
 from esd_robot.actuation import Transmission, motor_limits
 from esd_robot.joints import ACTUATOR_NAMES, ARMS, TOOLS, motor_names
 from esd_robot.parameters import DRUM_RADIUS, INSERTION_MAX, INSERTION_MIN, LEAD
-from esd_robot.servo_law import FollowingError, servo_command
+from esd_robot.servo_law import servo_command
 from nodekit.conversions import finite_joint_values
+from nodekit.drive_node import DriveNode
 from nodekit.lockstep import Gate, Join
-from nodekit.node import LabNode, stamp_ns
+from nodekit.node import stamp_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param
 
 MM = 1e-3
 
 
-class ServoDrive(LabNode):
+class ServoDrive(DriveNode):
+    CHANNELS = ARMS
     PARAMS = {
         'bus_rate_hz': Param(200.0, 'nominal motor bus rate (the loop runs at the rate of '
                              'the encoder samples; this sets its statistics)',
@@ -87,10 +90,8 @@ class ServoDrive(LabNode):
         self.tool = {a: np.zeros(len(TOOLS[a])) for a in ARMS}
         self.cmd: dict[str, np.ndarray | None] = {a: None for a in ARMS}
         self.enc: dict[str, np.ndarray | None] = {a: None for a in ARMS}
-        self.last_ns = {a: -1 for a in ARMS}          # the last bus cycle answered
         self.used_sp = {a: -1 for a in ARMS}          # the stamp of the setpoint last used
-        self.following = {a: FollowingError(p.following_error_limit_rad,
-                                            p.following_error_time_s) for a in ARMS}
+        self.setup_drive(p.following_error_limit_rad, p.following_error_time_s)
         self.rejected = 0
         self.on_parameters(set())                      # the limits
         self.zero = {a: np.zeros(n[a]) for a in ARMS}
@@ -127,8 +128,8 @@ class ServoDrive(LabNode):
     def on_state(self, old: str, new: str) -> None:
         """Every state change restarts the following-error timers; enabling starts from
         where the motors are (no jump to a command from before)."""
+        self.restart_following()
         for a in ARMS:
-            self.following[a].reset()
             if new == 'ENABLED' and self.enc[a] is not None:
                 self.cmd[a] = self.held(a, self.enc[a])
 
@@ -149,8 +150,8 @@ class ServoDrive(LabNode):
                 p.tool_limit_rad, len(TOOLS[a]))
         for wd in getattr(self, 'wd', {}).values():
             wd.timeout_s = p.setpoint_timeout_s
-        for f in getattr(self, 'following', {}).values():
-            f.limit_rad, f.time_s = p.following_error_limit_rad, p.following_error_time_s
+        if hasattr(self, 'following'):
+            self.set_following_limits(p.following_error_limit_rad, p.following_error_time_s)
 
     def on_setpoint(self, arm: str, msg: JointState) -> None:
         self.count(f'{arm}/actuators/setpoint_js')
@@ -178,10 +179,10 @@ class ServoDrive(LabNode):
 
     def on_encoders(self, arm: str, msg: JointState) -> None:
         self.count(f'{arm}/measured_js')
-        q = finite_joint_values(msg, self.names[arm])
-        t = stamp_ns(msg.header.stamp)
-        if q is None or t <= self.last_ns[arm] or not self.stamp_plausible(t):
+        sample = self.take_sample(arm, msg, self.names[arm])
+        if sample is None:
             return                                   # invalid, or a bus cycle answered
+        q, t = sample
         self.enc[arm] = q
         self.enc_wd[arm].feed()
         if self.cmd[arm] is None:
@@ -193,17 +194,15 @@ class ServoDrive(LabNode):
         """One bus cycle: the command answering the encoder sample stamped t_ns."""
         with self.loop[arm].tick(t_ns):
             p = self.p
-            last = self.last_ns[arm]
-            self.pause_after_gap(t_ns, last)          # after a hang: PAUSED until mock_arm
-            dt = 0.0 if last < 0 else min((t_ns - last) * 1e-9, p.max_dt_s)  # says again
-            self.last_ns[arm] = t_ns
+            since, _ = self.begin_cycle(arm, t_ns)    # after a hang: PAUSED until mock_arm
+            dt = 0.0 if since is None else min(since * 1e-9, p.max_dt_s)       # says again
             prev = self.cmd[arm]
             sp = self.gate[arm].at(t_ns)
             cmd = prev
             # a setpoint older than setpoint_timeout_s at this sample holds the motors (by
             # the stamps: the same sample in every run; the watchdog reports it)
             if sp is not None and self.device_state.enabled and \
-                    t_ns - sp[0] <= p.setpoint_timeout_s * 1e9:
+                    self.setpoint_live(t_ns, sp[0], p.setpoint_timeout_s):
                 t_sp, (target, vel, sp_stamp) = sp
                 tool = self.tool_gate[arm].at(t_ns)
                 if tool is not None:
@@ -225,8 +224,8 @@ class ServoDrive(LabNode):
     def check_following(self, arm: str, t_ns: int) -> None:
         if self.enc[arm] is None or not self.device_state.enabled:
             return
-        if self.following[arm].check(self.cmd[arm], self.enc[arm], t_ns * 1e-9):
-            err = float(np.max(np.abs(self.cmd[arm] - self.enc[arm])))
+        err = float(np.max(np.abs(self.cmd[arm] - self.enc[arm])))
+        if self.following_exceeded(arm, err, t_ns):
             self.cmd[arm] = self.held(arm, self.enc[arm])  # hold where the motors are
             self.fault(f'{arm}: following error {err:.3f} rad')
 

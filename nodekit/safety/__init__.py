@@ -10,7 +10,10 @@ testable alone.
 - ``follower``: what a node commanding devices makes of their states (``DeviceFollower``:
   heard, doubted after a gap, PAUSED or resumed, with the reason).
 - ``teleop_state``: the teleop state machine (operator present, clutch, devices ENABLED).
+- ``following``: a drive's following-error watch (``FollowingError``: above its limit for
+  its time -> fault).
 
 The nodes wire them: nodekit.node.LabNode (the operating state and the devices it follows),
-nodekit.mock_device.MockDevice (the drives of a mock), nodekit.teleop_watch (a teleop).
+nodekit.mock_device.MockDevice (the drives of a mock), nodekit.drive_node.DriveNode (a servo
+drive), nodekit.teleop_watch (a teleop).
 """

@@ -24,7 +24,8 @@ from sensor_msgs.msg import JointState
 from nodekit.conversions import finite_joint_values
 from nodekit.filters import extrapolated
 from nodekit.lockstep import Gate, Join
-from nodekit.node import LabNode, stamp_ns
+from nodekit.drive_node import DriveNode
+from nodekit.node import stamp_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param
 from urchin_robot.controller import Pid, PidGains, Stiffness, StiffnessGains
@@ -34,7 +35,8 @@ GAIN = (0.0, 1e6)
 _PG, _SG = PidGains(), StiffnessGains()
 
 
-class Controller(LabNode):
+class Controller(DriveNode):
+    CHANNELS = ('joints',)
     PARAMS = {
         **GEOMETRY,
         'mode': Param('pid', 'pid or stiffness', choices=('pid', 'stiffness')),
@@ -80,7 +82,7 @@ class Controller(LabNode):
                                                 p.gravity_compensation), limit,
                                  p.contact_offset_m, p.prism_length_m)
         self.hold_q: np.ndarray | None = None     # the first measurement: held until a setpoint
-        self.t_last: int | None = None
+        self.setup_drive()                        # no following-error fault: efforts, no position
         self.rejected = 0
         self.gate = Gate(self.sim_time, p.setpoint_delay_s)
         self.join = Join([self.gate], self.answer)
@@ -123,11 +125,10 @@ class Controller(LabNode):
 
     def on_measured(self, msg: JointState) -> None:
         self.count('measured_js')
-        q = finite_joint_values(msg, JOINTS)
-        t = stamp_ns(msg.header.stamp)
-        if q is None or (self.t_last is not None and t <= self.t_last) or \
-                not self.stamp_plausible(t):
+        sample = self.take_sample('joints', msg, JOINTS)
+        if sample is None:
             return
+        q, t = sample
         self.wd_meas.feed()
         qd = np.array(msg.velocity).reshape(12, 3) if len(msg.velocity) == 36 else self.zero
         self.join.trigger(t, q.reshape(12, 3), qd, msg.header.stamp)
@@ -137,12 +138,12 @@ class Controller(LabNode):
         with self.loop.tick(t):
             p = self.p
             # a gap in the measurements restarts the law (no integration over stale data)
-            if self.pause_after_gap(t, self.t_last) or self.t_last is None:
+            since, gap = self.begin_cycle('joints', t)
+            if gap or since is None:
                 self.law.reset()            # (after a hang: PAUSED until mock_urchin reports)
                 dt = 0.0
             else:
-                dt = min((t - self.t_last) * 1e-9, p.max_dt_s)
-            self.t_last = t
+                dt = min(since * 1e-9, p.max_dt_s)
             sp = self.gate.at(t)
             if not self.device_state.enabled:             # PAUSED / DISABLED / FAULT
                 self.law.reset()
@@ -153,7 +154,7 @@ class Controller(LabNode):
                 q_sp, v_sp, q_now = self.hold_q, self.zero, self.hold_q
             else:
                 t_sp, (q_sp, v_sp) = sp
-                if t - t_sp > p.setpoint_timeout_s * 1e9:
+                if not self.setpoint_live(t, t_sp, p.setpoint_timeout_s):
                     v_sp = self.zero                      # a silent setpoint stream: hold
                 q_now = extrapolated(q_sp, v_sp, t, t_sp, p.max_extrapolation_s)
             self.publish(self.law(dt, q_now, v_sp, q, qd), stamp)

@@ -3,7 +3,7 @@
 (the default) and as separate processes, as fast as they go and paced to the wall clock.
 
     python bench/bench_lockstep.py [--graphs esd delta urchin] [--placements one separate]
-        [--paced]
+        [--paced] [--runs N]
 
 Each graph runs a short version of its experiment (ESD: one circle per mode; Delta: the
 ``1d_x_alpha`` trajectory, one period, no load; urchin: a 10 s walk per controller) through
@@ -13,7 +13,8 @@ last /diagnostics of the clock master). The wall time of one tick is the bus per
 factor (ESD 200 Hz, Delta 500 Hz, urchin 250 Hz). ``--paced`` runs them at
 ``--real-time-factor 1`` as well (the bar: an achieved factor >= 0.99). Before each run a
 fixed pure-Python loop is timed (``reference_loop_s``): the VM's speed moves with the
-hypervisor, so placements are compared within one run. Writes bench/results/lockstep.json.
+hypervisor, so placements are compared within one run. Writes bench/results/lockstep.json
+and .md (the runs side by side, for docs/time.md).
 """
 from __future__ import annotations
 
@@ -97,23 +98,15 @@ def run(graph: str, placement: str, rtf: float) -> dict:
             'tick_us': {k: round(1e6 / (rate * v), 1) for k, v in f.items() if v > 0}}
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--graphs', nargs='+', choices=list(GRAPHS), default=list(GRAPHS))
-    ap.add_argument('--placements', nargs='+', choices=list(PLACEMENTS),
-                    default=list(PLACEMENTS))
-    ap.add_argument('--paced', action='store_true', help='also at --real-time-factor 1')
-    ap.add_argument('--out', type=Path, default=ROOT / 'bench' / 'results' / 'lockstep.json')
-    args = ap.parse_args()
-    os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 100 + 120))
-    results: dict = {'date': time.strftime('%Y-%m-%d %H:%M'), 'cores': os.cpu_count()}
+def one_run(args: argparse.Namespace) -> dict:
+    result: dict = {'date': time.strftime('%Y-%m-%d %H:%M')}
     for graph in args.graphs:
         for placement in args.placements:
             for rtf in ([0.0, 1.0] if args.paced else [0.0]):
                 ref = reference_loop_s()
                 r = run(graph, placement, rtf)
                 r['reference_loop_s'] = ref
-                results[f'{graph} {placement} rtf={rtf:g}'] = r
+                result[f'{graph} {placement} rtf={rtf:g}'] = r
                 fac = r.get('achieved_real_time_factor', {})
                 print(f'{graph:6s} {placement:8s} rtf {rtf:g}: ' + (', '.join(
                     f'{label(k)} x{v:.2f} '
@@ -121,8 +114,48 @@ def main() -> int:
                     or r.get('error', '')[-300:]) + f'; {r.get("command_wall_s", 0)} s; '
                     f'reference loop {ref} s',
                     flush=True)
+    return result
+
+
+def markdown(results: dict) -> str:
+    """Per graph and run: the achieved factors, in one process, as separate processes and
+    paced (each run's figures: open / closed / the seed's law; PID / stiffness)."""
+    titles = {'one rtf=0': 'one process', 'separate rtf=0': 'separate processes',
+              'one rtf=1': 'one process, paced (1.0)', 'separate rtf=1': 'separate, paced'}
+    cols = [c for c in titles if any(f'{g} {c}' in run for run in results['runs']
+                                     for g in GRAPHS)]
+    lines = ['The achieved real-time factor of each robot\'s experiment, shortened, recorder '
+             'included (ESD: open / closed loop / the seed\'s law; urchin: PID / stiffness)',
+             '', '| graph | run | ' + ' | '.join(titles[c] for c in cols) + ' | reference loop |',
+             '|---|---|' + '---|' * len(cols) + '---|']
+    for graph in GRAPHS:
+        for i, run in enumerate(results['runs'], 1):
+            got = [run.get(f'{graph} {c}') for c in cols]
+            if not any(got):
+                continue
+            cells = [' / '.join(f'{v:.2f}' for v in r['achieved_real_time_factor'].values())
+                     if r and 'achieved_real_time_factor' in r else 'failed' for r in got]
+            refs = ' / '.join(f'{r["reference_loop_s"]:.2f}' for r in got if r)
+            lines.append(f'| {graph} | {i} | ' + ' | '.join(cells) + f' | {refs} s |')
+    return '\n'.join(lines) + '\n'
+
+
+def main() -> int:
+    from nodekit.bags.report import provenance
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--graphs', nargs='+', choices=list(GRAPHS), default=list(GRAPHS))
+    ap.add_argument('--placements', nargs='+', choices=list(PLACEMENTS),
+                    default=list(PLACEMENTS))
+    ap.add_argument('--paced', action='store_true', help='also at --real-time-factor 1')
+    ap.add_argument('--runs', type=int, default=1, help='the whole measurement, N times')
+    ap.add_argument('--out', type=Path, default=ROOT / 'bench' / 'results' / 'lockstep.json')
+    args = ap.parse_args()
+    os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 100 + 120))
+    results = {'cores': os.cpu_count(), 'runs': [one_run(args) for _ in range(args.runs)]}
     args.out.write_text(json.dumps(results, indent=1) + '\n')
-    print(args.out)
+    md = args.out.with_suffix('.md')
+    md.write_text(markdown(results) + '\n' + provenance())
+    print(args.out, md)
     return 0
 
 

@@ -20,9 +20,11 @@ and reads from its JSON the achieved factor and the traffic of a tick, counted b
 composition (``messages_per_tick``, ``deliveries_per_tick``). The floor of a tick is
 messages x build_publish_us + deliveries x delivery_us (``floor_us``; ``least_floor_us``
 with the least costs); a factor of 10 leaves a tenth of the bus period. Writes
-bench/results/tick_floor.json.
+bench/results/tick_floor.json and .md.
 
-    python bench/bench_tick_floor.py [--graphs esd delta urchin] [--rounds 5]
+    python bench/bench_tick_floor.py [--graphs esd delta urchin] [--rounds 5] [--runs 2]
+
+(bench/results/tick_floor.md: the runs side by side, for the README)
 """
 from __future__ import annotations
 
@@ -125,30 +127,22 @@ def traffic(doc: dict) -> dict[str, dict]:
     return out
 
 
-def main() -> int:
+def one_run(args: argparse.Namespace) -> dict:
+    """The per-message costs, then each graph's short experiment in one process."""
     import bench_lockstep as bl
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--graphs', nargs='+', choices=list(bl.GRAPHS), default=list(bl.GRAPHS))
-    ap.add_argument('--joints', type=int, default=6)
-    ap.add_argument('--rounds', type=int, default=5)
-    ap.add_argument('--factor', type=float, default=10.0, help='the factor to budget for')
-    ap.add_argument('--out', type=Path, default=ROOT / 'bench' / 'results' / 'tick_floor.json')
-    args = ap.parse_args()
-    os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 100 + 120))
     ref = bl.reference_loop_s()
     cost = per_message_us(args.joints, args.rounds)
     print(f'one message: build + publish {cost["build_publish_us"]} us, a composed '
           f'delivery {cost["delivery_us"]} us (the least: {cost["least_build_publish_us"]} / '
           f'{cost["least_delivery_us"]} us); reference loop {ref} s', flush=True)
-    results: dict = {'date': time.strftime('%Y-%m-%d %H:%M'), 'cores': os.cpu_count(),
-                     'reference_loop_s': ref, 'joints': args.joints, 'factor': args.factor,
-                     'per_message': cost, 'graphs': {}}
+    result: dict = {'date': time.strftime('%Y-%m-%d %H:%M'), 'reference_loop_s': ref,
+                    'per_message': cost, 'graphs': {}}
     for graph in args.graphs:
-        cmd, name, rate = bl.GRAPHS[graph]
+        _, _, rate = bl.GRAPHS[graph]
         r = bl.run_json(graph, 'one', 0.0)
         if 'error' in r:
             print(f'{graph}: {r["error"][-300:]}', file=sys.stderr)
-            results['graphs'][graph] = r
+            result['graphs'][graph] = r
             continue
         runs = {}
         for path, v in traffic(r['doc']).items():
@@ -170,10 +164,56 @@ def main() -> int:
                   f'tick {tick:.0f} us, {m:.1f} messages / {d:.1f} deliveries a tick, '
                   f'floor {floor:.0f} us (the least {least:.0f}); x{args.factor:g} leaves '
                   f'{budget:.0f} us', flush=True)
-        results['graphs'][graph] = {'bus_rate_hz': rate, 'runs': runs,
-                                    'command_wall_s': r['command_wall_s']}
+        result['graphs'][graph] = {'bus_rate_hz': rate, 'runs': runs,
+                                   'command_wall_s': r['command_wall_s']}
+    return result
+
+
+def markdown(results: dict) -> str:
+    """The runs side by side: per graph and run, the tick, its traffic and its floor."""
+    f = results['factor']
+    lines = [f'What a simulated tick costs, composed in one process (the factor x{f:g} '
+             'leaves a tick of the bus period over it)', '',
+             '| graph | run | achieved factor | tick | messages / deliveries a tick | '
+             'floor (as the nodes do it / the least) | a tick at x' + f'{f:g} |',
+             '|---|---|---|---|---|---|---|']
+    for i, run in enumerate(results['runs'], 1):
+        for graph, g in run['graphs'].items():
+            for label, r in g.get('runs', {}).items():
+                lines.append(
+                    f'| {graph} {label} | {i} | {r["achieved_real_time_factor"]:.2f} | '
+                    f'{r["tick_us"]:.0f} us | {r["messages_per_tick"]:.1f} / '
+                    f'{r["deliveries_per_tick"]:.1f} | {r["floor_us"]:.0f} / '
+                    f'{r["least_floor_us"]:.0f} us | {r["budget_us"]:.0f} us |')
+    lines.append('')
+    for i, run in enumerate(results['runs'], 1):
+        c = run['per_message']
+        lines.append(f'Run {i}: one message {c["build_publish_us"]:.1f} us to build and '
+                     f'publish, {c["delivery_us"]:.1f} us a composed delivery (the least a '
+                     f'rosidl message allows: {c["least_build_publish_us"]:.1f} / '
+                     f'{c["least_delivery_us"]:.1f} us); reference loop '
+                     f'{run["reference_loop_s"]} s.')
+    return '\n'.join(lines) + '\n'
+
+
+def main() -> int:
+    import bench_lockstep as bl
+    from nodekit.bags.report import provenance
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--graphs', nargs='+', choices=list(bl.GRAPHS), default=list(bl.GRAPHS))
+    ap.add_argument('--joints', type=int, default=6)
+    ap.add_argument('--rounds', type=int, default=5)
+    ap.add_argument('--runs', type=int, default=2, help='the whole measurement, N times')
+    ap.add_argument('--factor', type=float, default=10.0, help='the factor to budget for')
+    ap.add_argument('--out', type=Path, default=ROOT / 'bench' / 'results' / 'tick_floor.json')
+    args = ap.parse_args()
+    os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 100 + 120))
+    results = {'cores': os.cpu_count(), 'joints': args.joints, 'factor': args.factor,
+               'runs': [one_run(args) for _ in range(args.runs)]}
     args.out.write_text(json.dumps(results, indent=1) + '\n')
-    print(args.out)
+    md = args.out.with_suffix('.md')
+    md.write_text(markdown(results) + '\n' + provenance())
+    print(args.out, md)
     return 0
 
 

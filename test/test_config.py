@@ -14,20 +14,22 @@ from nodekit.container import node_class
 from nodekit.node import BASE_PARAMS
 
 CONFIG = Path(__file__).resolve().parent.parent / 'config'
-PACKAGES = {'esd': 'esd_robot.nodes', 'delta': 'delta_robot.nodes',
-            'urchin': 'urchin_robot.nodes', 'demo': 'nodekit.demo'}
+# the node packages of each robot's graph (the ESD's and the Delta's console is its own)
+PACKAGES = {'esd': ('esd_robot.nodes', 'console.nodes'),
+            'delta': ('delta_robot.nodes', 'console.nodes'),
+            'urchin': ('urchin_robot.nodes',), 'demo': ('nodekit.demo',)}
 
 
 def _specs(robot: str) -> dict[str, dict]:
     """node name as launched -> its parameter table."""
-    pkg = importlib.import_module(PACKAGES[robot])
     out = {}
-    for m in pkgutil.iter_modules(pkg.__path__):
-        try:
-            cls = node_class(f'{PACKAGES[robot]}.{m.name}')
-        except LookupError:
-            continue                        # launch scripts, helpers
-        out[m.name] = {**BASE_PARAMS, **cls.PARAMS}
+    for package in PACKAGES[robot]:
+        for m in pkgutil.iter_modules(importlib.import_module(package).__path__):
+            try:
+                cls = node_class(f'{package}.{m.name}')
+            except LookupError:
+                continue                        # launch scripts, helpers
+            out[m.name] = {**BASE_PARAMS, **cls.PARAMS}
     return out
 
 

@@ -125,7 +125,8 @@ class SpikePlant:
     def step(self, tau: np.ndarray, body_velocity: np.ndarray | None = None) -> None:
         """Advance by dt with joint torques/forces tau (12, 3): urchin_robot.spike_step, the
         dynamics of dynamics.py and the contact of kinematics.py written out per spike and
-        compiled (numba); test_urchin_core checks it against those modules' functions."""
+        compiled (numba); test/test_urchin_spike_step.py checks it against those modules'
+        functions."""
         p = self.p
         lim = p.torque_limit
         clipped = np.minimum(np.maximum(tau, -lim), lim)

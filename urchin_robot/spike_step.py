@@ -9,8 +9,8 @@ coriolis_times_qdot) and g(q) (eq. 4.3, dynamics.gravity, gravity along the spik
 massless body sinks until its stance feet carry its weight and slides by their mean
 deflection (the odometry). At twelve spikes numpy's per-call cost, not the arithmetic, is
 what a vectorised step costs (~150 us); written out per spike and compiled with numba it is
-a few microseconds. test_urchin_core checks it against the functions of dynamics.py and
-kinematics.py.
+a few microseconds. test/test_urchin_spike_step.py checks it against the functions of dynamics.py
+and kinematics.py.
 """
 from __future__ import annotations
 

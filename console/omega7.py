@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nodekit.arrays import clip
+
 GRIPPER_MAX_RAD = np.deg2rad(30.0)
 WRIST_RANGE_RAD = np.deg2rad(60.0)
 
@@ -54,8 +56,7 @@ class Omega7:
         """The handle's orientation (x, y, z, w) the device reports for a wrist at
         (roll, pitch, yaw) rad: each angle clipped to its range, with noise and resolution."""
         p = self.p
-        a = np.minimum(np.maximum(np.asarray(rpy_rad, dtype=float), -WRIST_RANGE_RAD),
-                       WRIST_RANGE_RAD)
+        a = clip(np.asarray(rpy_rad, dtype=float), -WRIST_RANGE_RAD, WRIST_RANGE_RAD)
         a = a + self.wrist_rng.normal(0.0, p.wrist_noise_rad, 3)
         q = p.wrist_resolution_rad
         a = np.round(a / q) * q if q > 0 else a

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nodekit.arrays import clip
 from delta_robot import servo_step as ss
 from delta_robot.muscle_model import DahlFriction, MuscleModel, pressure_for_force
 
@@ -140,7 +141,7 @@ class MuscleServo:
             have[ss.HAVE_Q_CMD] = 1
         self._last_q[:] = q
         gap = q_d - self._q_cmd
-        step = np.clip(gap, -p.max_speed_rad_s * dt, p.max_speed_rad_s * dt)
+        step = clip(gap, -p.max_speed_rad_s * dt, p.max_speed_rad_s * dt)
         limited = np.abs(gap) > np.abs(step) + 1e-12
         self._q_cmd[:] = np.where(limited, self._q_cmd + step, q_d)
         q_d = self._q_cmd.copy()
@@ -163,14 +164,14 @@ class MuscleServo:
         ki = p.ki if qd_dot is None else np.where(np.abs(qd_dot) < p.hold_speed_rad_s,
                                                   p.ki_hold, p.ki)
         limit = p.ki * p.integral_limit
-        self.integral[:] = np.where(grow, np.clip(self.integral + ki * e * dt, -limit, limit),
+        self.integral[:] = np.where(grow, clip(self.integral + ki * e * dt, -limit, limit),
                                     self.integral)
         tau = p.kp * e + self.integral + p.kd * self.derivative
         if qd_dot is not None:
             if have[ss.HAVE_QD_DOT] and dt > 0:
                 a = dt / (p.accel_filter_s + dt)
                 self.qd_ddot += a * ((qd_dot - self.last_qd_dot) / dt - self.qd_ddot)
-                np.clip(self.qd_ddot, -p.accel_limit, p.accel_limit, out=self.qd_ddot)
+                clip(self.qd_ddot, -p.accel_limit, p.accel_limit, out=self.qd_ddot)
             self.last_qd_dot[:] = qd_dot
             have[ss.HAVE_QD_DOT] = 1
             tau = tau + p.inertia_ff * self.qd_ddot + p.viscous_ff * qd_dot + \
@@ -192,7 +193,7 @@ class MuscleServo:
         # the valve's nominal map inverted: its dead zone at the bottom of the range
         dz = p.valve_dead_zone_v
         u = np.where(pressure > 0.0, dz + pressure / p.p_max_pa * (p.u_max_v - dz), 0.0)
-        self.u = np.clip(u, 0.0, p.u_max_v)
+        self.u = clip(u, 0.0, p.u_max_v)
         sat = (self.u != u).reshape(-1, 2)
         self.saturated[:] = sat.any(axis=1)
         return self.u

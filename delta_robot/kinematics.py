@@ -19,6 +19,7 @@ from functools import cached_property
 
 import numpy as np
 
+from nodekit.arrays import clip
 from delta_robot.closure_newton import (NO_CONVERGENCE, NOT_FINITE, SINGULAR, closure_newton,
                                         elbows_into)
 
@@ -158,7 +159,7 @@ def ik(g: Geometry, p: np.ndarray, q1_limits: tuple[float, float] = Q1_LIMITS,
     ratio = K / np.where(rho > 0, rho, np.nan)
     reachable_arm = np.abs(ratio) <= 1.0
     phi = np.arctan2(B, A)
-    delta = np.arccos(np.clip(ratio, -1.0, 1.0))
+    delta = np.arccos(clip(ratio, -1.0, 1.0))
     qa = _wrap(phi + delta)
     qb = _wrap(phi - delta)
     q1 = np.where(np.abs(qa) <= np.abs(qb), qa, qb)         # the root of smaller |q|
@@ -167,7 +168,7 @@ def ik(g: Geometry, p: np.ndarray, q1_limits: tuple[float, float] = Q1_LIMITS,
     wx = cq * dx - sq * dz - g.l1
     wz = sq * dx + cq * dz - g.b
     wy = dy
-    q3 = np.arcsin(np.clip(wy / g.l2, -1.0, 1.0))
+    q3 = np.arcsin(clip(wy / g.l2, -1.0, 1.0))
     q2 = np.arctan2(-wz, wx)        # Ry(q2) Rz(q3) Tx(l2) = w (eq. 11 with Ry's sign)
     reachable = np.all(reachable_arm, axis=-1)
     inside = ((q1 >= q1_limits[0]) & (q1 <= q1_limits[1])

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nodekit.arrays import clip
+
 
 @dataclass(frozen=True)
 class MuscleModel:
@@ -37,7 +39,7 @@ def pressure_for_force(m: MuscleModel, force_n: np.ndarray, eps: np.ndarray,
                        p_max_pa: float) -> np.ndarray:
     """Inverse of :func:`static_force` in the pressure (Pa), clipped to [0, p_max]."""
     gain = m.c0 + eps * (m.c1 + eps * m.c2)
-    return np.clip(force_n / np.maximum(gain, 1e-9), 0.0, p_max_pa)
+    return clip(force_n / np.maximum(gain, 1e-9), 0.0, p_max_pa)
 
 
 class DahlFriction:

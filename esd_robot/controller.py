@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nodekit.arrays import clip
+
 OPEN_LOOP, CLOSED_LOOP = 'open_loop', 'closed_loop'
 
 
@@ -102,7 +104,7 @@ class KinematicFeedback:
             v = v + self.cfg.gain * self.theta_e
         u_dot = self.d * v                                   # J_q^-1 (...)
         lim = self.cfg.rate_limit_mm_s
-        u_dot = np.minimum(np.maximum(u_dot, -lim), lim)
+        u_dot = clip(u_dot, -lim, lim)
         self.u = self.u + dt * u_dot
         if self.cfg.backlash_comp_mm > 0.0:
             # take up the tendon-sheath slack ahead of a reversal: +/- delta in the

@@ -70,24 +70,37 @@ class ArmModel:
 
     def step(self, dt: float, phi_cmd: np.ndarray, omega_cmd: np.ndarray,
              enabled: bool) -> None:
-        load = None
-        if self.p.tissue.stiffness_n_per_mm > 0.0:       # the tip as the last step left it
-            self.contact = contact_force(self.tip_mm(), self.p.tissue)
-            if self.contact.any():
-                load = self._free.copy()
-                load[:3] = motor_loads(self.theta, self.p.geometry, self.p.transmission,
-                                       self.contact).tolist()
-        if self._grasps:                                   # the jaws as the last step left them
-            phi = self.motors.phi
-            self.grasp_n = grasp_force(float(phi[3]), float(phi[4]), self.p.grasp)
-            if self.grasp_n:
-                load = load if load is not None else self._free.copy()
-                load[3], load[4] = grasp_loads(self.grasp_n, self.p.grasp)
-        self.motors.step(dt, phi_cmd, omega_cmd, enabled, load)
-        tr = self.p.transmission
-        x_d = self.tendon.step(dt, tr.pair_from_motor(self.motors.phi[1:3]))
-        self.theta = bending(x_d, self.p.geometry.d_mm, self.p.continuum)
-        self.insertion = tr.insertion_from_motor(self.motors.phi[0])
+        self.substeps(dt, 1, phi_cmd, omega_cmd, enabled)
+
+    def substeps(self, dt: float, n: int, phi_cmd: np.ndarray, omega_cmd: np.ndarray,
+                 enabled: bool) -> np.ndarray:
+        """``n`` steps of ``dt`` toward the same commands; returns the drives' mean torque
+        over them (their current over the bus cycle). The motors' state stays in lists
+        across the steps (MotorBank.advance), written back once."""
+        m, tr, p = self.motors, self.p.transmission, self.p
+        phi, om = m.phi.tolist(), m.omega.tolist()
+        cmd, ocmd = list(phi_cmd), list(omega_cmd)
+        total = [0.0] * len(phi)
+        taus = total
+        for _ in range(n):
+            load = None
+            if p.tissue.stiffness_n_per_mm > 0.0:           # the tip as the last step left it
+                self.contact = contact_force(self.tip_mm(), p.tissue)
+                if self.contact.any():
+                    load = self._free.copy()
+                    load[:3] = motor_loads(self.theta, p.geometry, tr, self.contact).tolist()
+            if self._grasps:                               # the jaws as the last step left them
+                self.grasp_n = grasp_force(phi[3], phi[4], p.grasp)
+                if self.grasp_n:
+                    load = load if load is not None else self._free.copy()
+                    load[3], load[4] = grasp_loads(self.grasp_n, p.grasp)
+            taus = m.advance(dt, phi, om, cmd, ocmd, enabled, load)
+            total = [a + b for a, b in zip(total, taus)]
+            self.tendon.advance(dt, (tr.pair_from_motor(phi[1]), tr.pair_from_motor(phi[2])))
+            self.theta = bending(self.tendon.xd, p.geometry.d_mm, p.continuum)
+            self.insertion = tr.insertion_from_motor(phi[0])
+        m.phi, m.omega, m.tau = np.array(phi), np.array(om), np.array(taus)
+        return np.array(total) / n
 
     def tip_pose(self) -> tuple[Rotation, np.ndarray]:
         return (kin.rotation(self.theta), self.tip_mm())

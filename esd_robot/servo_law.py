@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from nodekit.filters import extrapolated
+from nodekit.arrays import clip
 
 
 def servo_command(prev: np.ndarray, target: np.ndarray, vel: np.ndarray, tool: np.ndarray,
@@ -23,6 +24,6 @@ def servo_command(prev: np.ndarray, target: np.ndarray, vel: np.ndarray, tool: n
     goal = np.empty_like(prev)
     goal[:3] = extrapolated(target, vel, t_ns, t_sp_ns, max_extrapolation_s)
     goal[3:] = tool
-    np.minimum(np.maximum(goal, lo, out=goal), hi, out=goal)    # np.clip, without its wrappers
+    clip(goal, lo, hi, out=goal)
     step = max_speed_rad_s * dt
-    return prev + np.minimum(np.maximum(goal - prev, -step), step)
+    return prev + clip(goal - prev, -step, step)

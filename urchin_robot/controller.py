@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nodekit.arrays import clip
 from urchin_robot.dynamics import gravity
 from urchin_robot.kinematics import contact_jacobian
 
@@ -37,14 +38,14 @@ class Pid:
                  qd: np.ndarray) -> np.ndarray:
         e = q_d - q
         trial = self.integral + e * dt
-        trial = np.clip(trial, -self.g.integral_limit, self.g.integral_limit)
+        trial = clip(trial, -self.g.integral_limit, self.g.integral_limit)
         tau = self.g.kp * e + self.g.ki * trial + self.g.kd * (qd_d - qd)
         saturated = np.abs(tau) > self.limit
         # conditional integration: keep the old integral where the output saturates and
         # the error would drive it further
         keep = saturated & (np.sign(e) == np.sign(tau))
         self.integral = np.where(keep, self.integral, trial)
-        return np.clip(tau, -self.limit, self.limit)
+        return clip(tau, -self.limit, self.limit)
 
 
 @dataclass
@@ -72,4 +73,4 @@ class Stiffness:
             self.g.k_v * (qd_d - qd)                                       # eq. 5.2
         if self.g.gravity_compensation:
             tau = tau + gravity(q, self.g.g, self.k)
-        return np.clip(tau, -self.limit, self.limit)
+        return clip(tau, -self.limit, self.limit)

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nodekit.arrays import clip
+
 ENCODER_BITS = 16
 COUNTS = 1 << ENCODER_BITS
 RAD_PER_COUNT = 2 * math.pi / COUNTS
@@ -35,7 +37,7 @@ def force_to_volts(p: ForceSensorParams, force_n: np.ndarray, rng: np.random.Gen
     """``samples`` noisy readings of each force: (samples, n) volts, clipped to the range."""
     v = np.asarray(force_n) * (p.range_v / p.range_n) + p.offset_v
     v = v + rng.normal(0.0, p.noise_v, (samples, v.size))
-    return np.clip(v, -p.range_v, p.range_v)
+    return clip(v, -p.range_v, p.range_v)
 
 
 def volts_to_force(p: ForceSensorParams, volts: np.ndarray) -> np.ndarray:

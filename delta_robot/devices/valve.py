@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nodekit.arrays import clip
+
 
 @dataclass
 class ValveParams:
@@ -39,12 +41,12 @@ class ValveMap:
         self.play: np.ndarray | None = None
 
     def pressure(self, u_v: np.ndarray, supply_scale: float = 1.0) -> np.ndarray:
-        u = np.clip(u_v, 0.0, self.u_max)
+        u = clip(u_v, 0.0, self.u_max)
         live = np.maximum(u - self.dead, 0.0) / (self.u_max - self.dead)
         target = live * self.full * supply_scale
         if self.play is None:
             self.play = target.copy()
-        self.play = np.clip(self.play, target - self.hyst, target + self.hyst)
+        self.play = clip(self.play, target - self.hyst, target + self.hyst)
         return self.play
 
     def voltage_for(self, pressure_pa: np.ndarray) -> np.ndarray:

@@ -51,6 +51,7 @@ from nodekit.mock_device import MockDevice
 from nodekit.node import stamp_from_ns, stamp_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param
+from nodekit.arrays import clip
 
 
 def default_serial_link() -> str:
@@ -211,7 +212,7 @@ class MockDelta(MockDevice):
     HOLD_ACTION = 'every pair relaxed to its mean'
 
     def relax(self) -> None:
-        u = np.clip(self.u, 0.0, self.plant.p.valve.u_max_v)
+        u = clip(self.u, 0.0, self.plant.p.valve.u_max_v)
         self.u = np.repeat(u.reshape(6, 2).mean(axis=1), 2)
         self.pending.clear()
 

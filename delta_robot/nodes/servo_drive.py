@@ -43,6 +43,7 @@ from nodekit.node import stamp_from_ns, stamp_ns
 from nodekit.runtime import run_node
 from nodekit.safety.operating_state import ENABLED
 from nodekit.params import Param
+from nodekit.arrays import clip
 
 _SP = ServoParams()
 _MM = NOMINAL_MUSCLE
@@ -275,7 +276,7 @@ class ServoDrive(DriveNode):
         """One valve command (a message of its own: an in-process valve controller may keep
         it until its next frame)."""
         self.count('valves/command')
-        out = JointState(name=list(MUSCLES), effort=np.clip(u, 0.0, self.core.p.u_max_v).tolist())
+        out = JointState(name=list(MUSCLES), effort=clip(u, 0.0, self.core.p.u_max_v).tolist())
         out.header.stamp = stamp
         self.pub.publish(out)
 

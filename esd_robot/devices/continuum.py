@@ -20,7 +20,8 @@ class ContinuumParams:
     coupling: float = 0.03
 
 
-def bending(u_distal: np.ndarray, d_mm: float, p: ContinuumParams) -> np.ndarray:
-    tx, ty = np.asarray(u_distal, dtype=float) / d_mm
+def bending(u_distal, d_mm: float, p: ContinuumParams) -> np.ndarray:
+    """theta from the distal pair displacements u (mm, a pair of floats)."""
+    tx, ty = float(u_distal[0]) / d_mm, float(u_distal[1]) / d_mm
     theta = np.array([tx + p.coupling * ty + p.sag_rad, ty + p.coupling * tx])
     return clamp_bend(theta)[0]

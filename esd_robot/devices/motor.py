@@ -36,12 +36,20 @@ class MotorBank:
 
     def step(self, dt: float, phi_cmd: np.ndarray, omega_cmd: np.ndarray,
              enabled: bool = True, load: list[float] | None = None) -> None:
-        # a handful of motors: plain floats, ten times cheaper than numpy on 5-vectors
+        phi, om = self.phi.tolist(), self.omega.tolist()
+        taus = self.advance(dt, phi, om, list(phi_cmd), list(omega_cmd), enabled, load)
+        self.tau = np.array(taus)
+        self.omega = np.array(om)
+        self.phi = np.array(phi)
+
+    def advance(self, dt: float, phi: list[float], om: list[float], cmd: list[float],
+                ocmd: list[float], enabled: bool, load: list[float] | None) -> list[float]:
+        """One step on the angles ``phi`` and speeds ``om`` as lists, in place; returns the
+        drive torques. A handful of motors: plain floats, ten times cheaper than numpy on
+        5-vectors (ArmModel.substeps keeps the lists across its substeps)."""
         p = self.p
         k = dt / p.inertia
         kp, kd, lim, visc, coul = p.kp, p.kd, p.torque_limit, p.viscous, p.coulomb
-        phi, om = self.phi.tolist(), self.omega.tolist()
-        cmd, ocmd = list(phi_cmd), list(omega_cmd)
         taus = [0.0] * len(phi)
         ext = load if load is not None else [0.0] * len(phi)
         for i in range(len(phi)):
@@ -63,9 +71,7 @@ class MotorBank:
                 new = o + k * (net - math.copysign(coul, net))
             om[i] = new
             phi[i] += dt * new
-        self.tau = np.array(taus)
-        self.omega = np.array(om)
-        self.phi = np.array(phi)
+        return taus
 
     def encoder(self) -> np.ndarray:
         q = 2.0 * np.pi / self.p.counts_per_rev

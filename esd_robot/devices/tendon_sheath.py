@@ -76,7 +76,12 @@ class TendonSheath:
         return np.array(self.xd)
 
     def step(self, dt: float, x_p) -> np.ndarray:
-        # two pairs: plain floats (numpy costs more than the arithmetic here)
+        self.advance(dt, x_p)
+        return np.array(self.xd)
+
+    def advance(self, dt: float, x_p) -> None:
+        """One step of each pair from its proximal displacement (mm); the distal ones in
+        ``xd``. Two pairs: plain floats (numpy costs more than the arithmetic here)."""
         for i, x in enumerate(x_p):
             p = self.params[i]
             y = self.play[i]
@@ -99,4 +104,3 @@ class TendonSheath:
             self.direction[i], self.play[i] = s, y
             a = 1.0 if p.tau_s <= 0 else min(1.0, dt / p.tau_s)
             self.xd[i] += a * (p.gain * y - self.xd[i])
-        return np.array(self.xd)

@@ -60,6 +60,7 @@ from nodekit.mock_device import MockDevice
 from nodekit.node import stamp_from_ns
 from nodekit.runtime import run_node
 from nodekit.params import Param
+from nodekit.arrays import clip
 
 MM = 1e-3          # topics in m (REP 103), the core in mm (the seed's unit)
 
@@ -241,7 +242,7 @@ class MockArm(MockDevice):
         with self.command(arm, msg.header.stamp, f'{arm}/actuators/servo_jp') as take:
             if take:
                 lim = self.p.motor_limit_rad
-                self.phi_cmd[arm] = np.minimum(np.maximum(q, -lim), lim)
+                self.phi_cmd[arm] = clip(q, -lim, lim)
                 vel = np.array(msg.velocity) if len(msg.velocity) == len(q) else np.zeros_like(q)
                 self.omega_cmd[arm] = np.where(np.isfinite(vel), vel, 0.0)
 
@@ -279,15 +280,12 @@ class MockArm(MockDevice):
         enabled = self.device_state.enabled
         self._cycles += 1
         for a, model in self.arms.items():
-            tau = np.zeros(len(model.names))
-            for _ in range(n_steps):
-                model.step(dt, self.phi_cmd[a], self.omega_cmd[a], enabled)
-                tau += model.motors.tau
+            tau = model.substeps(dt, n_steps, self.phi_cmd[a], self.omega_cmd[a], enabled)
             msg = self.enc_msg[a]
             msg.header.stamp = stamp
             msg.position = model.motors.encoder().tolist()
             msg.velocity = model.motors.omega.tolist()
-            msg.effort = (tau / n_steps).tolist()    # the drives' current over the cycle
+            msg.effort = tau.tolist()                # the drives' current over the cycle
             self.enc_pub[a].publish(msg)
             if self._cycles % p.wrench_every == 0:
                 self._publish_truth(a, model, stamp)

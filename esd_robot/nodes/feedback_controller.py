@@ -86,7 +86,7 @@ class FeedbackController(LabNode):
         self.pending: dict[str, deque] = {a: deque() for a in ARMS}   # (tc, theta_m, tip)
         self.over_since: dict[str, float | None] = {a: None for a in ARMS}
         self.tracking_error = {a: 0.0 for a in ARMS}
-        self.held: dict[str, JointState | None] = {a: None for a in ARMS}
+        self.held: dict[str, list[float] | None] = {a: None for a in ARMS}   # last setpoint
         self.pub = {a: self.create_publisher(JointState, f'{a}/actuators/setpoint_js',
                                              self.qos_stream) for a in ARMS}
         self.acks = ack_publisher(self)
@@ -139,9 +139,11 @@ class FeedbackController(LabNode):
         t = t_ns * 1e-9
         self.apply_measurements(arm, t_ns)
         if not self.device_state.enabled:            # FAULT/PAUSED/DISABLED: hold
-            if self.held[arm] is not None:
-                self.held[arm].header.stamp = msg.header.stamp
-                self.pub[arm].publish(self.held[arm])
+            if self.held[arm] is not None:           # the last setpoint, at rest
+                hold = JointState(name=list(ACTUATOR_NAMES), position=self.held[arm],
+                                  velocity=[0.0, 0.0, 0.0])
+                hold.header.stamp = msg.header.stamp
+                self.pub[arm].publish(hold)
             return
         vel = np.array(msg.velocity[:2]) if len(msg.velocity) >= 2 else np.zeros(2)
         vel = np.where(np.isfinite(vel), vel, 0.0)
@@ -158,8 +160,7 @@ class FeedbackController(LabNode):
                          position=[q[2], u[0] * MM, u[1] * MM],
                          velocity=[v_ins, d * vel[0] * MM, d * vel[1] * MM])
         out.header.stamp = msg.header.stamp
-        self.held[arm] = JointState(name=list(ACTUATOR_NAMES), position=list(out.position),
-                                    velocity=[0.0, 0.0, 0.0])
+        self.held[arm] = list(out.position)
         self.pub[arm].publish(out)
         self.count(f'{arm}/actuators/setpoint_js')
 

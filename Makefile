@@ -155,6 +155,7 @@ experiment-delta-sensitivity: env
 	@for f in -0.3 0.3; do $(PY) -m delta_robot.experiment tracking --trajectories 1d_x_alpha \
 	  1d_y_beta --loads 0 --mismatch $$f --bags /tmp/lab_robots_sensitivity \
 	  --out results/delta_sensitivity/model_mismatch_$$f || exit 1; done
+	$(PY) tools/delta_sensitivity.py
 
 # Figs. 5.2-5.8: a walk with each controller (about 2.5 min)
 experiment-urchin: env

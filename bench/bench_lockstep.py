@@ -26,6 +26,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Callable
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -140,8 +141,17 @@ def markdown(results: dict) -> str:
     return '\n'.join(lines) + '\n'
 
 
-def main() -> int:
+def write_results(out: Path, results: dict, markdown: Callable[[dict], str]) -> None:
+    """``out`` (JSON) and its Markdown beside it (``.md``, with the command and date that
+    made it: what the docs include)."""
     from nodekit.bags.report import provenance
+    out.write_text(json.dumps(results, indent=1) + '\n')
+    md = out.with_suffix('.md')
+    md.write_text(markdown(results) + '\n' + provenance())
+    print(out, md)
+
+
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--graphs', nargs='+', choices=list(GRAPHS), default=list(GRAPHS))
     ap.add_argument('--placements', nargs='+', choices=list(PLACEMENTS),
@@ -152,10 +162,7 @@ def main() -> int:
     args = ap.parse_args()
     os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 100 + 120))
     results = {'cores': os.cpu_count(), 'runs': [one_run(args) for _ in range(args.runs)]}
-    args.out.write_text(json.dumps(results, indent=1) + '\n')
-    md = args.out.with_suffix('.md')
-    md.write_text(markdown(results) + '\n' + provenance())
-    print(args.out, md)
+    write_results(args.out, results, markdown)
     return 0
 
 

@@ -29,7 +29,6 @@ bench/results/tick_floor.json and .md.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import statistics
@@ -198,7 +197,6 @@ def markdown(results: dict) -> str:
 
 def main() -> int:
     import bench_lockstep as bl
-    from nodekit.bags.report import provenance
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--graphs', nargs='+', choices=list(bl.GRAPHS), default=list(bl.GRAPHS))
     ap.add_argument('--joints', type=int, default=6)
@@ -210,10 +208,7 @@ def main() -> int:
     os.environ.setdefault('ROS_DOMAIN_ID', str(os.getpid() % 100 + 120))
     results = {'cores': os.cpu_count(), 'joints': args.joints, 'factor': args.factor,
                'runs': [one_run(args) for _ in range(args.runs)]}
-    args.out.write_text(json.dumps(results, indent=1) + '\n')
-    md = args.out.with_suffix('.md')
-    md.write_text(markdown(results) + '\n' + provenance())
-    print(args.out, md)
+    bl.write_results(args.out, results, markdown)
     return 0
 
 

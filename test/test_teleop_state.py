@@ -66,6 +66,8 @@ class Bench:
     def publish_states(self, only: str | None = None) -> None:
         for d in ([only] if only else self.devices):
             self.state_pub[d].publish(OperatingState(state=self.device_state[d]))
+        if only is None:
+            self.last_beat = time.monotonic()        # every device heard from at least now
 
     def run(self, seconds: float, until=None) -> bool:
         """Play the console (and the heartbeats) for ``seconds`` or until ``until()``."""
@@ -125,7 +127,10 @@ def test_teleop_leaves_enabled_on_a_device_fault_within_50_ms(node, robot):
         b.heartbeat = False                             # a device goes silent: stale
         t_silent = time.monotonic()
         assert b.run(5.0, lambda: b.state == 'DISABLED'), 'a stale device state ignored'
-        assert 0.8 < b.states[-1][0] - t_silent < 2.0
+        # stale state_timeout_s (1 s) after the last heartbeat (which came up to 0.2 s and
+        # the test's own steps before t_silent), not sooner
+        assert b.states[-1][0] - b.last_beat > 0.95, b.states[-1][0] - b.last_beat
+        assert b.states[-1][0] - t_silent < 2.0
         b.heartbeat = True
         assert b.run(5.0, lambda: b.state == 'ENABLED')
         b.command.publish(StringStamped(string='disable'))

@@ -40,19 +40,25 @@ GRAPHS = {   # command, JSON file, bus rate (Hz)
 PLACEMENTS = {'one': [], 'separate': ['--separate-processes']}
 
 
-def factors(doc: dict) -> dict[str, float]:
-    """run label -> achieved real-time factor, wherever the experiment's JSON keeps them."""
-    out = {}
+def lockstep_entries(doc: dict) -> dict[str, dict]:
+    """run path -> the clock master's lockstep figures (``run.lockstep``), wherever the
+    experiment's JSON keeps them."""
+    out: dict[str, dict] = {}
 
     def walk(d: object, path: str) -> None:
         if isinstance(d, dict):
             if 'achieved_real_time_factor' in d and 'sim_time_s' in d:
-                out[path] = float(d['achieved_real_time_factor'])
+                out[path] = d
                 return
             for k, v in d.items():
                 walk(v, f'{path}/{k}' if path else k)
     walk(doc, '')
     return out
+
+
+def factors(doc: dict) -> dict[str, float]:
+    """run path -> achieved real-time factor."""
+    return {k: float(v['achieved_real_time_factor']) for k, v in lockstep_entries(doc).items()}
 
 
 def label(path: str) -> str:

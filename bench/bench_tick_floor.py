@@ -55,13 +55,13 @@ def per_message_us(joints: int, rounds: int) -> dict[str, float]:
     rclpy.init(args=[])
     comp = Composition()
     built = []
-    for name in ('floor_source', 'floor_sink', 'floor_idle'):
+    for name in ('floor_source', 'floor_sink'):
         nodekit_node.COMPOSE.update(composition=comp, cli_args=['--ros-args'])
         try:
             built.append(nodekit_node.LabNode(name))
         finally:
             nodekit_node.COMPOSE.clear()
-    src, sink, idle = built
+    src, sink = built
     taken = []
 
     def take(msg: JointState) -> None:
@@ -100,7 +100,7 @@ def per_message_us(joints: int, rounds: int) -> dict[str, float]:
         runs['least_alone'].append(timed('alone', least))
         runs['least'].append(timed('least', least))
     assert taken and all(taken)
-    for n in (src, sink, idle):
+    for n in built:
         n.destroy_node()
     rclpy.shutdown()
     med = {k: statistics.median(v) for k, v in runs.items()}
@@ -109,21 +109,6 @@ def per_message_us(joints: int, rounds: int) -> dict[str, float]:
             'least_build_publish_us': round(med['least_alone'], 2),
             'least_delivery_us': round(med['least'] - med['least_alone'], 2),
             'runs_us': {k: [round(x, 2) for x in v] for k, v in runs.items()}}
-
-
-def traffic(doc: dict) -> dict[str, dict]:
-    """run label -> the clock master's lockstep figures, wherever the JSON keeps them."""
-    out: dict[str, dict] = {}
-
-    def walk(d: object, path: str) -> None:
-        if isinstance(d, dict):
-            if 'achieved_real_time_factor' in d and 'sim_time_s' in d:
-                out[path] = d
-                return
-            for k, v in d.items():
-                walk(v, f'{path}/{k}' if path else k)
-    walk(doc, '')
-    return out
 
 
 def one_run(args: argparse.Namespace) -> dict:
@@ -144,7 +129,7 @@ def one_run(args: argparse.Namespace) -> dict:
             result['graphs'][graph] = r
             continue
         runs = {}
-        for path, v in traffic(r['doc']).items():
+        for path, v in bl.lockstep_entries(r['doc']).items():
             if 'messages_per_tick' not in v:
                 continue
             m, d = v['messages_per_tick'], v['deliveries_per_tick']

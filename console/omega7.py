@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nodekit.arrays import clip
+from nodekit.arrays import clamp, clip
 
 GRIPPER_MAX_RAD = np.deg2rad(30.0)
 WRIST_RANGE_RAD = np.deg2rad(60.0)
@@ -47,7 +47,7 @@ class Omega7:
         if r > self.p.workspace_radius_mm:
             pos[:2] *= self.p.workspace_radius_mm / r
         h = self.p.workspace_half_height_mm
-        pos[2] = min(max(float(pos[2]), -h), h)
+        pos[2] = clamp(pos[2], -h, h)
         pos = pos + self.rng.normal(0.0, self.p.noise_mm, 3)
         q = self.p.resolution_mm
         return np.round(pos / q) * q if q > 0 else pos

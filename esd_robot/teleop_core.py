@@ -30,10 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from console.omega7 import GRIPPER_MAX_RAD
+from nodekit.arrays import clamp
 from nodekit.filters import LowPass3
 
 from . import kinematics as kin
-from console.omega7 import GRIPPER_MAX_RAD
 
 
 @dataclass
@@ -97,7 +98,7 @@ class ArmTeleop:
 
     def _reach(self, target: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, bool]:
         theta, d_ins, ok = kin.solve_tip_target(target, self.s)
-        d_clamped = min(max(float(d_ins), self.cfg.insertion_min_mm), self.cfg.insertion_max_mm)
+        d_clamped = clamp(d_ins, self.cfg.insertion_min_mm, self.cfg.insertion_max_mm)
         ok = ok and d_clamped == d_ins
         return kin.tip_position(theta, self.s, d_clamped), theta, d_clamped, ok
 
@@ -132,13 +133,12 @@ class ArmTeleop:
                 force = -cfg.spring_n_per_mm * (target - reached) / cfg.scale
             self.arm, self.theta, self.insertion = reached, theta, d_ins
             jaw_goal = gripper_rad / GRIPPER_MAX_RAD * cfg.opening_max_rad
-            # scalars: min/max, not np.clip (10x dearer per call, the same values)
-            pitch_goal = min(max(float(self.pitch_at_engage + cfg.pitch_scale * (
-                pitch_rad - self.pitch_master_at_engage)), -cfg.pitch_limit_rad),
-                cfg.pitch_limit_rad)
+            pitch_goal = clamp(
+                self.pitch_at_engage + cfg.pitch_scale * (pitch_rad - self.pitch_master_at_engage),
+                -cfg.pitch_limit_rad, cfg.pitch_limit_rad)
             step = cfg.tool_rate_rad_s * dt
-            self.jaw += min(max(float(jaw_goal - self.jaw), -step), step)
-            self.pitch += min(max(float(pitch_goal - self.pitch), -step), step)
+            self.jaw += clamp(jaw_goal - self.jaw, -step, step)
+            self.pitch += clamp(pitch_goal - self.pitch, -step, step)
         return TeleopOutput(self.arm.copy(), self.theta.copy(), self.insertion, self.jaw,
                             self.pitch, self.engaged, force, at_boundary)
 
@@ -175,5 +175,4 @@ def tool_setpoints(arm: str, out: TeleopOutput, cfg: TeleopConfig) -> list[float
     if arm == 'dissector':
         return [out.pitch_rad]
     half, lim = 0.5 * out.jaw_rad, cfg.jaw_limit_rad
-    return [min(max(float(out.pitch_rad + half), -lim), lim),
-            min(max(float(out.pitch_rad - half), -lim), lim)]
+    return [clamp(out.pitch_rad + half, -lim, lim), clamp(out.pitch_rad - half, -lim, lim)]

@@ -22,3 +22,11 @@ def test_clip_in_place_and_with_array_bounds():
     lo, hi = np.array([-1.0, 0.6, 0.0]), np.array([1.0, 1.0, 2.0])
     assert clip(a, lo, hi, out=a) is a
     np.testing.assert_array_equal(a, [-1.0, 0.6, 2.0])
+
+
+@given(FLOATS, st.floats(-1e3, 0.0), st.floats(0.0, 1e3))
+def test_clamp_is_np_clip_of_one_value(x, lo, hi):
+    from nodekit.arrays import clamp
+    out, ref = clamp(x, lo, hi), float(np.clip(x, lo, hi))
+    assert isinstance(out, float)
+    assert out == ref or (np.isnan(out) and np.isnan(ref))

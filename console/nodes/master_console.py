@@ -28,7 +28,7 @@ from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState, Joy
 
 from console.script import (MOTIONS, ScriptConfig, duration, master_sample, press_path,
-                                      wrist_path)
+                            wrist_path)
 from console.omega7 import GRIPPER_MAX_RAD, WRIST_RANGE_RAD, Omega7, Omega7Params
 from nodekit import qos
 from nodekit.conversions import fill_pose, joint_state

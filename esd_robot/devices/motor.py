@@ -34,14 +34,6 @@ class MotorBank:
         self.omega = np.zeros(n)
         self.tau = np.zeros(n)
 
-    def step(self, dt: float, phi_cmd: np.ndarray, omega_cmd: np.ndarray,
-             enabled: bool = True, load: list[float] | None = None) -> None:
-        phi, om = self.phi.tolist(), self.omega.tolist()
-        taus = self.advance(dt, phi, om, list(phi_cmd), list(omega_cmd), enabled, load)
-        self.tau = np.array(taus)
-        self.omega = np.array(om)
-        self.phi = np.array(phi)
-
     def advance(self, dt: float, phi: list[float], om: list[float], cmd: list[float],
                 ocmd: list[float], enabled: bool, load: list[float] | None) -> list[float]:
         """One step on the angles ``phi`` and speeds ``om`` as lists, in place; returns the

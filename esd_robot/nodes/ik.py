@@ -16,6 +16,7 @@ from sensor_msgs.msg import JointState
 from esd_robot.joints import ARMS, CONFIG_NAMES
 from esd_robot import kinematics as kin
 from esd_robot.parameters import ARM_LENGTH, INSERTION_MAX, INSERTION_MIN
+from nodekit.arrays import clamp
 from nodekit.conversions import pose_parts
 from nodekit.filters import VelocityEstimator
 from nodekit.diagnostics import WARN
@@ -66,7 +67,7 @@ class Ik(LabNode):
             return
         theta, d_ins, ok = kin.solve_tip_target(parsed[0] / MM, self.p.arm_length_mm,
                                                 self.p.bend_limit_rad)
-        d_c = min(max(float(d_ins), self.p.insertion_min_mm), self.p.insertion_max_mm)
+        d_c = clamp(d_ins, self.p.insertion_min_mm, self.p.insertion_max_mm)
         if not ok or d_c != d_ins:
             self.clamped[arm] += 1
             self.report_recurring(f'{arm} boundary', f'{arm}: target outside the workspace, '

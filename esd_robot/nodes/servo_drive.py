@@ -150,8 +150,7 @@ class ServoDrive(DriveNode):
                 p.tool_limit_rad, len(TOOLS[a]))
         for wd in getattr(self, 'wd', {}).values():
             wd.timeout_s = p.setpoint_timeout_s
-        if hasattr(self, 'following'):
-            self.set_following_limits(p.following_error_limit_rad, p.following_error_time_s)
+        self.set_following_limits(p.following_error_limit_rad, p.following_error_time_s)
 
     def on_setpoint(self, arm: str, msg: JointState) -> None:
         self.count(f'{arm}/actuators/setpoint_js')

@@ -19,7 +19,19 @@ Then it runs each graph's short lockstep experiment in one process (bench_lockst
 and reads from its JSON the achieved factor and the traffic of a tick, counted by the
 composition (``messages_per_tick``, ``deliveries_per_tick``). The floor of a tick is
 messages x build_publish_us + deliveries x delivery_us (``floor_us``; ``least_floor_us``
-with the least costs); a factor of 10 leaves a tenth of the bus period. Writes
+with the least costs); a factor of 10 leaves a tenth of the bus period.
+
+And the robot's own work, alone:
+
+- ``mock_tick_us`` (the ESD and the Delta, whose physics steps with or without commands):
+  the mock node's own ``tick`` called in a composition with nobody subscribed, no commands:
+  its physics, sensors and messages as in the graph;
+- ``esd_cores_us``: the functional cores three more ESD nodes call at every tick, no ROS
+  (the teleop's map of both hands, the ik's tip solve for both arms, the tracker driver's
+  pose fit at 60 of the 200 frames a second for both arms).
+
+The floor plus these (``bound_us``) is the least a tick can cost with the robot's nodes
+written as they are, every other node's own work counted as free. Writes
 bench/results/tick_floor.json and .md.
 
     python bench/bench_tick_floor.py [--graphs esd delta urchin] [--rounds 5] [--runs 2]
@@ -41,6 +53,41 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'bench'))
 
 N_MESSAGES = 20_000
+# the mock nodes whose physics runs with or without commands (the urchin's brakes hold its
+# spikes until the first command): module, class, bus rate (Hz)
+MOCKS = {'esd': ('esd_robot.nodes.mock_arm', 'MockArm', 200.0),
+         'delta': ('delta_robot.nodes.mock_delta', 'MockDelta', 500.0)}
+N_TICKS = 3000
+
+
+def mock_tick_us(graph: str) -> float:
+    """The wall time of one tick of ``graph``'s mock node alone (a composition of it, no
+    subscriber, no commands), after 200 ticks of warm-up."""
+    import importlib
+    import rclpy
+    from nodekit import node as nodekit_node
+    from nodekit.container import Composition
+    module, cls, rate = MOCKS[graph]
+    rclpy.init(args=[])
+    comp = Composition()
+    nodekit_node.COMPOSE.update(composition=comp, cli_args=['--ros-args'])
+    try:
+        mock = getattr(importlib.import_module(module), cls)()
+    finally:
+        nodekit_node.COMPOSE.clear()
+    comp.finalize()
+    period, t = int(round(1e9 / rate)), 10**9
+    for _ in range(200):
+        mock.tick(t)
+        t += period
+    t0 = time.perf_counter()
+    for _ in range(N_TICKS):
+        mock.tick(t)
+        t += period
+    us = (time.perf_counter() - t0) / N_TICKS * 1e6
+    mock.destroy_node()
+    rclpy.shutdown()
+    return round(us, 1)
 
 
 def per_message_us(joints: int, rounds: int) -> dict[str, float]:
@@ -111,6 +158,34 @@ def per_message_us(joints: int, rounds: int) -> dict[str, float]:
             'runs_us': {k: [round(x, 2) for x in v] for k, v in runs.items()}}
 
 
+def esd_cores_us() -> dict[str, float]:
+    """The ESD's teleop, ik and tracker-fit cores per 5 ms tick, alone (no ROS): median
+    of 5 rounds of 2,000 calls each, times the calls a tick makes."""
+    import numpy as np
+    from esd_robot import kinematics as kin
+    from esd_robot import tracker as trk
+    from esd_robot.teleop_core import ArmTeleop, TeleopConfig
+    layout = trk.marker_layout(8.0)
+    markers = trk.markers_world(kin.rotation(np.array([0.3, 0.2])), np.array([1.0, 2.0, 30.0]),
+                                layout)
+    teleop = ArmTeleop(TeleopConfig(), 20.0, 20.0)
+    hand, target = np.array([1.0, 2.0, 3.0]), np.array([3.0, 4.0, 40.0])
+    calls = {'teleop (2 hands)': (lambda: teleop.update(hand, 0.1, 0.1, True), 2.0),
+             'ik (2 arms)': (lambda: kin.solve_tip_target(target, 20.0), 2.0),
+             'tracker fit (2 arms, 60 Hz)': (lambda: trk.fit_pose(markers, layout),
+                                             2.0 * 60.0 / 200.0)}
+    out = {}
+    for name, (call, per_tick) in calls.items():
+        rounds = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            for _ in range(2000):
+                call()
+            rounds.append((time.perf_counter() - t0) / 2000 * 1e6)
+        out[name] = round(statistics.median(rounds) * per_tick, 1)
+    return out
+
+
 def one_run(args: argparse.Namespace) -> dict:
     """The per-message costs, then each graph's short experiment in one process."""
     import bench_lockstep as bl
@@ -119,8 +194,15 @@ def one_run(args: argparse.Namespace) -> dict:
     print(f'one message: build + publish {cost["build_publish_us"]} us, a composed '
           f'delivery {cost["delivery_us"]} us (the least: {cost["least_build_publish_us"]} / '
           f'{cost["least_delivery_us"]} us); reference loop {ref} s', flush=True)
+    mocks = {g: mock_tick_us(g) for g in args.graphs if g in MOCKS}
+    print('the mock alone: ' + ', '.join(f'{g} {us} us a tick' for g, us in mocks.items()),
+          flush=True)
+    cores = esd_cores_us() if 'esd' in args.graphs else {}
+    if cores:
+        print(f'the ESD cores a tick: {cores}', flush=True)
     result: dict = {'date': time.strftime('%Y-%m-%d %H:%M'), 'reference_loop_s': ref,
-                    'per_message': cost, 'graphs': {}}
+                    'per_message': cost, 'mock_tick_us': mocks, 'esd_cores_us': cores,
+                    'graphs': {}}
     for graph in args.graphs:
         _, _, rate = bl.GRAPHS[graph]
         r = bl.run_json(graph, 'one', 0.0)
@@ -137,13 +219,17 @@ def one_run(args: argparse.Namespace) -> dict:
             least = m * cost['least_build_publish_us'] + d * cost['least_delivery_us']
             tick = 1e6 / (rate * v['achieved_real_time_factor'])
             budget = 1e6 / (rate * args.factor)
+            bound = floor + mocks[graph] + (sum(cores.values()) if graph == 'esd' else 0.0) \
+                if graph in mocks else None
             runs[bl.label(path)] = {
                 'achieved_real_time_factor': v['achieved_real_time_factor'],
                 'tick_us': round(tick, 1), 'messages_per_tick': m, 'deliveries_per_tick': d,
                 'floor_us': round(floor, 1), 'least_floor_us': round(least, 1),
                 'budget_us': round(budget, 1),
                 'floor_share_of_budget': round(floor / budget, 2),
-                'floor_share_of_tick': round(floor / tick, 2)}
+                'floor_share_of_tick': round(floor / tick, 2),
+                'bound_us': None if bound is None else round(bound, 1),
+                'bound_factor': None if bound is None else round(1e6 / (rate * bound), 1)}
             print(f'{graph:6s} {bl.label(path):12s} x{v["achieved_real_time_factor"]:.2f}: '
                   f'tick {tick:.0f} us, {m:.1f} messages / {d:.1f} deliveries a tick, '
                   f'floor {floor:.0f} us (the least {least:.0f}); x{args.factor:g} leaves '
@@ -159,16 +245,30 @@ def markdown(results: dict) -> str:
     lines = [f'What a simulated tick costs, composed in one process (the factor x{f:g} '
              'leaves a tick of the bus period over it)', '',
              '| graph | run | achieved factor | tick | messages / deliveries a tick | '
-             'floor (as the nodes do it / the least) | a tick at x' + f'{f:g} |',
-             '|---|---|---|---|---|---|---|']
+             'floor (as the nodes do it / the least) | the mock alone | floor + mock '
+             '(+ the ESD cores; the factor it allows) | a tick at x' + f'{f:g} |',
+             '|---|---|---|---|---|---|---|---|---|']
     for i, run in enumerate(results['runs'], 1):
         for graph, g in run['graphs'].items():
             for label, r in g.get('runs', {}).items():
+                mock = run.get('mock_tick_us', {}).get(graph)
+                alone, bound = '-', '-'
+                if mock is not None and r.get('bound_us') is not None:
+                    alone = f'{mock:.0f} us'
+                    bound = f'{r["bound_us"]:.0f} us (x{r["bound_factor"]:.1f})'
                 lines.append(
                     f'| {graph} {label} | {i} | {r["achieved_real_time_factor"]:.2f} | '
                     f'{r["tick_us"]:.0f} us | {r["messages_per_tick"]:.1f} / '
                     f'{r["deliveries_per_tick"]:.1f} | {r["floor_us"]:.0f} / '
-                    f'{r["least_floor_us"]:.0f} us | {r["budget_us"]:.0f} us |')
+                    f'{r["least_floor_us"]:.0f} us | {alone} | {bound} | '
+                    f'{r["budget_us"]:.0f} us |')
+    lines.append('')
+    for i, run in enumerate(results['runs'], 1):
+        cores = run.get('esd_cores_us')
+        if cores:
+            lines.append(f'Run {i}, the ESD cores three more nodes call a tick, alone: '
+                         + ', '.join(f'{k} {v:.0f} us' for k, v in cores.items())
+                         + f' ({sum(cores.values()):.0f} us).')
     lines.append('')
     for i, run in enumerate(results['runs'], 1):
         c = run['per_message']

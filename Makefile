@@ -146,7 +146,9 @@ experiment-delta-repeatability: env
 SENSITIVITY := \
 	defaults: \
 	no_friction_model:servo_drive.friction_model=0.0,servo_drive.friction_ff=0.6 \
-	lead_10ms:servo_drive.lead_s=0.01
+	lead_10ms:servo_drive.lead_s=0.01 \
+	no_tension_integral:servo_drive.force_integral_pa_per_n_s=0.0 \
+	tension_integral_10000:servo_drive.force_integral_pa_per_n_s=10000.0
 experiment-delta-sensitivity: env
 	@for v in $(SENSITIVITY); do name=$${v%%:*}; set=$$(echo $${v#*:} | tr , ' '); \
 	  $(PY) -m delta_robot.experiment tracking --trajectories 1d_x_alpha 1d_y_beta --loads 0 \

@@ -38,6 +38,12 @@ class ServoParams:
     # and their friction's wander (on the mock, 1d_x_alpha without load, lockstep: l 1.84 mm
     # at 300, 1.21 at 800; at 1500 two loaded rows oscillate: docs/fidelity.md)
     force_gain_pa_per_n: float = 800.0
+    # and its integral, per muscle: what the one identified model (pooled over the twelve)
+    # misses of each muscle and valve as built, their unit spread, which the proportional
+    # term, held below the valves' lag, leaves a third of; it settles in ~0.06 s (1 / (this
+    # x ~8e-4 N/Pa)). Frozen while the tensions are stale or that drive saturates, at most
+    # servo_step.FORCE_INT_LIMIT of p_max. What it buys: make experiment-delta-sensitivity
+    force_integral_pa_per_n_s: float = 20000.0
     integral_limit: float = 0.05      # rad s: the integral torque is at most ki * this
     # while an arm's prescribed angle stands still (|q_d_dot| < hold_speed) the integral
     # gain is ki_hold: a hold integrates the braid friction's static error out in about a
@@ -88,6 +94,7 @@ class MuscleServo:
         self.saturated = np.zeros(n, dtype=bool)
         self.friction = DahlFriction(2 * n, muscle)
         self._pressure = np.full(2 * n, 0.5 * p.p_max_pa)
+        self.tension_integral = np.zeros(2 * n)   # Pa, per muscle
         self._side_rp = np.tile([-1.0, 1.0], n) * 0.5 * p.pulley_diameter_m
         self._mus = np.column_stack([np.broadcast_to(np.asarray(v, dtype=float), (2 * n,))
                                      for v in (muscle.c0, muscle.c1, muscle.c2,
@@ -120,7 +127,8 @@ class MuscleServo:
                       self._none if q_dot is None else f(q_dot, dtype=float), q_dot is not None,
                       prm, self._mus, self._side_rp, self.have, self._q_cmd, self._last_q,
                       self.integral, self.derivative, self.last_error, self.last_qd_dot,
-                      self.qd_ddot, self.saturated, self.friction.force, self._pressure, u)
+                      self.qd_ddot, self.saturated, self.friction.force, self._pressure,
+                      self.tension_integral, u)
         self.u = u
         return u
 
@@ -189,7 +197,15 @@ class MuscleServo:
             t_static = np.maximum(t_d - p.friction_model * f, 0.0)
         pressure = pressure_for_force(self.muscle, t_static, eps, p.p_max_pa)
         self._pressure[:] = pressure
-        pressure = pressure + p.force_gain_pa_per_n * (t_d - tension)
+        err_t = t_d - tension
+        if p.force_integral_pa_per_n_s > 0.0:
+            grow = np.repeat(~self.saturated, 2) | \
+                (np.sign(err_t) != np.sign(self.tension_integral))
+            lim = ss.FORCE_INT_LIMIT * p.p_max_pa
+            self.tension_integral[:] = np.where(
+                grow, clip(self.tension_integral + p.force_integral_pa_per_n_s * err_t * dt,
+                           -lim, lim), self.tension_integral)
+        pressure = pressure + p.force_gain_pa_per_n * err_t + self.tension_integral
         # the valve's nominal map inverted: its dead zone at the bottom of the range
         dz = p.valve_dead_zone_v
         u = np.where(pressure > 0.0, dz + pressure / p.p_max_pa * (p.u_max_v - dz), 0.0)

@@ -18,10 +18,12 @@ PARAMS = ('kp', 'ki', 'kd', 'derivative_filter_s', 'cocontraction_n', 'min_tensi
           'inertia_ff', 'viscous_ff', 'friction_ff', 'friction_ff_speed', 'friction_model',
           'accel_filter_s', 'accel_limit', 'max_speed_rad_s', 'jump_rad', 'lead_s',
           'u_max_v', 'pulley_diameter_m', 'rest_length_m', 'eps0', 'q_mid', 'p_max_pa',
-          'valve_dead_zone_v')
+          'valve_dead_zone_v', 'force_integral_pa_per_n_s')
 (KP, KI, KD, DER_S, COCON, MIN_T, FORCE_GAIN, INT_LIMIT, KI_HOLD, HOLD_SPEED, INERTIA_FF,
  VISCOUS_FF, FRICTION_FF, FRICTION_FF_SPEED, FRICTION_MODEL, ACCEL_S, ACCEL_LIMIT, MAX_SPEED,
- JUMP, LEAD, U_MAX, PULLEY, REST, EPS0, Q_MID, P_MAX, DEAD_ZONE) = range(len(PARAMS))
+ JUMP, LEAD, U_MAX, PULLEY, REST, EPS0, Q_MID, P_MAX, DEAD_ZONE, FORCE_INT) = range(len(PARAMS))
+# the tension integral corrects a muscle's pressure by at most this part of p_max
+FORCE_INT_LIMIT = 0.2
 # the columns of ``mus``: the servo's model of each muscle
 C0, C1, C2, F_N, F_BAR, SIGMA = range(6)
 # the flags of ``have``: the state that may be missing
@@ -36,7 +38,8 @@ def _sign(x):
 @numba.njit(cache=True)
 def servo_step(dt, q, q_d_in, tension, qd_dot_in, use_qd_dot, q_dot, use_q_dot, prm, mus,
                side_rp, have, q_cmd, last_q, integral, derivative, last_error, last_qd_dot,
-               qd_ddot, saturated, friction, pressure_state, u_out):  # pragma: no cover
+               qd_ddot, saturated, friction, pressure_state, tension_integral,
+               u_out):  # pragma: no cover
     """One step of the law (every state array in place; ``u_out``: the twelve voltages)."""
     n = q.shape[0]
     r_p = 0.5 * prm[PULLEY]
@@ -114,7 +117,13 @@ def servo_step(dt, q, q_d_in, tension, qd_dot_in, use_qd_dot, q_dot, use_q_dot, 
             gain = max(mus[m, C0] + eps * (mus[m, C1] + eps * mus[m, C2]), 1e-9)
             p = min(max(t_static / gain, 0.0), p_max)
             pressure_state[m] = p
-            p = p + prm[FORCE_GAIN] * (t_d - tension[m])
+            err_t = t_d - tension[m]
+            if prm[FORCE_INT] > 0.0 and ((not saturated[i])
+                                         or _sign(err_t) != _sign(tension_integral[m])):
+                ti = tension_integral[m] + prm[FORCE_INT] * err_t * dt
+                tension_integral[m] = min(max(ti, -FORCE_INT_LIMIT * p_max),
+                                          FORCE_INT_LIMIT * p_max)
+            p = p + prm[FORCE_GAIN] * err_t + tension_integral[m]
             u = dz + p / p_max * (u_max - dz) if p > 0.0 else 0.0
             uc = min(max(u, 0.0), u_max)
             u_out[m] = uc

@@ -311,17 +311,18 @@ def test_closed_loop_tracks_and_the_load_makes_it_worse():
 
 
 def test_hold_integral_gain_removes_the_friction_offset_at_holds():
-    """The braid friction leaves a static error at a hold that ki integrates out slowly
-    (0.25 mm in z at P3/P4 after 4 s); ki_hold while the prescribed angle stands still
-    removes it, without a bump when the gain changes."""
-    boosted = hold_errors(('P3', 'P4'))
-    plain = hold_errors(('P3', 'P4'), ServoParams(ki_hold=ServoParams().ki))
+    """Without the tension integral, the braid friction leaves a static error at a hold
+    that ki integrates out slowly (0.25 mm in z at P3/P4 after 4 s); ki_hold while the
+    prescribed angle stands still removes it, without a bump when the gain changes."""
+    alone = ServoParams(force_integral_pa_per_n_s=0.0)
+    boosted = hold_errors(('P3', 'P4'), alone)
+    plain_p = ServoParams(ki_hold=ServoParams().ki, force_integral_pa_per_n_s=0.0)
+    plain = hold_errors(('P3', 'P4'), plain_p)
     print('hold errors (mm), ki_hold:', boosted.round(3).tolist(), 'ki:', plain.round(3).tolist())
     assert boosted.max() < 0.1 and plain.max() > 2 * boosted.max()
     # its price: the integral built in the settle hold carries into the motion (README)
-    l_boost = np.linalg.norm(closed_loop('1d_x_alpha', 0.0)[:3])
-    l_plain = np.linalg.norm(closed_loop('1d_x_alpha', 0.0, None,
-                                         ServoParams(ki_hold=ServoParams().ki))[:3])
+    l_boost = np.linalg.norm(closed_loop('1d_x_alpha', 0.0, None, alone)[:3])
+    l_plain = np.linalg.norm(closed_loop('1d_x_alpha', 0.0, None, plain_p)[:3])
     print(f'1d_x_alpha l {l_boost:.3f} mm with ki_hold, {l_plain:.3f} mm without')
     assert l_boost < 1.25 * l_plain
     servo = MuscleServo(ServoParams())
@@ -330,6 +331,23 @@ def test_hold_integral_gain_removes_the_friction_offset_at_holds():
         u_hold = servo.step(0.002, q, qd, np.full(12, 450.0), np.zeros(6), np.zeros(6)).copy()
     u_move = servo.step(0.002, q, qd, np.full(12, 450.0), np.full(6, 0.01), np.zeros(6))
     assert np.abs(u_move - u_hold).max() < 0.05            # volts: no bump at the switch
+
+
+def test_the_tension_integral_learns_the_muscles_the_model_misses():
+    """The servo's one identified model misses each muscle and valve as built; the
+    integral of the tension error, per muscle, takes that up: holds without the static
+    friction error, 1d_x_alpha tracked closer."""
+    without = ServoParams(force_integral_pa_per_n_s=0.0)
+    holds = hold_errors(('P3', 'P4'), ServoParams(ki_hold=ServoParams().ki))
+    holds_without = hold_errors(('P3', 'P4'), ServoParams(ki_hold=ServoParams().ki,
+                                                         force_integral_pa_per_n_s=0.0))
+    print('hold errors (mm) with:', holds.round(3).tolist(), 'without:',
+          holds_without.round(3).tolist())
+    assert holds.max() < 0.75 * holds_without.max()
+    l_with = np.linalg.norm(closed_loop('1d_x_alpha', 0.0)[:3])
+    l_without = np.linalg.norm(closed_loop('1d_x_alpha', 0.0, None, without)[:3])
+    print(f'1d_x_alpha l {l_with:.3f} mm with the tension integral, {l_without:.3f} without')
+    assert l_with < 0.9 * l_without
 
 
 def test_platform_teleop_relative_clutched_and_held_at_the_boundary():
@@ -452,7 +470,8 @@ def test_the_compiled_servo_step_is_the_law_as_written():
     muscles = MuscleModel(c0=0.0028, c1=-0.0089, c2=-0.0017, friction_n=rng.uniform(3, 6, 12),
                           friction_per_bar=2.5, dahl_stiffness_n_per_m=3e5)
     saturated = 0
-    for params in (ServoParams(), ServoParams(friction_model=0.0, force_gain_pa_per_n=0.0)):
+    for params in (ServoParams(), ServoParams(friction_model=0.0, force_gain_pa_per_n=0.0),
+                   ServoParams(force_integral_pa_per_n_s=2000.0)):
         a, b = MuscleServo(params, muscles), MuscleServo(params, muscles)
         q = np.full(6, -0.5)
         for k in range(600):
@@ -467,10 +486,11 @@ def test_the_compiled_servo_step_is_the_law_as_written():
             ua = a.step(dt, q, q_d, tension, qd_dot, q_dot)
             ub = b.step_reference(dt, q, q_d, tension, qd_dot, q_dot)
             np.testing.assert_allclose(ua, ub, rtol=1e-12, atol=1e-9, err_msg=str(k))
-            for name in ('integral', 'derivative', 'qd_ddot', 'saturated', '_pressure'):
+            for name in ('integral', 'derivative', 'qd_ddot', 'saturated', '_pressure',
+                         'tension_integral'):
                 np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-12,
                                            atol=1e-9, err_msg=f'{name} at {k}')
             np.testing.assert_allclose(a.friction.force, b.friction.force, rtol=1e-12,
                                        atol=1e-9)
             saturated += int(a.saturated.any())
-    assert 0 < saturated < 1200                       # the anti-windup branch both ways
+    assert 0 < saturated < 1800                       # the anti-windup branch both ways

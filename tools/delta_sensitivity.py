@@ -19,7 +19,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from nodekit.bags.report import provenance  # noqa: E402
 
-ORDER = ('defaults', 'no_friction_model', 'lead_10ms', 'model_mismatch_-0.3',
+ORDER = ('defaults', 'no_friction_model', 'lead_10ms', 'no_tension_integral',
+         'tension_integral_10000', 'model_mismatch_-0.3',
          'model_mismatch_0.3')
 
 

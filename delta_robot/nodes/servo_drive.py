@@ -75,6 +75,9 @@ class ServoDrive(DriveNode):
                                  range=(0.0, 1e4), live=True),
         'force_gain_pa_per_n': Param(_SP.force_gain_pa_per_n, 'tension feedback',
                                      range=(0.0, 1e5), live=True),
+        'force_integral_pa_per_n_s': Param(_SP.force_integral_pa_per_n_s, 'integral of the '
+                                           'tension feedback, per muscle, Pa/(N s)',
+                                           range=(0.0, 1e5), live=True),
         'friction_ff': Param(_SP.friction_ff, 'friction feed-forward, N m', range=(0.0, 100.0),
                              live=True),
         'inertia_ff': Param(_SP.inertia_ff, 'acceleration feed-forward', range=(0.0, 10.0),
@@ -124,6 +127,7 @@ class ServoDrive(DriveNode):
                                   hold_speed_rad_s=p.hold_speed_rad_s,
                                   cocontraction_n=p.cocontraction_n,
                                   force_gain_pa_per_n=p.force_gain_pa_per_n,
+                                  force_integral_pa_per_n_s=p.force_integral_pa_per_n_s,
                                   friction_ff=p.friction_ff, inertia_ff=p.inertia_ff,
                                   friction_model=p.friction_model,
                                   max_speed_rad_s=p.max_speed_rad_s,
@@ -166,8 +170,8 @@ class ServoDrive(DriveNode):
         the timeouts, fault limits and safe voltage are read at each frame."""
         p, sp = self.p, self.params
         for f in ('kp', 'ki', 'kd', 'ki_hold', 'hold_speed_rad_s', 'max_speed_rad_s',
-                  'cocontraction_n', 'force_gain_pa_per_n', 'friction_ff', 'inertia_ff',
-                  'friction_model', 'lead_s'):
+                  'cocontraction_n', 'force_gain_pa_per_n', 'force_integral_pa_per_n_s',
+                  'friction_ff', 'inertia_ff', 'friction_model', 'lead_s'):
             setattr(sp, f, getattr(p, f))
         self.tension0 = np.full(12, 0.5 * p.cocontraction_n)
         for wd, t in ((self.wd_sp, p.setpoint_timeout_s), (self.wd_enc, p.encoder_timeout_s),
@@ -246,6 +250,7 @@ class ServoDrive(DriveNode):
             v_sp = np.zeros(6)                          # a silent setpoint stream: hold
         fresh = force is not None and t - force[0] <= p.force_timeout_s * 1e9
         self.core.p.force_gain_pa_per_n = p.force_gain_pa_per_n if fresh else 0.0
+        self.core.p.force_integral_pa_per_n_s = p.force_integral_pa_per_n_s if fresh else 0.0
         tension = force[1] if fresh else self.tension0
         # the prescribed angle at this step: extrapolated from the setpoint's own stamp,
         # so the delay of trajectory -> ik -> here is not a lag

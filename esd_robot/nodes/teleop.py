@@ -145,6 +145,7 @@ class Teleop(LabNode):
             # a graph without the arms (a replayed console) renders the boundary spring only
             self.optional_inputs = {self.resolve_topic_name(f'{a}/actuators/measured_js')
                                     for a in HAND_OF}
+            self._drives_seen: set[str] = set()
         else:
             self.motors = {a: self.create_polled_subscription(
                 JointState, f'{a}/actuators/measured_js') for a in HAND_OF}
@@ -229,10 +230,23 @@ class Teleop(LabNode):
             dt = self.p.tool_publish_every / self.p.rate_hz
             if not self.sim_time:
                 self.publish_force(arm, out, stamp, dt, motor_values(self.motors[arm].latest()))
-            elif self.effort_gate[arm].watermark < 0:     # no drive heard yet (none here?)
+            elif not self.drives_publish(arm):            # a graph without the arms
                 self.publish_force(arm, out, stamp, dt, None)
             else:
                 self.force_join[arm].trigger(stamp_ns(stamp), out, stamp, dt)
+
+    def drives_publish(self, arm: str) -> bool:
+        """Sim time: whether the arm's drives publish their samples, by discovery (known
+        before t = 0: the clock master starts a settling second after every node is ready),
+        not by whether one has come yet: across processes the order of the first drive
+        sample and the first console sample is DDS's, and the force must not depend on it.
+        Once true, kept."""
+        if arm not in self._drives_seen:
+            topic = self.resolve_topic_name(f'{arm}/actuators/measured_js')
+            if self.count_publishers(topic) == 0:
+                return False
+            self._drives_seen.add(arm)
+        return True
 
     def on_motors(self, arm: str, msg: JointState) -> None:
         """Sim time: every bus cycle of the arm's drives, by stamp."""

@@ -54,29 +54,22 @@ sys.path.insert(0, str(ROOT / 'bench'))
 
 N_MESSAGES = 20_000
 # the mock nodes whose physics runs with or without commands (the urchin's brakes hold its
-# spikes until the first command): module, class, bus rate (Hz)
-MOCKS = {'esd': ('esd_robot.nodes.mock_arm', 'MockArm', 200.0),
-         'delta': ('delta_robot.nodes.mock_delta', 'MockDelta', 500.0)}
+# spikes until the first command)
+MOCKS = {'esd': 'esd_robot.nodes.mock_arm', 'delta': 'delta_robot.nodes.mock_delta'}
 N_TICKS = 3000
 
 
 def mock_tick_us(graph: str) -> float:
     """The wall time of one tick of ``graph``'s mock node alone (a composition of it, no
-    subscriber, no commands), after 200 ticks of warm-up."""
-    import importlib
+    subscriber, no commands) at its bus period, after 200 ticks of warm-up."""
+    import bench_lockstep as bl
     import rclpy
-    from nodekit import node as nodekit_node
-    from nodekit.container import Composition
-    module, cls, rate = MOCKS[graph]
+    from nodekit.container import Composition, build_member, node_class
     rclpy.init(args=[])
     comp = Composition()
-    nodekit_node.COMPOSE.update(composition=comp, cli_args=['--ros-args'])
-    try:
-        mock = getattr(importlib.import_module(module), cls)()
-    finally:
-        nodekit_node.COMPOSE.clear()
+    mock = build_member(comp, node_class(MOCKS[graph]), ['--ros-args'])
     comp.finalize()
-    period, t = int(round(1e9 / rate)), 10**9
+    period, t = int(round(1e9 / bl.GRAPHS[graph][2])), 10**9
     for _ in range(200):
         mock.tick(t)
         t += period
@@ -96,18 +89,13 @@ def per_message_us(joints: int, rounds: int) -> dict[str, float]:
     import rclpy
     from sensor_msgs.msg import JointState
     from nodekit import node as nodekit_node
-    from nodekit.container import Composition
+    from nodekit.container import Composition, build_member
     from nodekit.conversions import finite_joint_values, joint_state
     names = [f'j{i}' for i in range(joints)]
     rclpy.init(args=[])
     comp = Composition()
-    built = []
-    for name in ('floor_source', 'floor_sink'):
-        nodekit_node.COMPOSE.update(composition=comp, cli_args=['--ros-args'])
-        try:
-            built.append(nodekit_node.LabNode(name))
-        finally:
-            nodekit_node.COMPOSE.clear()
+    built = [build_member(comp, lambda name=name: nodekit_node.LabNode(name), ['--ros-args'])
+             for name in ('floor_source', 'floor_sink')]
     src, sink = built
     taken = []
 

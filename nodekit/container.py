@@ -230,6 +230,17 @@ def node_class(module: str) -> type:
     return found[0]
 
 
+def build_member(comp: Composition, make: Callable[[], Any], cli_args: Sequence[str]) -> Any:
+    """One node of ``comp``: ``make()`` (a LabNode class, or a function building one) run
+    while the composition and the node's own arguments are what LabNode's constructor
+    finds (nodekit.node.COMPOSE)."""
+    nodekit_node.COMPOSE.update(composition=comp, cli_args=list(cli_args))
+    try:
+        return make()
+    finally:
+        nodekit_node.COMPOSE.clear()
+
+
 def run_container(members: list[dict]) -> None:
     """main() of a container process (see the module's docstring)."""
     comp = Composition()
@@ -237,12 +248,7 @@ def run_container(members: list[dict]) -> None:
     def build() -> Iterator[Any]:
         nodes = []
         for m in members:
-            cls = node_class(m['module'])
-            nodekit_node.COMPOSE.update(composition=comp, cli_args=list(m['args']))
-            try:
-                nodes.append(cls())
-            finally:
-                nodekit_node.COMPOSE.clear()
+            nodes.append(build_member(comp, node_class(m['module']), m['args']))
             yield nodes[-1]
         routed = comp.finalize()
         nodes[0].create_timer(5.0, lambda: comp.audit(nodes[0]))

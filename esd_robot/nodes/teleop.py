@@ -143,8 +143,9 @@ class Teleop(LabNode):
                                        self.publish_force(a, out, stamp, dt, self.efforts_at(a, t)))
                                for a in HAND_OF}
             # a graph without the arms (a replayed console) renders the boundary spring only
-            self.optional_inputs = {self.resolve_topic_name(f'{a}/actuators/measured_js')
-                                    for a in HAND_OF}
+            self.motor_topics = {a: self.resolve_topic_name(f'{a}/actuators/measured_js')
+                                 for a in HAND_OF}
+            self.optional_inputs = set(self.motor_topics.values())
             self._drives_seen: set[str] = set()
         else:
             self.motors = {a: self.create_polled_subscription(
@@ -242,8 +243,7 @@ class Teleop(LabNode):
         sample and the first console sample is DDS's, and the force must not depend on it.
         Once true, kept."""
         if arm not in self._drives_seen:
-            topic = self.resolve_topic_name(f'{arm}/actuators/measured_js')
-            if self.count_publishers(topic) == 0:
+            if self.count_publishers(self.motor_topics[arm]) == 0:
                 return False
             self._drives_seen.add(arm)
         return True

@@ -11,7 +11,8 @@ when they are not driven.
   ``CHANNELS``, device time): a command drives its channel for ``command_timeout_s`` after
   the cycle it answered; then the channel is held (``on_hold``), and ``quick_stop_s`` later
   the device FAULTs;
-- the CRTK state (``~/operating_state``, ENABLED at power-on): leaving ENABLED turns the
+- the CRTK state (``~/operating_state``, ENABLED at power-on, its heartbeat a fifth of the
+  quick stop: a follower in doubt hears it before the quick stop): leaving ENABLED turns the
   drives off (``on_drives_off``) and enabling re-arms the watchdogs (``on_enable``): each
   channel is IDLE, its actuators as they were left, until a command stamped at or after the
   enable, so re-enabling never drives to a command sent before it. Both act between two
@@ -32,6 +33,7 @@ from typing import Any, Iterator
 from .lockstep import ClockMaster
 from .node import LabNode, stamp_ns
 from .safety.drives import DriveGroup
+from .safety.follower import device_heartbeat_s
 from .safety.operating_state import ENABLED
 
 
@@ -49,7 +51,8 @@ class MockDevice(LabNode):
         """The CRTK state (ENABLED: switched on as the robot is) and the clock master
         ticking ``tick``; last in the subclass's ``__init__``, once what they act on
         exists."""
-        self.setup_operating_state(ENABLED, self._on_state)
+        self.setup_operating_state(ENABLED, self._on_state,
+                                   heartbeat_s=device_heartbeat_s(self.p.quick_stop_s))
         self.clock = ClockMaster.of(self, self.cycle)
         self.add_status('drives', lambda: (0, ', '.join(
             f'{c} {self.drives.state(c).value}' for c in self.CHANNELS), {

@@ -36,7 +36,7 @@ from rclpy.time import Time as RclTime
 
 from . import qos
 from .diagnostics import ERROR, OK, WARN, StatusFn, Traffic, diagnostic_array, incompatible_peers
-from .safety.follower import DeviceFollower
+from .safety.follower import HEARTBEAT_S, DeviceFollower
 from .safety.operating_state import FAULT, OperatingState
 from .params import Param, ParameterError, ParamSpec, declare_params
 from .loops import PolledSubscription, RateLoop, TriggeredLoop
@@ -368,9 +368,11 @@ class LabNode(Node):
     # ----------------------------------------------------------------- device state
     def setup_operating_state(self, initial: str,
                               on_change: Callable[[str, str], None] | None = None,
-                              devices: Sequence[str] = ()) -> None:
+                              devices: Sequence[str] = (),
+                              heartbeat_s: float = HEARTBEAT_S) -> None:
         """CRTK device state: ``~/state_command`` in (StringStamped), ``~/operating_state``
-        out (latched, on change plus a 1 Hz heartbeat), both under the node's own name: the
+        out (latched, on change plus a heartbeat every ``heartbeat_s``: 1 s, a mock device's
+        faster, nodekit.safety.follower.device_heartbeat_s), both under the node's own name: the
         device nodes of a graph share its namespace, and each has a state of its own (e.g.
         /esd/servo_drive/operating_state). ``on_change(old, new)`` is where the node makes
         the state act (brakes, valves, drives); it runs before the new state is published.
@@ -385,7 +387,7 @@ class LabNode(Node):
                                                 qos.STATE)
         self.create_subscription(StringStamped, '~/state_command', self._on_state_command,
                                  qos.COMMAND)
-        self.create_timer(1.0, self.publish_operating_state)
+        self.create_timer(heartbeat_s, self.publish_operating_state)
         self.add_status('operating state', lambda: (
             ERROR if state.state == FAULT else OK, state.state, {'reason': state.reason}))
         self.follower = DeviceFollower(devices)

@@ -76,7 +76,8 @@ VIEW = [
 
 def device_state_topics(writers: str) -> list[Topic]:
     """The CRTK pair of every device node (``<node>``: each of them)."""
-    return [Topic('<node>/operating_state', STATE, '-', 'on change + 1 Hz, latched', writers),
+    return [Topic('<node>/operating_state', STATE, '-',
+                  'on change + 1 Hz (a mock: 10 Hz), latched', writers),
             Topic('<node>/state_command', S, '-', 'on command', '')]
 
 

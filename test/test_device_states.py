@@ -378,3 +378,32 @@ def test_every_device_obeys_standard_tools_and_another_vendor(rig, node, device)
             peer.kill()
     assert obeyed, f'a Cyclone DDS enable was not obeyed\n{out}'
     assert json.loads(out.strip().splitlines()[-1])['states'][-1] == 'ENABLED', out
+
+
+MOCKS = ['esd_robot.nodes.mock_arm:MockArm', 'delta_robot.nodes.mock_delta:MockDelta',
+         'urchin_robot.nodes.mock_urchin:MockUrchin']
+
+
+@pytest.mark.parametrize('device', MOCKS, ids=[d.split(':')[1] for d in MOCKS])
+def test_a_mock_reports_its_state_before_a_doubting_drive_would_see_it_quick_stop(
+        rig, node, device):
+    """A drive in doubt (its cycles stopped for RESYNC_GAP_S, or its hardware input went
+    silent) is PAUSED until the device reports a state stamped after the doubt began; paused,
+    it sends no command, so the device holds and reports no change: only its heartbeat can
+    end the doubt, and it must come before the device quick-stops (with a 1 s heartbeat the
+    urchin's start in CI went PAUSED, then FAULT 0.5 s later)."""
+    import importlib
+
+    from nodekit.node import stamp_ns
+    from nodekit.safety.follower import RESYNC_GAP_S
+    module, cls = device.split(':')
+    r = rig(getattr(importlib.import_module(module), cls))
+    n0 = len(r.messages)
+    r.spin(1.5)
+    stamps = sorted(stamp_ns(m.header.stamp) for m in r.messages[n0:])
+    assert len(stamps) >= 2, f'{len(stamps)} state reports in 1.5 s'
+    worst_s = max(np.diff(stamps)) * 1e-9
+    held_s = r.dev.p.command_timeout_s + r.dev.p.quick_stop_s  # last command -> quick stop
+    assert RESYNC_GAP_S + worst_s < held_s, (
+        f'{cls}: reports {worst_s:.3f} s apart; a doubt of {RESYNC_GAP_S} s ends after the '
+        f'quick stop at {held_s} s')

@@ -244,21 +244,27 @@ def start_moving(spec: GraphSpec, mon: Monitor, warm_s: float, *extra: str
     return launcher, runner, lines, moved
 
 
+def never_moved(mon: Monitor, lines: list) -> dict:
+    """The error of a start that never moved, with what the monitor heard and what the
+    launcher printed: which part of the start failed."""
+    with mon.lock:
+        heard = {'device_states': [s for _, s in mon.rec.states][-5:],
+                 'busy': sum(b for _, b in mon.rec.busy),
+                 **{t: len(s) for t, s in {**mon.rec.commands, **mon.rec.motion,
+                                           **mon.rec.still}.items()}}
+    t0 = lines[0][0] if lines else 0           # the events at seconds from the first line
+    return {'error': 'the robot never moved', 'heard': heard,
+            'events': [f'{(t - t0) * 1e-9:.3f} {s}' for t, s in lines
+                       if 'ERROR' in s or 'WARN' in s or 'state' in s or '[launch]' in s][-30:]}
+
+
 def trial(spec: GraphSpec, mon: Monitor, proc_name: str, sig_name: str,
           warm_s: float, hang_s: float, dump: Path | None = None) -> dict:
     launcher, runner, lines, moved = start_moving(spec, mon, warm_s)
     result: dict = {'graph': spec.name, 'process': proc_name, 'signal': sig_name}
     try:
         if not moved:
-            result['error'] = 'the robot never moved'
-            with mon.lock:          # what the monitor heard: which part of the start failed
-                result['heard'] = {'device_states': [s for _, s in mon.rec.states][-5:],
-                                   'busy': sum(b for _, b in mon.rec.busy),
-                                   **{t: len(s) for t, s in {**mon.rec.commands,
-                                                             **mon.rec.motion,
-                                                             **mon.rec.still}.items()}}
-            result['events'] = [s for _, s in lines if 'ERROR' in s or 'WARN' in s or
-                                'state' in s or '[launch]' in s][-30:]
+            result.update(never_moved(mon, lines))
             return result
         proc = next(p for p in launcher.procs if p.spec.name == proc_name)
         pid = proc.popen.pid

@@ -81,7 +81,7 @@ def fuzz_graph(spec: fi.GraphSpec, per_topic: int, gap_s: float, warm_s: float =
     result: dict = {'graph': spec.name, 'per_topic': per_topic}
     try:
         if not moved:
-            result['error'] = 'the robot never moved'
+            result.update(fi.never_moved(mon, lines))
             return result
         namespace = '/' + spec.device.strip('/').split('/')[0]
         topics = input_topics(mon.node, namespace, mon.node.get_name())

@@ -24,6 +24,19 @@ from .operating_state import ENABLED, PAUSED, OperatingState
 # in doubt: half the mocks' 0.5 s quick stop
 RESYNC_GAP_S = 0.25
 
+# the operating-state heartbeat of a node (a report on change besides)
+HEARTBEAT_S = 1.0
+
+
+def device_heartbeat_s(quick_stop_s: float) -> float:
+    """The heartbeat of a device that quick-stops ``quick_stop_s`` after its commands were
+    held. A follower in doubt stops commanding, so the device holds and says nothing new; the
+    follower resumes on the device's next report, which must come before the quick stop
+    (after a doubt of RESYNC_GAP_S or an input silence): a fifth of it, at most HEARTBEAT_S.
+    At 1 Hz a doubt near its start ended, more often than not, in the quick stop it guards
+    against (the urchin's start in CI: PAUSED, then FAULT 0.5 s later)."""
+    return min(HEARTBEAT_S, quick_stop_s / 5.0)
+
 
 class DeviceFollower:
     def __init__(self, names: Sequence[str]) -> None:

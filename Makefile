@@ -140,13 +140,15 @@ CYCLES ?= 117
 experiment-delta-repeatability: env
 	$(PY) -m delta_robot.experiment repeatability --loads 0 --cycles $(CYCLES)
 
-# What the servo's friction model and lead buy on the 1-D x and y trajectories without load,
-# and how a mis-identified friction degrades it: one tracking run per variant (about 5 min),
+# What the servo's friction model, lead, gravity feed-forward and tension integral buy on the
+# 1-D x and y trajectories without load, and how a mis-identified muscle model degrades it:
+# one tracking run per variant (about 5 min),
 # results/delta_sensitivity/<variant>/delta_tracking.*
 SENSITIVITY := \
 	defaults: \
 	no_friction_model:servo_drive.friction_model=0.0,servo_drive.friction_ff=0.6 \
-	lead_10ms:servo_drive.lead_s=0.01 \
+	lead_20ms:servo_drive.lead_s=0.02 \
+	no_gravity_ff:servo_drive.gravity_ff=0.0,servo_drive.lead_s=0.02 \
 	no_tension_integral:servo_drive.force_integral_pa_per_n_s=0.0 \
 	tension_integral_10000:servo_drive.force_integral_pa_per_n_s=10000.0
 experiment-delta-sensitivity: env

@@ -17,7 +17,11 @@ import numpy as np
 
 from nodekit.arrays import clip
 from delta_robot import servo_step as ss
+from delta_robot.kinematics import Geometry
 from delta_robot.muscle_model import DahlFriction, MuscleModel, pressure_for_force
+from delta_robot.parameters import default_geometry
+from delta_robot.statics import GravityFeedForward
+from delta_robot.trajectories import NOMINAL
 
 # The servo's own model of its muscles (one model for the type, all twelve): identified from a
 # recorded run of the rig by ``python -m delta_robot.identification`` (results/
@@ -52,6 +56,13 @@ class ServoParams:
     hold_speed_rad_s: float = 1e-3
     # feed-forward from the prescribed motion (q_d_dot, and q_d_ddot by filtered difference)
     inertia_ff: float = 0.02          # N m s^2 / rad
+    # the platform's weight at the drives from the nominal masses (delta_robot.statics), a
+    # scale 0 (off) .. 1; the payload is what the lab says it mounted (the seed's loaded runs:
+    # the servo not told, 0)
+    gravity_ff: float = 1.0
+    platform_mass_kg: float = 0.8     # the platform and passive links, weighed
+    arm_mass_kg: float = 0.1          # 12 mm aluminium tube (seed)
+    payload_kg: float = 0.0
     viscous_ff: float = 0.05          # N m s / rad
     friction_ff: float = 0.0          # N m, times tanh(q_d_dot / friction_ff_speed)
     friction_ff_speed: float = 0.02   # rad / s
@@ -64,7 +75,9 @@ class ServoParams:
     accel_limit: float = 5.0          # rad/s^2: the estimated q_d_ddot is clipped to this
     max_speed_rad_s: float = 0.5      # the prescribed angle is rate limited: no jumps
     jump_rad: float = 0.05            # a measured step this large restarts the rate limiter
-    lead_s: float = 0.02              # loop + valve lag the prescribed angle is advanced by
+    # the prescribed angle advanced by the loop + valve lag: 0, with the gravity feed-forward
+    # (without it 0.02 s made up the lag of the weight the integral tracked)
+    lead_s: float = 0.0
     u_max_v: float = 10.0
     # the drive's design (the drawings): pulley, muscle rest length and pre-contraction
     pulley_diameter_m: float = 0.06366
@@ -80,8 +93,11 @@ class MuscleServo:
     (delta_robot.servo_step); ``step_reference`` is the same law in numpy, its readable form
     (test_delta_kinematics holds the two to each other)."""
 
-    def __init__(self, p: ServoParams, muscle: MuscleModel = NOMINAL_MUSCLE, n: int = 6) -> None:
+    def __init__(self, p: ServoParams, muscle: MuscleModel = NOMINAL_MUSCLE, n: int = 6,
+                 geometry: Geometry | None = None) -> None:
         self.p, self.muscle = p, muscle
+        self.gravity = GravityFeedForward(geometry or default_geometry(), NOMINAL,
+                                          p.platform_mass_kg + p.payload_kg, p.arm_mass_kg)
         self.integral = np.zeros(n)               # N m
         self.derivative = np.zeros(n)
         self.last_error = np.zeros(n)
@@ -107,6 +123,7 @@ class MuscleServo:
         return self._q_cmd if self.have[ss.HAVE_Q_CMD] else None
 
     def reset(self) -> None:
+        self.gravity.reset()
         self.integral[:] = 0.0
         self.derivative[:] = 0.0
         self.have[:] = 0
@@ -128,9 +145,25 @@ class MuscleServo:
                       prm, self._mus, self._side_rp, self.have, self._q_cmd, self._last_q,
                       self.integral, self.derivative, self.last_error, self.last_qd_dot,
                       self.qd_ddot, self.saturated, self.friction.force, self._pressure,
-                      self.tension_integral, u)
+                      self.tension_integral, self.gravity_torque(dt, self.reference(q)), u)
         self.u = u
         return u
+
+    def reference(self, q: np.ndarray) -> np.ndarray:
+        """The rate-limited prescribed angles of the last step (the present ones before it)."""
+        return self._q_cmd if self.have[ss.HAVE_Q_CMD] else np.asarray(q, dtype=float)
+
+    def gravity_torque(self, dt: float, q: np.ndarray) -> np.ndarray:
+        """The gravity feed-forward for this step: the nominal platform's weight at the
+        drives at the prescribed angles ``q`` (a feed-forward: at the measured ones it fed
+        the platform's swing back, and a 1.1 kg payload the servo was not told of swung it
+        +-60 mm at 2 Hz), refreshed every 20 ms, scaled by ``gravity_ff``; the masses as they
+        are now (a live change takes effect at the next refresh)."""
+        p, grav = self.p, self.gravity
+        grav.mass_kg, grav.arm_mass_kg = p.platform_mass_kg + p.payload_kg, p.arm_mass_kg
+        if p.gravity_ff <= 0.0:
+            return self._none
+        return p.gravity_ff * grav.update(dt, np.asarray(q, dtype=float))
 
     def step_reference(self, dt: float, q: np.ndarray, q_d: np.ndarray, tension: np.ndarray,
                        qd_dot: np.ndarray | None = None,
@@ -138,6 +171,7 @@ class MuscleServo:
         """:meth:`step` in numpy (the law as written; ~80 us a step)."""
         p, have = self.p, self.have
         r_p = 0.5 * p.pulley_diameter_m
+        tau_ff = self.gravity_torque(dt, self.reference(q))      # before this step's limit
         # rate limit: starting from the present angle, the prescribed one is approached at
         # most at max_speed (a step or a start far from the setpoint never saturates the
         # valves); while limiting, the limiter's own velocity is the feed-forward
@@ -174,7 +208,7 @@ class MuscleServo:
         limit = p.ki * p.integral_limit
         self.integral[:] = np.where(grow, clip(self.integral + ki * e * dt, -limit, limit),
                                     self.integral)
-        tau = p.kp * e + self.integral + p.kd * self.derivative
+        tau = p.kp * e + self.integral + p.kd * self.derivative + tau_ff
         if qd_dot is not None:
             if have[ss.HAVE_QD_DOT] and dt > 0:
                 a = dt / (p.accel_filter_s + dt)

@@ -29,7 +29,7 @@ from delta_robot.parameters import POSE_NAMES
 from delta_robot.pose import pose_from_msg
 from nodekit.bags.report import (Report, RunRefused, check_health, decoded, markdown_table,
                                  run_health)
-from delta_robot.controller import NOMINAL_MUSCLE
+from delta_robot.controller import NOMINAL_MUSCLE, ServoParams
 from nodekit.experiment import (add_run_arguments, mismatch_params, over_seed_runs, record_run,
                                 run_then_report, seed_bag_sets, set_params, with_spread)
 from nodekit.stamps import stamp_to_s
@@ -41,13 +41,15 @@ RECORD_REGEX = (rf'^({NS}/(setpoint_cp|measured_cp|trajectory/segment|\w+/operat
 COORDS = POSE_NAMES
 
 
-# the servo's own muscle model (--mismatch scales it): the static model's coefficients and
-# the braid friction it compensates (delta_robot.controller.NOMINAL_MUSCLE)
-NOMINAL_MODEL = {'servo_drive': {f'model_{k}': getattr(NOMINAL_MUSCLE, k)
-                                 for k in ('c0', 'c1', 'c2', 'friction_n', 'friction_per_bar')}}
+# the servo's own model (--mismatch scales it): the static muscle model's coefficients, the
+# braid friction it compensates (delta_robot.controller.NOMINAL_MUSCLE), the platform's mass
+NOMINAL_MODEL = {'servo_drive': {**{f'model_{k}': getattr(NOMINAL_MUSCLE, k)
+                                    for k in ('c0', 'c1', 'c2', 'friction_n',
+                                              'friction_per_bar')},
+                                 'platform_mass_kg': ServoParams.platform_mass_kg}}
 
 
-MODEL_WORDS = "the servo's muscle model"
+MODEL_WORDS = "the servo's model (muscles, platform mass)"
 
 
 def run(bag: Path, launch_args: list[str], timeout_s: float, overrides: Sequence[str] = (),

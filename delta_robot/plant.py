@@ -30,9 +30,8 @@ from delta_robot.devices.supply import Supply, SupplyParams
 from delta_robot.devices.valve import ValveBank, ValveMap, ValveParams
 from delta_robot.muscle_model import DahlFriction, pressure_for_force
 from nodekit.tolerance import Wander, drawn
-from delta_robot.kinematics import FKError, ForwardKinematics, Geometry, actuator_jacobian
-
-GRAVITY = 9.81
+from delta_robot.kinematics import FKError, ForwardKinematics, Geometry
+from delta_robot.statics import DOWN, gravity_torques, inverse_jacobian
 
 
 # the unit-to-unit spread (1 sigma, relative) of the rig's parts, drawn per run: each of
@@ -76,9 +75,7 @@ class PlantParams:
     payload_height_m: float = 0.012
     stop_margin_rad: float = 0.05      # hard stops beyond the limits of eq. 21
     load_update_s: float = 0.02
-    # gravity in the base frame U0: the base is on top with z pointing down to the platform,
-    # which hangs from the arms as in Delta robots (the seed shows no frame; see config)
-    gravity: tuple[float, float, float] = (0.0, 0.0, GRAVITY)
+    gravity: tuple[float, float, float] = DOWN     # in the base frame U0 (delta_robot.statics)
 
     @property
     def r_p(self) -> float:
@@ -168,9 +165,7 @@ class DeltaPlant:
         except FKError:
             self.fk_failures += 1
             return
-        jac = actuator_jacobian(self.g, self.pose)            # rad per mm, rad per rad
-        jac[:, :3] *= 1e3                                     # rad per m
-        jinv = np.linalg.inv(jac)
+        jinv = inverse_jacobian(self.g, self.pose)
         m = p.platform_mass_kg + p.payload_kg
         rad = 0.5 * p.payload_diameter_m
         i_xy = p.payload_kg * (3 * rad ** 2 + p.payload_height_m ** 2) / 12 + 2e-3
@@ -178,17 +173,8 @@ class DeltaPlant:
         mp = np.diag([m, m, m, i_xy, i_xy, i_z])
         mq = jinv.T @ mp @ jinv + p.arm_inertia * np.eye(6)
         self._minv = np.linalg.inv(mq)
-        # generalised gravity forces: tau = J^-T F for the platform's weight, and the arm's
-        # own weight at half its length (z_arm = (b cos q - l1 sin q) / 2)
-        gvec = np.asarray(p.gravity, dtype=float)
-        weight = np.concatenate((m * gvec, np.zeros(3)))
-        # arm centre of mass at half the arm: d(z_cm)/dq = -(b sin q + l1 cos q) / 2; its
-        # horizontal part along the arm direction
-        c, s = np.cos(self.g.zeta), np.sin(self.g.zeta)
-        dr = 0.5e-3 * (-self.g.l1 * np.sin(self.q) + self.g.b * np.cos(self.q))
-        dz = -0.5e-3 * (self.g.b * np.sin(self.q) + self.g.l1 * np.cos(self.q))
-        self._gq = jinv.T @ weight + p.arm_mass_kg * (gvec[0] * dr * c + gvec[1] * dr * s
-                                                       + gvec[2] * dz)
+        # the generalised gravity forces (delta_robot.statics), with the rig's true masses
+        self._gq = gravity_torques(self.g, jinv, self.q, m, p.arm_mass_kg, p.gravity)
 
     def step(self, u_v: np.ndarray, n: int = 1) -> None:
         """Advance by n steps of dt with the twelve valve voltages (clipped to 0-10 V)."""

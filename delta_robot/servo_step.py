@@ -38,9 +38,10 @@ def _sign(x):
 @numba.njit(cache=True)
 def servo_step(dt, q, q_d_in, tension, qd_dot_in, use_qd_dot, q_dot, use_q_dot, prm, mus,
                side_rp, have, q_cmd, last_q, integral, derivative, last_error, last_qd_dot,
-               qd_ddot, saturated, friction, pressure_state, tension_integral,
+               qd_ddot, saturated, friction, pressure_state, tension_integral, tau_ff,
                u_out):  # pragma: no cover
-    """One step of the law (every state array in place; ``u_out``: the twelve voltages)."""
+    """One step of the law (every state array in place; ``tau_ff``: the torques added
+    whatever the motion, the gravity feed-forward; ``u_out``: the twelve voltages)."""
     n = q.shape[0]
     r_p = 0.5 * prm[PULLEY]
     jumped = False
@@ -86,7 +87,7 @@ def servo_step(dt, q, q_d_in, tension, qd_dot_in, use_qd_dot, q_dot, use_q_dot, 
             ki = prm[KI_HOLD]
         if grow:
             integral[i] = min(max(integral[i] + ki * e[i] * dt, -limit), limit)
-        tau[i] = prm[KP] * e[i] + integral[i] + prm[KD] * derivative[i]
+        tau[i] = prm[KP] * e[i] + integral[i] + prm[KD] * derivative[i] + tau_ff[i]
         if use_qd_dot:
             if have[HAVE_QD_DOT] == 1 and dt > 0:
                 qd_ddot[i] += a_acc * ((qd_dot[i] - last_qd_dot[i]) / dt - qd_ddot[i])

@@ -494,3 +494,27 @@ def test_the_compiled_servo_step_is_the_law_as_written():
                                        atol=1e-9)
             saturated += int(a.saturated.any())
     assert 0 < saturated < 1800                       # the anti-windup branch both ways
+
+
+def test_the_weight_at_the_drives_is_the_potential_energy_s_slope():
+    """delta_robot.statics by virtual work: the generalised gravity force on each drive angle
+    is -dU/dq of the platform's and arms' potential energy (z points down: U = -m g z),
+    differenced through the FK; and the servo's feed-forward holds exactly that weight."""
+    from delta_robot.statics import GRAVITY, GravityFeedForward, gravity_torques, \
+        inverse_jacobian
+    p = np.array([40.0, -25.0, 470.0, 0.05, -0.04, 0.03])
+    q = ik(G, p).q1
+    m, m_arm = 1.3, 0.1
+    fk = ForwardKinematics(G, p)
+
+    def energy(qq):
+        z_platform = fk.solve(qq)[2] * 1e-3
+        z_arms = 0.5e-3 * (G.b * np.cos(qq) - G.l1 * np.sin(qq))   # each arm at half length
+        return -GRAVITY * (m * z_platform + m_arm * z_arms.sum())
+    h = 1e-6
+    slope = np.array([(energy(q + h * np.eye(6)[i]) - energy(q - h * np.eye(6)[i])) / (2 * h)
+                      for i in range(6)])
+    tau_g = gravity_torques(G, inverse_jacobian(G, p), q, m, m_arm)
+    np.testing.assert_allclose(tau_g, -slope, atol=2e-4 * np.abs(slope).max())
+    ff = GravityFeedForward(G, p, m, m_arm)
+    np.testing.assert_allclose(ff.update(1e-3, q), -tau_g, rtol=1e-9)

@@ -84,6 +84,14 @@ class ServoDrive(DriveNode):
                             live=True),
         'friction_model': Param(_SP.friction_model, 'Dahl friction compensation, 0 (off) .. 1',
                                 range=(0.0, 2.0), live=True),
+        'gravity_ff': Param(_SP.gravity_ff, 'gravity feed-forward from the nominal masses, '
+                            '0 (off) .. 1', range=(0.0, 2.0), live=True),
+        'platform_mass_kg': Param(_SP.platform_mass_kg, 'nominal platform + passive links',
+                                  range=(0.0, 20.0), live=True),
+        'arm_mass_kg': Param(_SP.arm_mass_kg, 'nominal mass of one arm', range=(0.0, 5.0),
+                             live=True),
+        'payload_kg': Param(_SP.payload_kg, 'the payload the lab says it mounted (the servo is '
+                            'not told otherwise)', range=(0.0, 20.0), live=True),
         'model_friction_n': Param(_MM.friction_n, 'identified muscle friction at 0 bar, N',
                                   range=(0.0, 1e3)),
         'model_friction_per_bar': Param(_MM.friction_per_bar, 'identified friction per bar, N',
@@ -130,6 +138,8 @@ class ServoDrive(DriveNode):
                                   force_integral_pa_per_n_s=p.force_integral_pa_per_n_s,
                                   friction_ff=p.friction_ff, inertia_ff=p.inertia_ff,
                                   friction_model=p.friction_model,
+                                  gravity_ff=p.gravity_ff, platform_mass_kg=p.platform_mass_kg,
+                                  arm_mass_kg=p.arm_mass_kg, payload_kg=p.payload_kg,
                                   max_speed_rad_s=p.max_speed_rad_s,
                                   lead_s=p.lead_s, pulley_diameter_m=p.pulley_diameter_mm * 1e-3,
                                   rest_length_m=p.muscle_rest_length_m,
@@ -171,7 +181,8 @@ class ServoDrive(DriveNode):
         p, sp = self.p, self.params
         for f in ('kp', 'ki', 'kd', 'ki_hold', 'hold_speed_rad_s', 'max_speed_rad_s',
                   'cocontraction_n', 'force_gain_pa_per_n', 'force_integral_pa_per_n_s',
-                  'friction_ff', 'inertia_ff', 'friction_model', 'lead_s'):
+                  'friction_ff', 'inertia_ff', 'friction_model', 'lead_s', 'gravity_ff',
+                  'platform_mass_kg', 'arm_mass_kg', 'payload_kg'):
             setattr(sp, f, getattr(p, f))
         self.tension0 = np.full(12, 0.5 * p.cocontraction_n)
         for wd, t in ((self.wd_sp, p.setpoint_timeout_s), (self.wd_enc, p.encoder_timeout_s),

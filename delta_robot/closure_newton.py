@@ -83,6 +83,48 @@ def elbows_into(q1: np.ndarray, base: np.ndarray, direction: np.ndarray, l1: flo
 
 
 @numba.njit(cache=True)
+def closure_rows(p: np.ndarray, rot: np.ndarray, rs: np.ndarray, v: np.ndarray,
+                 jac: np.ndarray) -> None:
+    """Half the closure Jacobian df/dp into jac (6, 6): rows [v_i, w_k . (R s_i x v_i)], from
+    R (rot), R s_i (rs) and v_i = R s_i + p_xyz - e_i (v) at p."""
+    ca, sa = math.cos(p[3]), math.sin(p[3])
+    for i in range(6):
+        c0 = rs[i, 1] * v[i, 2] - rs[i, 2] * v[i, 1]     # rs_i x v_i
+        c1 = rs[i, 2] * v[i, 0] - rs[i, 0] * v[i, 2]
+        c2 = rs[i, 0] * v[i, 1] - rs[i, 1] * v[i, 0]
+        jac[i, 0], jac[i, 1], jac[i, 2] = v[i, 0], v[i, 1], v[i, 2]  # half df/dp
+        jac[i, 3] = c0                                   # w_alpha = x
+        jac[i, 4] = ca * c1 + sa * c2                    # w_beta = Rx(alpha) y
+        jac[i, 5] = rot[0, 2] * c0 + rot[1, 2] * c1 + rot[2, 2] * c2   # w_gamma = R z
+
+
+@numba.njit(cache=True)
+def actuator_jacobian_into(p: np.ndarray, q1: np.ndarray, elbow: np.ndarray, s: np.ndarray,
+                           direction: np.ndarray, l1: float, b: float, work: np.ndarray,
+                           out: np.ndarray) -> None:   # pragma: no cover - compiled; tested
+    """dq1/dp (6, 6) at p with the angles q1 (elbow = e_i(q1_i)): the closure f_i = |v_i|^2 -
+    l2^2 held along a motion, half df_i/dp dp = (v_i . de_i/dq_i) dq_i, so row i is the
+    closure row over v_i . de_i/dq_i (de/dq from eqs. 4-5). work (23, 6) scratch."""
+    rot = work[0:3, 0:3]
+    v = work[9:15, 0:3]
+    rs = work[15:21, 0:3]
+    rotation_xyz(p[3], p[4], p[5], rot)
+    for i in range(6):
+        for r in range(3):
+            x = rot[r, 0] * s[i, 0] + rot[r, 1] * s[i, 1] + rot[r, 2] * s[i, 2]
+            rs[i, r] = x
+            v[i, r] = x + p[r] - elbow[i, r]
+    closure_rows(p, rot, rs, v, out)
+    for i in range(6):
+        cq, sq = math.cos(q1[i]), math.sin(q1[i])
+        radial = b * cq - l1 * sq                        # d/dq of l1 cos q + b sin q
+        den = (v[i, 0] * radial * direction[i, 0] + v[i, 1] * radial * direction[i, 1]
+               + v[i, 2] * (-b * sq - l1 * cq))
+        for j in range(6):
+            out[i, j] /= den
+
+
+@numba.njit(cache=True)
 def closure_newton(p: np.ndarray, elbow: np.ndarray, s: np.ndarray, l2sq: float,
                    tol_res: float, max_iter: int, max_step: float, work: np.ndarray,
                    piv: np.ndarray) -> tuple:   # pragma: no cover - compiled; tested
@@ -117,15 +159,7 @@ def closure_newton(p: np.ndarray, elbow: np.ndarray, s: np.ndarray, l2sq: float,
         if not math.isfinite(worst):
             return NOT_FINITE, worst
         if not have_lu or worst > 0.01 * last:
-            ca, sa = math.cos(p[3]), math.sin(p[3])
-            for i in range(6):
-                c0 = rs[i, 1] * v[i, 2] - rs[i, 2] * v[i, 1]     # rs_i x v_i
-                c1 = rs[i, 2] * v[i, 0] - rs[i, 0] * v[i, 2]
-                c2 = rs[i, 0] * v[i, 1] - rs[i, 1] * v[i, 0]
-                jac[i, 0], jac[i, 1], jac[i, 2] = v[i, 0], v[i, 1], v[i, 2]  # half df/dp
-                jac[i, 3] = c0                                   # w_alpha = x
-                jac[i, 4] = ca * c1 + sa * c2                    # w_beta = Rx(alpha) y
-                jac[i, 5] = rot[0, 2] * c0 + rot[1, 2] * c1 + rot[2, 2] * c2   # w_gamma = R z
+            closure_rows(p, rot, rs, v, jac)
             if not _lu_factor(jac, piv):
                 return SINGULAR, worst
             have_lu = True

@@ -20,8 +20,8 @@ from functools import cached_property
 import numpy as np
 
 from nodekit.arrays import clip
-from delta_robot.closure_newton import (NO_CONVERGENCE, NOT_FINITE, SINGULAR, closure_newton,
-                                        elbows_into)
+from delta_robot.closure_newton import (NO_CONVERGENCE, NOT_FINITE, SINGULAR,
+                                        actuator_jacobian_into, closure_newton, elbows_into)
 
 Q1_LIMITS = (-math.pi / 2, math.pi / 6)        # eq. 21
 Q3_LIMITS = (-math.pi / 9, math.pi / 9)        # eq. 21
@@ -58,6 +58,11 @@ class Geometry:
         c, s = np.cos(self.zeta), np.sin(self.zeta)
         return _frozen(np.stack([self.R * c - self.a * s, self.R * s + self.a * c,
                                  np.full(6, self.H)], axis=1))
+
+    @cached_property
+    def directions(self) -> np.ndarray:
+        """(6, 2) cos, sin of each arm's direction zeta (computed once)."""
+        return _frozen(np.stack([np.cos(self.zeta), np.sin(self.zeta)], axis=1))
 
     @cached_property
     def platform_points(self) -> np.ndarray:
@@ -226,7 +231,7 @@ class ForwardKinematics:
         self._cold = True
         self._s = np.ascontiguousarray(g.platform_points, dtype=float)      # (6, 3)
         self._base = np.ascontiguousarray(g.base_points, dtype=float)
-        self._dir = np.ascontiguousarray(np.stack([np.cos(g.zeta), np.sin(g.zeta)], axis=1))
+        self._dir = np.ascontiguousarray(g.directions)
         self._l2sq = g.l2 * g.l2
         self._elbow = np.empty((6, 3))
         self._work = np.empty((23, 6))                     # the compiled iteration's scratch
@@ -283,10 +288,15 @@ class ForwardKinematics:
         return p.copy()
 
 
-def actuator_jacobian(g: Geometry, p: np.ndarray, eps: float = 1e-6) -> np.ndarray:
-    """dq1/dp (6 x 6) by central differences of the IK, all twelve poses in one call (the
-    plant model uses it for the platform's inertia and weight as seen by the actuators)."""
-    dp = np.eye(6) * eps
-    poses = np.concatenate((p + dp, p - dp))
-    q = ik(g, poses, (-7.0, 7.0), (-7.0, 7.0)).q1
-    return (q[:6] - q[6:]).T / (2 * eps)
+def actuator_jacobian(g: Geometry, p: np.ndarray, q1: np.ndarray | None = None) -> np.ndarray:
+    """dq1/dp (6 x 6; rad per mm, rad per rad) at pose ``p`` with the angles ``q1`` (the IK's
+    if not given), from the closure equations (closure_newton.actuator_jacobian_into,
+    compiled: a few microseconds; the plant takes it for the platform's inertia and weight as
+    the actuators see them, and the servo for its gravity feed-forward)."""
+    p = np.ascontiguousarray(p, dtype=float)
+    q1 = ik(g, p, (-7.0, 7.0), (-7.0, 7.0)).q1 if q1 is None else \
+        np.ascontiguousarray(q1, dtype=float)
+    elbow, out, work = np.empty((6, 3)), np.empty((6, 6)), np.empty((23, 6))
+    elbows_into(q1, g.base_points, g.directions, g.l1, g.b, elbow)
+    actuator_jacobian_into(p, q1, elbow, g.platform_points, g.directions, g.l1, g.b, work, out)
+    return out

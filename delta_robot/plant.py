@@ -165,7 +165,7 @@ class DeltaPlant:
         except FKError:
             self.fk_failures += 1
             return
-        jinv = inverse_jacobian(self.g, self.pose)
+        jinv = inverse_jacobian(self.g, self.pose, self.q)
         m = p.platform_mass_kg + p.payload_kg
         rad = 0.5 * p.payload_diameter_m
         i_xy = p.payload_kg * (3 * rad ** 2 + p.payload_height_m ** 2) / 12 + 2e-3

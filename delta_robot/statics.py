@@ -20,9 +20,10 @@ GRAVITY = 9.81
 DOWN = (0.0, 0.0, GRAVITY)
 
 
-def inverse_jacobian(g: Geometry, pose: np.ndarray) -> np.ndarray:
-    """J^-1 at ``pose`` (mm, rad): platform velocity (m/s, rad/s) per drive rate (rad/s)."""
-    jac = actuator_jacobian(g, pose)            # rad per mm, rad per rad
+def inverse_jacobian(g: Geometry, pose: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """J^-1 at ``pose`` (mm, rad) and its angles ``q``: platform velocity (m/s, rad/s) per
+    drive rate (rad/s)."""
+    jac = actuator_jacobian(g, pose, q)         # rad per mm, rad per rad
     jac[:, :3] *= 1e3                           # rad per m
     return np.linalg.inv(jac)
 
@@ -68,6 +69,6 @@ class GravityFeedForward:
             except FKError:
                 self.failures += 1
                 return self.tau
-            self.tau = -gravity_torques(self.g, inverse_jacobian(self.g, pose), q,
+            self.tau = -gravity_torques(self.g, inverse_jacobian(self.g, pose, q), q,
                                         self.mass_kg, self.arm_mass_kg)
         return self.tau

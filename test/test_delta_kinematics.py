@@ -9,8 +9,8 @@ from delta_robot.devices.muscle import MuscleParams
 from delta_robot.muscle_model import pressure_for_force, static_force
 from delta_robot.plant import DeltaPlant, PlantParams
 from delta_robot.devices.sensors import counts_to_angle, encoder_counts, RAD_PER_COUNT
-from delta_robot.kinematics import (Q1_LIMITS, Q3_LIMITS, FKError, ForwardKinematics, elbows, ik,
-                                    platform_joints, rotation)
+from delta_robot.kinematics import (Q1_LIMITS, Q3_LIMITS, FKError, ForwardKinematics,
+                                    actuator_jacobian, elbows, ik, platform_joints, rotation)
 from delta_robot.parameters import default_geometry
 from delta_robot.controller import MuscleServo, ServoParams
 from delta_robot.workspace import sample
@@ -514,7 +514,21 @@ def test_the_weight_at_the_drives_is_the_potential_energy_s_slope():
     h = 1e-6
     slope = np.array([(energy(q + h * np.eye(6)[i]) - energy(q - h * np.eye(6)[i])) / (2 * h)
                       for i in range(6)])
-    tau_g = gravity_torques(G, inverse_jacobian(G, p), q, m, m_arm)
+    tau_g = gravity_torques(G, inverse_jacobian(G, p, q), q, m, m_arm)
     np.testing.assert_allclose(tau_g, -slope, atol=2e-4 * np.abs(slope).max())
     ff = GravityFeedForward(G, p, m, m_arm)
     np.testing.assert_allclose(ff.update(1e-3, q), -tau_g, rtol=1e-9)
+
+
+def test_the_actuator_jacobian_is_the_ik_s_derivative():
+    """kinematics.actuator_jacobian (from the closure equations, compiled) against central
+    differences of the IK, over poses of the workspace."""
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        p = tj.NOMINAL + np.concatenate((rng.uniform(-80, 80, 3), rng.uniform(-0.2, 0.2, 3)))
+        q = ik(G, p).q1
+        dp = np.eye(6) * 1e-6
+        fd = (ik(G, p + dp, (-7.0, 7.0), (-7.0, 7.0)).q1
+              - ik(G, p - dp, (-7.0, 7.0), (-7.0, 7.0)).q1).T / 2e-6
+        np.testing.assert_allclose(actuator_jacobian(G, p, q), fd, atol=1e-6 * np.abs(fd).max())
+        np.testing.assert_allclose(actuator_jacobian(G, p), actuator_jacobian(G, p, q))

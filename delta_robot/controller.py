@@ -155,10 +155,10 @@ class MuscleServo:
 
     def gravity_torque(self, dt: float, q: np.ndarray) -> np.ndarray:
         """The gravity feed-forward for this step: the nominal platform's weight at the
-        drives at the prescribed angles ``q`` (a feed-forward: at the measured ones it fed
-        the platform's swing back, and a 1.1 kg payload the servo was not told of swung it
-        +-60 mm at 2 Hz), refreshed every 20 ms, scaled by ``gravity_ff``; the masses as they
-        are now (a live change takes effect at the next refresh)."""
+        drives at the prescribed angles ``q`` (a feed-forward: at the measured ones it would
+        close a loop around the platform's lateral swing), refreshed every 20 ms, scaled by
+        ``gravity_ff``; the masses as they are now (a live change takes effect at the next
+        refresh)."""
         p, grav = self.p, self.gravity
         grav.mass_kg, grav.arm_mass_kg = p.platform_mass_kg + p.payload_kg, p.arm_mass_kg
         if p.gravity_ff <= 0.0:

@@ -259,11 +259,14 @@ def test_friction_model_asks_the_static_model_for_less_on_the_lengthening_muscle
     np.testing.assert_allclose(np.abs(comp.friction.force), fc, rtol=2e-3)   # last pressure
 
 
-def run_loop(prog, load, servo_params=None, seconds=None):
+def run_loop(prog, load, servo_params=None, seconds=None, units_seed=None):
     """IK -> servo -> plant at 500 Hz control with 4 ms of sensing delay, as in the graph;
-    yields (segment index, time in the segment, FK of the measured angles - prescribed)."""
+    yields (segment index, time in the segment, FK of the measured angles - prescribed).
+    ``units_seed``: the rig's twelve muscles and valves drawn from it (None: all nominal)."""
     q0 = ik(G, tj.NOMINAL).q1
     pp = PlantParams(payload_kg=load)
+    if units_seed is not None:
+        pp = pp.units(np.random.default_rng(units_seed))
     plant = DeltaPlant(G, pp, 0.001, q0, tj.NOMINAL)
     servo = MuscleServo(servo_params or ServoParams())
     fk = ForwardKinematics(G, tj.NOMINAL)
@@ -285,11 +288,11 @@ def run_loop(prog, load, servo_params=None, seconds=None):
             yield i, t_in, fk.solve(qm) - pd
 
 
-def closed_loop(name, load, seconds=None, servo_params=None):
+def closed_loop(name, load, seconds=None, servo_params=None, units_seed=None):
     """Mean absolute pose error over the measured part of one tracking trajectory."""
     prog = tj.tracking_program([name], periods=1.0, move_s=1.0, settle_s=1.0)
-    return np.mean([np.abs(e) for _, _, e in run_loop(prog, load, servo_params, seconds)],
-                   axis=0)
+    return np.mean([np.abs(e) for _, _, e in run_loop(prog, load, servo_params, seconds,
+                                                      units_seed)], axis=0)
 
 
 def hold_errors(points, servo_params=None):
@@ -336,7 +339,8 @@ def test_hold_integral_gain_removes_the_friction_offset_at_holds():
 def test_the_tension_integral_learns_the_muscles_the_model_misses():
     """The servo's one identified model misses each muscle and valve as built; the
     integral of the tension error, per muscle, takes that up: holds without the static
-    friction error, 1d_x_alpha tracked closer."""
+    friction error, 1d_x_alpha tracked closer on a rig of drawn units (on nominal ones the
+    model misses only its identification: 0.67 against 0.75 mm)."""
     without = ServoParams(force_integral_pa_per_n_s=0.0)
     holds = hold_errors(('P3', 'P4'), ServoParams(ki_hold=ServoParams().ki))
     holds_without = hold_errors(('P3', 'P4'), ServoParams(ki_hold=ServoParams().ki,
@@ -344,8 +348,8 @@ def test_the_tension_integral_learns_the_muscles_the_model_misses():
     print('hold errors (mm) with:', holds.round(3).tolist(), 'without:',
           holds_without.round(3).tolist())
     assert holds.max() < 0.75 * holds_without.max()
-    l_with = np.linalg.norm(closed_loop('1d_x_alpha', 0.0)[:3])
-    l_without = np.linalg.norm(closed_loop('1d_x_alpha', 0.0, None, without)[:3])
+    l_with = np.linalg.norm(closed_loop('1d_x_alpha', 0.0, units_seed=0)[:3])
+    l_without = np.linalg.norm(closed_loop('1d_x_alpha', 0.0, None, without, units_seed=0)[:3])
     print(f'1d_x_alpha l {l_with:.3f} mm with the tension integral, {l_without:.3f} without')
     assert l_with < 0.9 * l_without
 

@@ -96,8 +96,7 @@ class MuscleServo:
     def __init__(self, p: ServoParams, muscle: MuscleModel = NOMINAL_MUSCLE, n: int = 6,
                  geometry: Geometry | None = None) -> None:
         self.p, self.muscle = p, muscle
-        self.gravity = GravityFeedForward(geometry or default_geometry(), NOMINAL,
-                                          p.platform_mass_kg + p.payload_kg, p.arm_mass_kg)
+        self.gravity = GravityFeedForward(geometry or default_geometry(), NOMINAL)
         self.integral = np.zeros(n)               # N m
         self.derivative = np.zeros(n)
         self.last_error = np.zeros(n)
@@ -159,11 +158,11 @@ class MuscleServo:
         close a loop around the platform's lateral swing), refreshed every 20 ms, scaled by
         ``gravity_ff``; the masses as they are now (a live change takes effect at the next
         refresh)."""
-        p, grav = self.p, self.gravity
-        grav.mass_kg, grav.arm_mass_kg = p.platform_mass_kg + p.payload_kg, p.arm_mass_kg
+        p = self.p
         if p.gravity_ff <= 0.0:
             return self._none
-        return p.gravity_ff * grav.update(dt, np.asarray(q, dtype=float))
+        return p.gravity_ff * self.gravity.update(dt, q, p.platform_mass_kg + p.payload_kg,
+                                                  p.arm_mass_kg)
 
     def step_reference(self, dt: float, q: np.ndarray, q_d: np.ndarray, tension: np.ndarray,
                        qd_dot: np.ndarray | None = None,

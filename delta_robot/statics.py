@@ -43,14 +43,14 @@ def gravity_torques(g: Geometry, jinv: np.ndarray, q: np.ndarray, mass_kg: float
 
 
 class GravityFeedForward:
-    """The drive torques that hold a platform of ``mass_kg`` (and arms of ``arm_mass_kg``) at
-    the present angles: -tau_g at the pose the angles reach (a forward kinematics warm-started
-    from the last), refreshed every ``period_s`` of control time, as the plant refreshes its
-    own. A pose the FK cannot reach keeps the last torques (counted in ``failures``)."""
+    """The drive torques that hold the platform and arms at the present angles: -tau_g at the
+    pose the angles reach (a forward kinematics warm-started from the last), refreshed every
+    ``period_s`` of control time, as the plant refreshes its own, with the masses given at
+    that refresh. A pose the FK cannot reach keeps the last torques (counted in
+    ``failures``)."""
 
-    def __init__(self, g: Geometry, p0: np.ndarray, mass_kg: float, arm_mass_kg: float,
-                 period_s: float = 0.02) -> None:
-        self.g, self.mass_kg, self.arm_mass_kg, self.period_s = g, mass_kg, arm_mass_kg, period_s
+    def __init__(self, g: Geometry, p0: np.ndarray, period_s: float = 0.02) -> None:
+        self.g, self.period_s = g, period_s
         self.fk = ForwardKinematics(g, p0)
         self.tau = np.zeros(6)
         self.since = math.inf
@@ -60,7 +60,8 @@ class GravityFeedForward:
         """From the next call on, computed afresh."""
         self.since = math.inf
 
-    def update(self, dt: float, q: np.ndarray) -> np.ndarray:
+    def update(self, dt: float, q: np.ndarray, mass_kg: float, arm_mass_kg: float
+               ) -> np.ndarray:
         self.since += dt
         if self.since >= self.period_s:
             self.since = 0.0
@@ -69,6 +70,6 @@ class GravityFeedForward:
             except FKError:
                 self.failures += 1
                 return self.tau
-            self.tau = -gravity_torques(self.g, inverse_jacobian(self.g, pose, q), q,
-                                        self.mass_kg, self.arm_mass_kg)
+            self.tau = -gravity_torques(self.g, inverse_jacobian(self.g, pose, q), q, mass_kg,
+                                        arm_mass_kg)
         return self.tau

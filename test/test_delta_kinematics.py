@@ -520,8 +520,8 @@ def test_the_weight_at_the_drives_is_the_potential_energy_s_slope():
                       for i in range(6)])
     tau_g = gravity_torques(G, inverse_jacobian(G, p, q), q, m, m_arm)
     np.testing.assert_allclose(tau_g, -slope, atol=2e-4 * np.abs(slope).max())
-    ff = GravityFeedForward(G, p, m, m_arm)
-    np.testing.assert_allclose(ff.update(1e-3, q), -tau_g, rtol=1e-9)
+    ff = GravityFeedForward(G, p)
+    np.testing.assert_allclose(ff.update(1e-3, q, m, m_arm), -tau_g, rtol=1e-9)
 
 
 def test_the_actuator_jacobian_is_the_ik_s_derivative():

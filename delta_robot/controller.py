@@ -20,6 +20,7 @@ from delta_robot import servo_step as ss
 from delta_robot.kinematics import Geometry
 from delta_robot.muscle_model import DahlFriction, MuscleModel, pressure_for_force
 from delta_robot.parameters import default_geometry
+from delta_robot.payload_estimate import PayloadEstimate
 from delta_robot.statics import GravityFeedForward
 from delta_robot.trajectories import NOMINAL
 
@@ -63,6 +64,11 @@ class ServoParams:
     platform_mass_kg: float = 0.8     # the platform and passive links, weighed
     arm_mass_kg: float = 0.1          # 12 mm aluminium tube (seed)
     payload_kg: float = 0.0
+    # the payload it was not told of, learnt from the position integral (delta_robot.
+    # payload_estimate): the part of the integral's weight component moved per second into
+    # the estimated mass, 0 (off); the estimate stays within -half the platform .. this
+    payload_adapt_per_s: float = 1.0
+    payload_max_kg: float = 3.0
     viscous_ff: float = 0.05          # N m s / rad
     friction_ff: float = 0.0          # N m, times tanh(q_d_dot / friction_ff_speed)
     friction_ff_speed: float = 0.02   # rad / s
@@ -97,6 +103,7 @@ class MuscleServo:
                  geometry: Geometry | None = None) -> None:
         self.p, self.muscle = p, muscle
         self.gravity = GravityFeedForward(geometry or default_geometry(), NOMINAL)
+        self.payload = PayloadEstimate()
         self.integral = np.zeros(n)               # N m
         self.derivative = np.zeros(n)
         self.last_error = np.zeros(n)
@@ -123,6 +130,7 @@ class MuscleServo:
 
     def reset(self) -> None:
         self.gravity.reset()
+        self.payload.reset()
         self.integral[:] = 0.0
         self.derivative[:] = 0.0
         self.have[:] = 0
@@ -157,12 +165,17 @@ class MuscleServo:
         drives at the prescribed angles ``q`` (a feed-forward: at the measured ones it would
         close a loop around the platform's lateral swing), refreshed every 20 ms, scaled by
         ``gravity_ff``; the masses as they are now (a live change takes effect at the next
-        refresh)."""
-        p = self.p
+        refresh), plus the payload it has estimated (at each refresh, from the integral)."""
+        p, g, est = self.p, self.gravity, self.payload
         if p.gravity_ff <= 0.0:
             return self._none
-        return p.gravity_ff * self.gravity.update(dt, q, p.platform_mass_kg + p.payload_kg,
-                                                  p.arm_mass_kg)
+        tau = g.update(dt, q, p.platform_mass_kg + p.payload_kg, p.arm_mass_kg)
+        if g.fresh:
+            est.rate_per_s = p.payload_adapt_per_s
+            est.low_kg, est.high_kg = -0.5 * p.platform_mass_kg, p.payload_max_kg
+            est.transfer(g.period_s, self.integral, g.per_kg, p.gravity_ff,
+                         p.ki * p.integral_limit)
+        return p.gravity_ff * (tau + est.kg * g.per_kg)
 
     def step_reference(self, dt: float, q: np.ndarray, q_d: np.ndarray, tension: np.ndarray,
                        qd_dot: np.ndarray | None = None,

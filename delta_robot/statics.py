@@ -53,6 +53,8 @@ class GravityFeedForward:
         self.g, self.period_s = g, period_s
         self.fk = ForwardKinematics(g, p0)
         self.tau = np.zeros(6)
+        self.per_kg = np.zeros(6)     # the drive torques of one kilogram on the platform
+        self.fresh = False            # refreshed by the last update
         self.since = math.inf
         self.failures = 0
 
@@ -63,6 +65,7 @@ class GravityFeedForward:
     def update(self, dt: float, q: np.ndarray, mass_kg: float, arm_mass_kg: float
                ) -> np.ndarray:
         self.since += dt
+        self.fresh = False
         if self.since >= self.period_s:
             self.since = 0.0
             try:
@@ -70,6 +73,8 @@ class GravityFeedForward:
             except FKError:
                 self.failures += 1
                 return self.tau
-            self.tau = -gravity_torques(self.g, inverse_jacobian(self.g, pose, q), q, mass_kg,
-                                        arm_mass_kg)
+            jinv = inverse_jacobian(self.g, pose, q)
+            self.per_kg = -gravity_torques(self.g, jinv, q, 1.0, 0.0)
+            self.tau = mass_kg * self.per_kg - gravity_torques(self.g, jinv, q, 0.0, arm_mass_kg)
+            self.fresh = True
         return self.tau

@@ -259,7 +259,7 @@ def test_friction_model_asks_the_static_model_for_less_on_the_lengthening_muscle
     np.testing.assert_allclose(np.abs(comp.friction.force), fc, rtol=2e-3)   # last pressure
 
 
-def run_loop(prog, load, servo_params=None, seconds=None, units_seed=None):
+def run_loop(prog, load, servo_params=None, seconds=None, units_seed=None, servo=None):
     """IK -> servo -> plant at 500 Hz control with 4 ms of sensing delay, as in the graph;
     yields (segment index, time in the segment, FK of the measured angles - prescribed).
     ``units_seed``: the rig's twelve muscles and valves drawn from it (None: all nominal)."""
@@ -268,7 +268,7 @@ def run_loop(prog, load, servo_params=None, seconds=None, units_seed=None):
     if units_seed is not None:
         pp = pp.units(np.random.default_rng(units_seed))
     plant = DeltaPlant(G, pp, 0.001, q0, tj.NOMINAL)
-    servo = MuscleServo(servo_params or ServoParams())
+    servo = servo or MuscleServo(servo_params or ServoParams())
     fk = ForwardKinematics(G, tj.NOMINAL)
     delayed = [(q0, np.zeros(6))] * 2
     prev = q0
@@ -288,9 +288,9 @@ def run_loop(prog, load, servo_params=None, seconds=None, units_seed=None):
             yield i, t_in, fk.solve(qm) - pd
 
 
-def closed_loop(name, load, seconds=None, servo_params=None, units_seed=None):
+def closed_loop(name, load, seconds=None, servo_params=None, units_seed=None, periods=1.0):
     """Mean absolute pose error over the measured part of one tracking trajectory."""
-    prog = tj.tracking_program([name], periods=1.0, move_s=1.0, settle_s=1.0)
+    prog = tj.tracking_program([name], periods=periods, move_s=1.0, settle_s=1.0)
     return np.mean([np.abs(e) for _, _, e in run_loop(prog, load, servo_params, seconds,
                                                       units_seed)], axis=0)
 
@@ -305,12 +305,47 @@ def hold_errors(points, servo_params=None):
 
 
 def test_closed_loop_tracks_and_the_load_makes_it_worse():
-    free = closed_loop('1d_x_alpha', 0.0)
-    loaded = closed_loop('1d_x_alpha', 1.1)
-    l_free, l_loaded = np.linalg.norm(free[:3]), np.linalg.norm(loaded[:3])
-    print(f'l without load {l_free:.3f} mm, with 1.1 kg {l_loaded:.3f} mm')
+    """The payload the servo is not told of costs it accuracy, less once it has learnt it
+    (delta_robot.payload_estimate): the weight that changes along an x stroke lags the move
+    when only the integral holds it. Two periods, as the experiment: the first the
+    estimate is still learning."""
+    free = closed_loop('1d_x_alpha', 0.0, periods=2.0)
+    loaded = closed_loop('1d_x_alpha', 1.1, periods=2.0)
+    unlearnt = closed_loop('1d_x_alpha', 1.1, servo_params=ServoParams(payload_adapt_per_s=0.0),
+                           periods=2.0)
+    l_free, l_loaded, l_unlearnt = (np.linalg.norm(v[:3]) for v in (free, loaded, unlearnt))
+    print(f'l without load {l_free:.3f} mm, with 1.1 kg {l_loaded:.3f} mm, '
+          f'{l_unlearnt:.3f} mm without the payload estimate')
     assert l_free < 1.1                # the seed's 1-D bar (no middleware here: deterministic)
-    assert l_loaded > 1.5 * l_free
+    assert l_loaded > 1.1 * l_free
+    assert l_loaded < 0.8 * l_unlearnt
+
+
+def test_the_payload_estimate_moves_the_integral_s_weight_into_a_mass():
+    """PayloadEstimate: each transfer leaves the torque (integral + mass x weight per kg)
+    as it was, the mass converges on the one the integral holds, within its bounds; and in
+    the loop the servo learns most of the 1.1 kg disc it was not told of."""
+    from delta_robot.payload_estimate import PayloadEstimate
+    w = np.array([-0.5, -0.3, -0.6, -0.4, -0.7, -0.2])
+    extra = np.array([0.1, -0.1, 0.05, 0.0, 0.0, -0.05])         # not along w: stays
+    extra -= (extra @ w) / (w @ w) * w
+    integral = 1.1 * w + extra
+    est = PayloadEstimate(rate_per_s=1.0, low_kg=-0.4, high_kg=3.0)
+    for _ in range(500):                                          # 10 s of 20 ms refreshes
+        before = integral + est.kg * w
+        est.transfer(0.02, integral, w, 1.0, 5.0)
+        np.testing.assert_allclose(integral + est.kg * w, before, atol=1e-12)
+    assert est.kg == pytest.approx(1.1, rel=1e-3)
+    np.testing.assert_allclose(integral, extra, atol=2e-3)
+    big = PayloadEstimate(rate_per_s=1.0, high_kg=3.0)
+    for _ in range(500):
+        big.transfer(0.02, 10.0 * w, w, 1.0, 50.0)
+    assert big.kg == 3.0
+    servo = MuscleServo(ServoParams())
+    prog = tj.tracking_program(['1d_x_alpha'], periods=1.0, move_s=1.0, settle_s=1.0)
+    learnt = [servo.payload.kg for _ in run_loop(prog, 1.1, servo=servo)]
+    print(f'payload estimate {learnt[-1]:.3f} kg after the trajectory (mounted: 1.1 kg)')
+    assert 0.7 < learnt[-1] < 1.5
 
 
 def test_hold_integral_gain_removes_the_friction_offset_at_holds():

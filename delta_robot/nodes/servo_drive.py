@@ -92,6 +92,12 @@ class ServoDrive(DriveNode):
                              live=True),
         'payload_kg': Param(_SP.payload_kg, 'the payload the lab says it mounted (the servo is '
                             'not told otherwise)', range=(0.0, 20.0), live=True),
+        'payload_adapt_per_s': Param(_SP.payload_adapt_per_s, 'the payload it was not told '
+                                     'of, learnt from the position integral: the part of '
+                                     'its weight component moved per second, 0 (off)',
+                                     range=(0.0, 50.0), live=True),
+        'payload_max_kg': Param(_SP.payload_max_kg, 'largest payload it estimates',
+                                range=(0.0, 20.0), live=True),
         'model_friction_n': Param(_MM.friction_n, 'identified muscle friction at 0 bar, N',
                                   range=(0.0, 1e3)),
         'model_friction_per_bar': Param(_MM.friction_per_bar, 'identified friction per bar, N',
@@ -140,6 +146,8 @@ class ServoDrive(DriveNode):
                                   friction_model=p.friction_model,
                                   gravity_ff=p.gravity_ff, platform_mass_kg=p.platform_mass_kg,
                                   arm_mass_kg=p.arm_mass_kg, payload_kg=p.payload_kg,
+                                  payload_adapt_per_s=p.payload_adapt_per_s,
+                                  payload_max_kg=p.payload_max_kg,
                                   max_speed_rad_s=p.max_speed_rad_s,
                                   lead_s=p.lead_s, pulley_diameter_m=p.pulley_diameter_mm * 1e-3,
                                   rest_length_m=p.muscle_rest_length_m,
@@ -173,7 +181,8 @@ class ServoDrive(DriveNode):
         self.add_status('servo', lambda: (0, 'running', {
             'rejected_setpoints': self.rejected, 'lockstep_waits': self.join.waits,
             'u_v': np.array2string(self.core.u, precision=2),
-            'saturated_drives': int(self.core.saturated.sum())}))
+            'saturated_drives': int(self.core.saturated.sum()),
+            'payload_estimate_kg': f'{self.core.payload.kg:.3f}'}))
 
     def on_parameters(self, names: set[str]) -> None:
         """The live gains and feed-forwards into the running core (from the next frame);
@@ -182,7 +191,8 @@ class ServoDrive(DriveNode):
         for f in ('kp', 'ki', 'kd', 'ki_hold', 'hold_speed_rad_s', 'max_speed_rad_s',
                   'cocontraction_n', 'force_gain_pa_per_n', 'force_integral_pa_per_n_s',
                   'friction_ff', 'inertia_ff', 'friction_model', 'lead_s', 'gravity_ff',
-                  'platform_mass_kg', 'arm_mass_kg', 'payload_kg'):
+                  'platform_mass_kg', 'arm_mass_kg', 'payload_kg', 'payload_adapt_per_s',
+                  'payload_max_kg'):
             setattr(sp, f, getattr(p, f))
         self.tension0 = np.full(12, 0.5 * p.cocontraction_n)
         for wd, t in ((self.wd_sp, p.setpoint_timeout_s), (self.wd_enc, p.encoder_timeout_s),

@@ -104,6 +104,7 @@ class MuscleServo:
         self.p, self.muscle = p, muscle
         self.gravity = GravityFeedForward(geometry or default_geometry(), NOMINAL)
         self.payload = PayloadEstimate()
+        self._tau_ff = np.zeros(n)                # the gravity feed-forward of the last refresh
         self.integral = np.zeros(n)               # N m
         self.derivative = np.zeros(n)
         self.last_error = np.zeros(n)
@@ -164,8 +165,9 @@ class MuscleServo:
         """The gravity feed-forward for this step: the nominal platform's weight at the
         drives at the prescribed angles ``q`` (a feed-forward: at the measured ones it would
         close a loop around the platform's lateral swing), refreshed every 20 ms, scaled by
-        ``gravity_ff``; the masses as they are now (a live change takes effect at the next
-        refresh), plus the payload it has estimated (at each refresh, from the integral)."""
+        ``gravity_ff``; the masses and the scale as they are now (a live change takes effect
+        at the next refresh), plus the payload it has estimated (at each refresh, from the
+        integral)."""
         p, g, est = self.p, self.gravity, self.payload
         if p.gravity_ff <= 0.0:
             return self._none
@@ -175,7 +177,8 @@ class MuscleServo:
             est.low_kg, est.high_kg = -0.5 * p.platform_mass_kg, p.payload_max_kg
             est.transfer(g.period_s, self.integral, g.per_kg, p.gravity_ff,
                          p.ki * p.integral_limit)
-        return p.gravity_ff * (tau + est.kg * g.per_kg)
+            self._tau_ff = p.gravity_ff * (tau + est.kg * g.per_kg)
+        return self._tau_ff
 
     def step_reference(self, dt: float, q: np.ndarray, q_d: np.ndarray, tension: np.ndarray,
                        qd_dot: np.ndarray | None = None,

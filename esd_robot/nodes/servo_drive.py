@@ -25,8 +25,10 @@ arm.
 Under sim time (lockstep) the bus cycle at t uses the actuator setpoint stamped at or before
 ``t - setpoint_delay_s`` and waits until the setpoint stream has reached that instant
 (nodekit.lockstep.Gate): the chain's delay is this designed value, whatever the CPU does;
-its tool setpoint is the last one stamped at or before that instant (not waited for: the
-tools come less often than the bus cycles). The latency from the console sample to the motor
+its tool setpoint is the last one stamped at or before ``t - tool_delay_s`` (not waited for:
+the tools come less often than the bus cycles; the delay, five bus cycles, is the margin a
+tool setpoint has to cross to this process, which across processes one cycle was not: one
+that comes late is counted and reported). The latency from the console sample to the motor
 command is on /diagnostics (``console_to_command``), from the stamps.
 """
 from __future__ import annotations
@@ -75,6 +77,10 @@ class ServoDrive(DriveNode):
                                    'state again', range=(0.01, 10.0)),
         'setpoint_delay_s': Param(0.005, 'lockstep: a bus cycle at t uses the setpoint of '
                                   't - this, at least one console period', range=(0.0, 1.0)),
+        'tool_delay_s': Param(0.025, 'lockstep: a bus cycle at t uses the tool setpoint of '
+                              't - this (not waited for: one that comes after that cycle is '
+                              'counted, late_tool_setpoints, and the run is not reproducible)',
+                              range=(0.0, 1.0)),
         'max_dt_s': Param(0.02, 'longest step between two samples integrated',
                           range=(1e-4, 1.0), live=True),
         'devices': Param(['mock_arm'], 'the hardware nodes it commands: PAUSED (holding '
@@ -96,7 +102,9 @@ class ServoDrive(DriveNode):
         self.on_parameters(set())                      # the limits
         self.zero = {a: np.zeros(n[a]) for a in ARMS}
         self.gate = {a: Gate(self.sim_time, p.setpoint_delay_s) for a in ARMS}
-        self.tool_gate = {a: Gate(self.sim_time, p.setpoint_delay_s) for a in ARMS}
+        self.tool_gate = {a: Gate(self.sim_time, p.tool_delay_s) for a in ARMS}
+        self.cycle_ns = {a: -1 for a in ARMS}         # the bus cycle last answered, ns
+        self.late_tools = 0
         self.join = {a: Join([self.gate[a]], lambda t, stamp, a=a: self.answer(a, t, stamp))
                      for a in ARMS}
         self.loop = {a: self.create_triggered_loop(f'servo {a}', p.bus_rate_hz) for a in ARMS}
@@ -119,6 +127,7 @@ class ServoDrive(DriveNode):
                                    devices=self.p.devices)
         self.add_status('servo', lambda: (0, 'servoing', {
             'rejected_setpoints': self.rejected,
+            'late_tool_setpoints': self.late_tools,
             'lockstep_waits': sum(j.waits for j in self.join.values()),
             **{f'{a}_following_error_rad': (
                 'n/a' if self.cmd[a] is None or self.enc[a] is None else
@@ -174,7 +183,13 @@ class ServoDrive(DriveNode):
         if q is None:
             self.rejected += 1
             return
-        self.tool_gate[arm].put(stamp_ns(msg.header.stamp), q)
+        t_ns = stamp_ns(msg.header.stamp)
+        if self.sim_time and self.cycle_ns[arm] >= t_ns + self.tool_gate[arm].delay_ns:
+            self.late_tools += 1                     # a cycle that was due to use it did not
+            self.report_recurring('late_tool', f'{arm}: a tool setpoint came after the bus '
+                                  'cycle that was to use it: this lockstep run is not '
+                                  'reproducible (raise tool_delay_s)')
+        self.tool_gate[arm].put(t_ns, q)
 
     def on_encoders(self, arm: str, msg: JointState) -> None:
         self.count(f'{arm}/measured_js')
@@ -191,6 +206,7 @@ class ServoDrive(DriveNode):
     # ------------------------------------------------------------------ the loop
     def answer(self, arm: str, t_ns: int, stamp) -> None:
         """One bus cycle: the command answering the encoder sample stamped t_ns."""
+        self.cycle_ns[arm] = t_ns
         with self.loop[arm].tick(t_ns):
             p = self.p
             since, _ = self.begin_cycle(arm, t_ns)    # after a hang: PAUSED until mock_arm

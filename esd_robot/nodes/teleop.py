@@ -28,6 +28,8 @@ jump.
 """
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState
@@ -151,6 +153,8 @@ class Teleop(LabNode):
             self.motors = {a: self.create_polled_subscription(
                 JointState, f'{a}/actuators/measured_js') for a in HAND_OF}
         self.gripper = {h: 0.0 for h in HAND_OF.values()}
+        self.grip_samples: dict[str, deque[tuple[int, float]]] = {
+            h: deque(maxlen=64) for h in HAND_OF.values()}      # sim time: by stamp
         self.samples = {a: 0 for a in HAND_OF}
         qs = self.qos_stream
         self.sp_pub = {a: self.create_publisher(PoseStamped, f'{a}/setpoint_cp', qs)
@@ -199,8 +203,22 @@ class Teleop(LabNode):
                 m.engaged = False
 
     def on_gripper(self, hand: str, msg: JointState) -> None:
-        if msg.position:
+        if not msg.position:
+            return
+        if self.sim_time:
+            self.grip_samples[hand].append((stamp_ns(msg.header.stamp), float(msg.position[0])))
+        else:
             self.gripper[hand] = float(msg.position[0])
+
+    def gripper_before(self, hand: str, t_ns: int) -> float:
+        """Sim time: the hand's gripper opening of its latest sample stamped before ``t_ns``.
+        The console publishes a sample's pose before its gripper, and across processes which
+        of the two comes first is DDS's: the same tick's gripper is never used, in any
+        deployment (in real time, simply the latest)."""
+        q = self.grip_samples[hand]
+        while q and q[0][0] < t_ns:
+            self.gripper[hand] = q.popleft()[1]
+        return self.gripper[hand]
 
     def on_pose(self, arm: str, msg: PoseStamped) -> None:
         self.console_wd.feed()
@@ -217,8 +235,10 @@ class Teleop(LabNode):
             master_pitch = pitch(quat)
         if self.console_wd.stale:
             return
-        out = m.update(pos, master_pitch, self.gripper[hand], self.watch.following)
         stamp = msg.header.stamp
+        grip = self.gripper_before(hand, stamp_ns(stamp)) if self.sim_time else \
+            self.gripper[hand]
+        out = m.update(pos, master_pitch, grip, self.watch.following)
         self.samples[arm] += 1
         n = self.samples[arm]
         if n % self.p.publish_every == 0:      # the tremor filter is the anti-alias filter

@@ -83,6 +83,27 @@ def elbows_into(q1: np.ndarray, base: np.ndarray, direction: np.ndarray, l1: flo
 
 
 @numba.njit(cache=True)
+def closure_vectors(p: np.ndarray, s: np.ndarray, elbow: np.ndarray, l2sq: float,
+                    rot: np.ndarray, rs: np.ndarray, v: np.ndarray, res: np.ndarray) -> float:
+    """At p: R (rot), R s_i (rs), v_i = R s_i + p_xyz - e_i (v) and the closure residuals
+    f_i = |v_i|^2 - l2^2 (res), in place; returns max |f_i| (inf if one is not finite)."""
+    rotation_xyz(p[3], p[4], p[5], rot)
+    worst = 0.0
+    for i in range(6):
+        acc = 0.0
+        for r in range(3):
+            x = rot[r, 0] * s[i, 0] + rot[r, 1] * s[i, 1] + rot[r, 2] * s[i, 2]
+            rs[i, r] = x
+            vi = x + p[r] - elbow[i, r]
+            v[i, r] = vi
+            acc += vi * vi
+        res[i] = acc - l2sq
+        if abs(res[i]) > worst or not math.isfinite(res[i]):
+            worst = abs(res[i])
+    return worst
+
+
+@numba.njit(cache=True)
 def closure_rows(p: np.ndarray, rot: np.ndarray, rs: np.ndarray, v: np.ndarray,
                  jac: np.ndarray) -> None:
     """Half the closure Jacobian df/dp into jac (6, 6): rows [v_i, w_k . (R s_i x v_i)], from
@@ -108,12 +129,7 @@ def actuator_jacobian_into(p: np.ndarray, q1: np.ndarray, elbow: np.ndarray, s: 
     rot = work[0:3, 0:3]
     v = work[9:15, 0:3]
     rs = work[15:21, 0:3]
-    rotation_xyz(p[3], p[4], p[5], rot)
-    for i in range(6):
-        for r in range(3):
-            x = rot[r, 0] * s[i, 0] + rot[r, 1] * s[i, 1] + rot[r, 2] * s[i, 2]
-            rs[i, r] = x
-            v[i, r] = x + p[r] - elbow[i, r]
+    closure_vectors(p, s, elbow, 0.0, rot, rs, v, work[21])
     closure_rows(p, rot, rs, v, out)
     for i in range(6):
         cq, sq = math.cos(q1[i]), math.sin(q1[i])
@@ -141,19 +157,7 @@ def closure_newton(p: np.ndarray, elbow: np.ndarray, s: np.ndarray, l2sq: float,
     last = math.inf
     worst = math.inf
     for it in range(max_iter + 1):
-        rotation_xyz(p[3], p[4], p[5], rot)
-        worst = 0.0
-        for i in range(6):
-            acc = 0.0
-            for r in range(3):
-                x = rot[r, 0] * s[i, 0] + rot[r, 1] * s[i, 1] + rot[r, 2] * s[i, 2]
-                rs[i, r] = x
-                vi = x + p[r] - elbow[i, r]
-                v[i, r] = vi
-                acc += vi * vi
-            res[i] = acc - l2sq
-            if abs(res[i]) > worst or not math.isfinite(res[i]):
-                worst = abs(res[i])
+        worst = closure_vectors(p, s, elbow, l2sq, rot, rs, v, res)
         if worst < tol_res:
             return it, worst
         if not math.isfinite(worst):

@@ -173,10 +173,9 @@ class MuscleServo:
             return self._none
         tau = g.update(dt, q, p.platform_mass_kg + p.payload_kg, p.arm_mass_kg)
         if g.fresh:
-            est.rate_per_s = p.payload_adapt_per_s
-            est.low_kg, est.high_kg = -0.5 * p.platform_mass_kg, p.payload_max_kg
             est.transfer(g.period_s, self.integral, g.per_kg, p.gravity_ff,
-                         p.ki * p.integral_limit)
+                         p.ki * p.integral_limit, p.payload_adapt_per_s,
+                         -0.5 * p.platform_mass_kg, p.payload_max_kg)
             self._tau_ff = p.gravity_ff * (tau + est.kg * g.per_kg)
         return self._tau_ff
 

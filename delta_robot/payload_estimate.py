@@ -17,25 +17,22 @@ import numpy as np
 
 @dataclass
 class PayloadEstimate:
-    rate_per_s: float = 0.0      # the part of the integral's weight component moved per second
-    low_kg: float = -0.4
-    high_kg: float = 3.0
     kg: float = 0.0
 
     def reset(self) -> None:
         self.kg = 0.0
 
     def transfer(self, dt: float, integral: np.ndarray, per_kg: np.ndarray, scale: float,
-                 limit: float) -> None:
+                 limit: float, rate_per_s: float, low_kg: float, high_kg: float) -> None:
         """Move ``rate_per_s * dt`` of the component of ``integral`` (N m, in place, at most
-        ``limit`` each) along ``scale * per_kg`` (N m per kg at the drives) into ``kg``."""
+        ``limit`` each) along ``scale * per_kg`` (N m per kg at the drives) into ``kg``, kept
+        within ``low_kg`` .. ``high_kg``."""
         w = scale * per_kg
         ww = float(w @ w)
-        if self.rate_per_s <= 0.0 or ww <= 1e-12:
+        if rate_per_s <= 0.0 or ww <= 1e-12:
             return
         seen = float(w @ integral) / ww
-        kg = min(max(self.kg + min(self.rate_per_s * dt, 1.0) * seen, self.low_kg),
-                 self.high_kg)
+        kg = min(max(self.kg + min(rate_per_s * dt, 1.0) * seen, low_kg), high_kg)
         integral -= (kg - self.kg) * w
         np.clip(integral, -limit, limit, out=integral)
         self.kg = kg

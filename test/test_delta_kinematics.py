@@ -330,16 +330,16 @@ def test_the_payload_estimate_moves_the_integral_s_weight_into_a_mass():
     extra = np.array([0.1, -0.1, 0.05, 0.0, 0.0, -0.05])         # not along w: stays
     extra -= (extra @ w) / (w @ w) * w
     integral = 1.1 * w + extra
-    est = PayloadEstimate(rate_per_s=1.0, low_kg=-0.4, high_kg=3.0)
+    est = PayloadEstimate()
     for _ in range(500):                                          # 10 s of 20 ms refreshes
         before = integral + est.kg * w
-        est.transfer(0.02, integral, w, 1.0, 5.0)
+        est.transfer(0.02, integral, w, 1.0, 5.0, 1.0, -0.4, 3.0)
         np.testing.assert_allclose(integral + est.kg * w, before, atol=1e-12)
     assert est.kg == pytest.approx(1.1, rel=1e-3)
     np.testing.assert_allclose(integral, extra, atol=2e-3)
-    big = PayloadEstimate(rate_per_s=1.0, high_kg=3.0)
+    big = PayloadEstimate()
     for _ in range(500):
-        big.transfer(0.02, 10.0 * w, w, 1.0, 50.0)
+        big.transfer(0.02, 10.0 * w, w, 1.0, 50.0, 1.0, -0.4, 3.0)
     assert big.kg == 3.0
     servo = MuscleServo(ServoParams())
     prog = tj.tracking_program(['1d_x_alpha'], periods=1.0, move_s=1.0, settle_s=1.0)

@@ -18,6 +18,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from nodekit.bags.report import provenance  # noqa: E402
+from delta_robot.experiment import MODEL_WORDS  # noqa: E402
 
 ORDER = ('defaults', 'no_friction_model', 'lead_20ms', 'no_gravity_ff', 'no_tension_integral',
          'tension_integral_10000', 'model_mismatch_-0.3',
@@ -31,8 +32,7 @@ def variant(md: str) -> str:
     sets = re.findall(r'--set ((?:\S+=\S+ ?)+)', line)
     mismatch = re.search(r'--mismatch (\S+)', line)
     if mismatch:
-        return (f"the servo's model (muscles, platform mass) off by "
-                f'{float(mismatch.group(1)):+.0%} (`--mismatch`)')
+        return f'{MODEL_WORDS} off by {float(mismatch.group(1)):+.0%} (`--mismatch`)'
     if sets:
         return ' '.join(f'`{s}`' for s in sets[0].split())
     return ('defaults (identified model, Dahl friction compensation, gravity feed-forward, '

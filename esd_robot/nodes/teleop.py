@@ -214,7 +214,7 @@ class Teleop(LabNode):
         """Sim time: the hand's gripper opening of its latest sample stamped before ``t_ns``.
         The console publishes a sample's pose before its gripper, and across processes which
         of the two comes first is DDS's: the same tick's gripper is never used, in any
-        deployment (in real time, simply the latest)."""
+        deployment (in real time nothing is queued: simply the latest)."""
         q = self.grip_samples[hand]
         while q and q[0][0] < t_ns:
             self.gripper[hand] = q.popleft()[1]
@@ -236,9 +236,8 @@ class Teleop(LabNode):
         if self.console_wd.stale:
             return
         stamp = msg.header.stamp
-        grip = self.gripper_before(hand, stamp_ns(stamp)) if self.sim_time else \
-            self.gripper[hand]
-        out = m.update(pos, master_pitch, grip, self.watch.following)
+        out = m.update(pos, master_pitch, self.gripper_before(hand, stamp_ns(stamp)),
+                       self.watch.following)
         self.samples[arm] += 1
         n = self.samples[arm]
         if n % self.p.publish_every == 0:      # the tremor filter is the anti-alias filter
